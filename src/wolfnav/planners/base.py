@@ -31,6 +31,11 @@ class PlannerSpec:
     sensor_fov: float
     sensor_beams: int
     goal_tolerance: float
+    grid_resolution: float | None = None
+    """Cell side (m) of the occupancy grid the world is drawn on, whose lattice starts at the
+    lower-left corner of ``bounds``; ``None`` for worlds of shapes only. It is what a robot
+    knows of a map's frame (as a ROS costmap takes the map's resolution), not its cells:
+    planners align their memory grid to it."""
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,16 @@ robot is following (a newly blocked cell on it), when the goal moves to another 
 when freed cells have accumulated. Obstacles that appear off the path cannot shorten it
 and leave its values exact, so most memory changes cost nothing.
 
+On an *aligned* memory (a grid world, see :mod:`wolfnav.sensing.memory`) the field is kept
+exact instead, and repaired *incrementally*: every newly blocked cell is remembered, and when
+the followed path is hit, only the cells whose shortest path ran through a changed cell (the
+subtrees of the shortest-path tree below the broken edges) are recomputed, by Dijkstra over
+that region seeded from its boundary. Nothing is recomputed for the whole map except when the
+goal changes cell or freed cells have accumulated. This is what lets the planner run on
+512 x 512 maps, where one whole-grid Dijkstra costs about a tenth of a second. Shape worlds
+keep the lazy whole-grid recompute their committed results were made with
+(``docs/design-notes.md``).
+
 The robot does not descend the octile field cell by cell (that would bend a diagonal run
 into 45-degree zig-zags). It looks along its path for the farthest cell ``w`` it can see
 in a straight line through unblocked cells, and the goal term becomes
@@ -20,7 +30,7 @@ import math
 
 import numpy as np
 from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
+from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.sensing.memory import OccupancyMemory
 
@@ -34,6 +44,11 @@ _NEIGHBOURS = (
     (-1, 1, math.sqrt(2)),
     (-1, -1, math.sqrt(2)),
 )
+
+
+_DR = np.array([n[0] for n in _NEIGHBOURS])
+_DC = np.array([n[1] for n in _NEIGHBOURS])
+_WEIGHTS = np.array([n[2] for n in _NEIGHBOURS])
 
 
 class GridGraph:
@@ -76,11 +91,12 @@ class GridGraph:
 
 
 class CostToGo:
-    """Lazily repaired cost-to-go field on an :class:`OccupancyMemory`, with carrot lookup.
+    """Cost-to-go field on an :class:`OccupancyMemory`, with carrot lookup (module docstring).
 
     ``lookahead`` (m) bounds how far along the path the carrot is searched;
     ``repair_after_freed`` is how many freed cells trigger a recompute (freed space can
-    only shorten paths, so it is safe to wait).
+    only shorten paths, so it is safe to wait). The field is repaired incrementally and
+    kept exact when the memory is aligned with a map, lazily recomputed otherwise.
     """
 
     def __init__(
@@ -90,25 +106,108 @@ class CostToGo:
         self.graph = GridGraph(memory.height, memory.width)
         self.lookahead_cells = max(2, math.ceil(lookahead / memory.cell))
         self.repair_after_freed = repair_after_freed
+        self.incremental = memory.aligned
         self.dist: np.ndarray | None = None
         self.pred: np.ndarray | None = None
         self._goal_cell = -1
         self._on_path = np.zeros(memory.height * memory.width, dtype=bool)
         self._freed = 0
+        self._pending: list[np.ndarray] = []
         self.recomputes = 0
+        self.repairs = 0
 
     def _flat(self, point: np.ndarray) -> int:
         row, col = self.memory.cells(point)
         return int(row) * self.memory.width + int(col)
 
-    def _recompute(self, goal_cell: int) -> None:
+    def _free(self, goal_cell: int) -> np.ndarray:
         free = ~self.memory.blocked
         free.ravel()[goal_cell] = True
-        self.dist, self.pred = self.graph.distances(free, goal_cell)
+        return free
+
+    def _recompute(self, goal_cell: int) -> None:
+        self.dist, self.pred = self.graph.distances(self._free(goal_cell), goal_cell)
         self._goal_cell = goal_cell
         self._on_path[:] = False
         self._freed = 0
+        self._pending = []
         self.recomputes += 1
+
+    def _edges_ok(self, free: np.ndarray | None, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whether the grid moves a[i] -> b[i] (neighbours) are open: both cells and, for a
+        diagonal, both cells beside it free (``free`` the free grid, or None to ask the
+        memory cell by cell; the goal cell counts as free)."""
+        w = self.memory.width
+        ra, ca = np.divmod(a, w)
+        rb, cb = np.divmod(b, w)
+        if free is not None:
+            return free[ra, ca] & free[rb, cb] & free[ra, cb] & free[rb, ca]
+        cells = np.stack([a, b, ra * w + cb, rb * w + ca])
+        return ~(self.memory.cells_blocked(cells) & (cells != self._goal_cell)).any(axis=0)
+
+    def _repair(self, goal_cell: int) -> None:
+        """Make the field exact again after cells were blocked (module docstring)."""
+        mem = self.memory
+        h, w = mem.height, mem.width
+        n = h * w
+        dist, pred = self.dist, self.pred
+        free = self._free(goal_cell)
+        roots = np.unique(np.concatenate(self._pending))
+        self._pending = []
+        self._on_path[:] = False
+        self.repairs += 1
+        # A blocked cell breaks the tree edges into it and the diagonal ones beside it.
+        row, col = np.divmod(roots, w)
+        rr = (row[:, None] + np.append(_DR, 0)).ravel()
+        cc = (col[:, None] + np.append(_DC, 0)).ravel()
+        inside = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
+        cand = np.unique(rr[inside] * w + cc[inside])
+        cand = cand[pred[cand] >= 0]
+        cut = cand[~self._edges_ok(free, cand, pred[cand])]
+        if cut.size == 0:
+            return
+        # The cells below a cut edge: the components of the predecessor forest without the
+        # cut edges that do not hold the goal.
+        linked = pred >= 0
+        linked[cut] = False
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(linked, out=indptr[1:])
+        forest = csr_matrix((np.ones(int(indptr[-1])), pred[linked], indptr), shape=(n, n))
+        _, labels = connected_components(forest, directed=True, connection="weak")
+        region = np.flatnonzero(np.isfinite(dist) & (labels != labels[goal_cell]))
+        k = region.size
+        # Dijkstra over the region, from a virtual source k joined to every region cell by
+        # the best path out of it through an unaffected neighbour.
+        row, col = np.divmod(region, w)
+        nr, nc = row[:, None] + _DR, col[:, None] + _DC
+        inside = (nr >= 0) & (nr < h) & (nc >= 0) & (nc < w)
+        nb = np.where(inside, nr * w + nc, 0)
+        open_ = inside & self._edges_ok(free, np.broadcast_to(region[:, None], nb.shape), nb)
+        local = np.full(n, -1, dtype=np.intp)
+        local[region] = np.arange(k)
+        nb_local = local[nb]
+        internal = open_ & (nb_local >= 0)
+        via = np.where(open_ & (nb_local < 0), dist[nb] + _WEIGHTS, np.inf)
+        best = via.argmin(axis=1)
+        seed = via[np.arange(k), best]
+        seeded = np.flatnonzero(np.isfinite(seed))
+        src_i, src_j = np.nonzero(internal)
+        graph = csr_matrix(
+            (
+                np.concatenate([_WEIGHTS[src_j], seed[seeded]]),
+                (
+                    np.concatenate([src_i, np.full(seeded.size, k)]),
+                    np.concatenate([nb_local[src_i, src_j], seeded]),
+                ),
+            ),
+            shape=(k + 1, k + 1),
+        )
+        d, p = dijkstra(graph, directed=True, indices=k, return_predecessors=True)
+        dist[region] = d[:k]
+        p = p[:k]
+        outer = nb[np.arange(k), best]
+        new_pred = np.where(p == k, outer, region[np.where(p < k, np.maximum(p, 0), 0)])
+        pred[region] = np.where(np.isfinite(d[:k]), new_pred, -9999)
 
     def _chain(self, start: int, limit: int) -> list[int]:
         chain = [start]
@@ -120,6 +219,15 @@ class CostToGo:
                 break
             chain.append(node)
         return chain
+
+    def _broken(self, chain: list[int]) -> bool:
+        """Whether a move of ``chain`` is no longer open in the memory."""
+        if len(chain) < 2:
+            return False
+        cells = np.asarray(chain)
+        if not self.incremental:
+            return bool(self.memory.cells_blocked(cells[1:]).any())
+        return not self._edges_ok(None, cells[:-1], cells[1:]).all()
 
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest reachable cell around it when it is blocked."""
@@ -139,6 +247,14 @@ class CostToGo:
         k = int(np.argmin(np.linalg.norm(centres - position, axis=1) + window[rr, cc]))
         return int((rr[k] + r0) * mem.width + cc[k] + c0)
 
+    def _refresh(self, goal_cell: int) -> None:
+        """Bring the field up to date with the memory: repaired or recomputed."""
+        if self.incremental and self._pending and self.dist is not None:
+            if goal_cell == self._goal_cell and self._freed < self.repair_after_freed:
+                self._repair(goal_cell)
+                return
+        self._recompute(goal_cell)
+
     def carrot(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
         """The point ``w`` to steer at and its cost-to-go ``D(w)``; (goal, 0) in plain sight.
 
@@ -147,6 +263,8 @@ class CostToGo:
         mem = self.memory
         new_blocked, freed = mem.take_changes()
         self._freed += freed
+        if self.incremental and new_blocked.size:
+            self._pending.append(new_blocked)
         if mem.segments_clear(position, goal[None, :])[0]:
             return goal, 0.0
         goal_cell = self._flat(goal)
@@ -157,13 +275,14 @@ class CostToGo:
             or self._freed >= self.repair_after_freed
         )
         if stale:
-            self._recompute(goal_cell)
+            self._refresh(goal_cell)
         entry = self._entry(position)
         if entry < 0:
             return goal, math.inf
         chain = self._chain(entry, self.lookahead_cells)
-        if not stale and mem.cells_blocked(np.asarray(chain[1:])).any():
-            self._recompute(goal_cell)
+        if not stale and self._broken(chain):
+            self._refresh(goal_cell)
+            stale = True
             entry = self._entry(position)
             if entry < 0:
                 return goal, math.inf

@@ -26,10 +26,29 @@ STEER_HEADINGS = 72
 def default_cell_size(spec: PlannerSpec) -> float:
     """Memory cell (m): half the robot radius, coarsened so the grid has at most 40 000
     cells, but never coarser than the robot's diameter (a passage the robot fits through
-    must stay open in the memory; on large maps that costs memory and repair time)."""
+    must stay open in the memory).
+
+    On a grid world (``spec.grid_resolution`` set) the cell is the whole multiple of the
+    map's resolution nearest below that, at least one map cell: the memory is then aligned
+    with the map, an occupied memory cell is a union of occupied map cells and a one-cell
+    passage stays open whatever the radius.
+    """
     xmin, ymin, xmax, ymax = spec.bounds
     area_cell = math.sqrt((xmax - xmin) * (ymax - ymin) / MAX_MEMORY_CELLS)
-    return min(max(spec.radius / 2, area_cell), 2 * spec.radius)
+    cell = min(max(spec.radius / 2, area_cell), 2 * spec.radius)
+    res = spec.grid_resolution
+    if res is None:
+        return cell
+    return res * max(1, math.floor(cell / res + 1e-9))
+
+
+def memory_for(spec: PlannerSpec, cell: float | None, inflation: float) -> OccupancyMemory:
+    """The occupancy memory of a planner: ``cell`` (default :func:`default_cell_size`) and
+    aligned with the map when the world has one and the cell is a multiple of its resolution."""
+    cell = cell or default_cell_size(spec)
+    res = spec.grid_resolution
+    aligned = res is not None and abs(cell / res - round(cell / res)) < 1e-9
+    return OccupancyMemory(spec.bounds, cell, inflation, aligned=aligned)
 
 
 def segment_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -64,13 +83,10 @@ class SensedObstacles:
         cell_size: float | None = None,
         inflation: float | None = None,
     ) -> None:
-        cell = cell_size or default_cell_size(spec)
         self.spec = spec
         self.margin = float(margin)
         self.limit = spec.radius + self.margin
-        self.memory = OccupancyMemory(
-            spec.bounds, cell, self.limit if inflation is None else inflation
-        )
+        self.memory = memory_for(spec, cell_size, self.limit if inflation is None else inflation)
         self.tracker = MotionTracker(max_speed=4 * spec.max_speed + 1.0)
         self.step_length = spec.max_speed * spec.dt
         self.lookahead = max(2 * spec.radius, 5 * self.step_length)

@@ -41,8 +41,7 @@ from wolfnav.errors import ParameterError
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, positive
-from wolfnav.planners.sensed import default_cell_size, default_margin, segment_distances
-from wolfnav.sensing.memory import OccupancyMemory
+from wolfnav.planners.sensed import default_margin, memory_for, segment_distances
 from wolfnav.sensing.tracking import MotionTracker
 
 INFEASIBLE = 1.0e3
@@ -131,13 +130,12 @@ class SwarmPlanner(Planner):
         """Start an episode: empty memory, no tracks, no warm start."""
         self.spec = spec
         self.rng = rng
-        cell = self.cell_size or default_cell_size(spec)
         step = spec.max_speed * spec.dt
         self._lookahead = self.lookahead or max(2 * spec.radius, 5 * step)
         self._margin = (
             self.safety_margin if self.safety_margin is not None else default_margin(spec)
         )
-        self.memory = OccupancyMemory(spec.bounds, cell, spec.radius + self._margin)
+        self.memory = memory_for(spec, self.cell_size, spec.radius + self._margin)
         self.last_carrot = None
         self._horizon = self.horizon or self._lookahead / spec.max_speed
         self.tracker = MotionTracker(max_speed=4 * spec.max_speed + 1.0)

@@ -7,6 +7,15 @@ occupied cell keeps the exact hit point that marked it, so clearance checks work
 sensed points rather than on cell centres. A second grid counts, for every cell, the
 occupied cells within the robot's inflation radius (the configuration-space obstacle);
 it is updated incrementally from the cells that changed.
+
+An *aligned* memory (a grid world, the memory cell a multiple of the map's resolution and
+the same lattice) knows that obstacles fill whole cells: a hit is binned a hair beyond the
+surface (a hit on a cell's face belongs to the cell behind it, not to the free one in
+front; one on a vertex is left out), the tracker bins hits the same way, segments are tested
+against every cell they cross, and the corners of occupied cells count as obstacle points
+too. Sampled hits miss a convex corner by up to the beam spacing over the sine of the
+grazing angle, which at grazing incidence is more than any safety margin; the corner itself
+closes that gap.
 """
 
 from __future__ import annotations
@@ -21,17 +30,27 @@ from wolfnav.sensing.lidar import Scan
 HIT_GAIN = 3
 MISS_LOSS = 1
 EVIDENCE_CAP = 6
+# An aligned memory: a hit coordinate this close (in cells) to a whole number is on a
+# lattice line, and is moved this far (in cells) past it along the beam to be binned.
+LATTICE_TOL = 1e-6
+HIT_NUDGE = 0.01
 
 
 class OccupancyMemory:
     """Evidence grid over ``bounds`` with square cells of side ``cell``.
 
     ``inflation`` is the radius (m) around an occupied cell within which a cell counts as
-    blocked for the robot's centre (normally the robot radius).
+    blocked for the robot's centre (normally the robot radius). ``aligned`` says the world's
+    obstacles fill whole cells of this lattice (module docstring).
     """
 
     def __init__(
-        self, bounds: tuple[float, float, float, float], cell: float, inflation: float
+        self,
+        bounds: tuple[float, float, float, float],
+        cell: float,
+        inflation: float,
+        *,
+        aligned: bool = False,
     ) -> None:
         xmin, ymin, xmax, ymax = (float(b) for b in bounds)
         if not (math.isfinite(cell) and cell > 0):
@@ -43,6 +62,7 @@ class OccupancyMemory:
         self.width = max(1, math.ceil((xmax - xmin) / cell))
         self.height = max(1, math.ceil((ymax - ymin) / cell))
         self.inflation = float(inflation)
+        self.aligned = bool(aligned)
         self.evidence = np.zeros((self.height, self.width), dtype=np.int8)
         self.points = np.zeros((self.height, self.width, 2))
         self.seen_free = np.zeros((self.height, self.width), dtype=bool)
@@ -83,6 +103,28 @@ class OccupancyMemory:
         row = np.clip(ij[..., 1], 0, self.height - 1)
         return row, col
 
+    def hit_cells(
+        self, points: np.ndarray, cos: np.ndarray, sin: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Cells of beam hits ``points`` (n, 2) on beams of directions (cos, sin), and which
+        hits say nothing of their cell (n,).
+
+        In an aligned memory a hit on a cell face (one lattice coordinate whole) belongs to
+        the cell behind the face, and one on a vertex (both whole) does not say which of the
+        cells meeting there is the obstacle; otherwise a hit is in the cell holding it.
+        """
+        if not self.aligned:
+            row, col = self.cells(points)
+            return row, col, np.zeros(points.shape[0], dtype=bool)
+        lattice = (points - self.origin) / self.cell
+        on_line = np.abs(lattice - np.round(lattice)) < LATTICE_TOL
+        step = np.stack([np.sign(cos), np.sign(sin)], axis=1)
+        lattice += np.where(on_line, HIT_NUDGE * step, 0.0)
+        ij = np.floor(lattice).astype(np.intp)
+        col = np.clip(ij[:, 0], 0, self.width - 1)
+        row = np.clip(ij[:, 1], 0, self.height - 1)
+        return row, col, on_line.all(axis=1)
+
     def centers(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
         """World coordinates of cell centres."""
         return self.origin + (np.stack([col, row], axis=-1) + 0.5) * self.cell
@@ -114,10 +156,12 @@ class OccupancyMemory:
         hit_x = ox + ranges[hits] * cos[hits]
         hit_y = oy + ranges[hits] * sin[hits]
         hit_points = np.stack([hit_x, hit_y], axis=1)
-        r_hit, c_hit = self.cells(hit_points)
+        keep_hits = None if keep is None else keep[hits]
+        r_hit, c_hit, vertex = self.hit_cells(hit_points, cos[hits], sin[hits])
+        if vertex.any():
+            keep_hits = ~vertex if keep_hits is None else keep_hits & ~vertex
         hit = r_hit * self.width + c_hit
-        if keep is not None:
-            keep_hits = keep[hits]
+        if keep_hits is not None:
             hit_points = hit_points[keep_hits]
             hit = hit[keep_hits]
 
@@ -192,25 +236,70 @@ class OccupancyMemory:
         return blocked, freed
 
     def points_near(self, center: np.ndarray, radius: float) -> np.ndarray:
-        """Remembered obstacle points within ``radius`` of ``center``, (k, 2)."""
+        """Remembered obstacle points around ``center``: those of the cells within
+        ``radius`` (plus a cell), and for an aligned memory the corners of those cells, (k, 2)."""
         reach = math.ceil(radius / self.cell) + 1
         row, col = self.cells(np.asarray(center, dtype=float))
         r0, r1 = max(0, int(row) - reach), min(self.height, int(row) + reach + 1)
         c0, c1 = max(0, int(col) - reach), min(self.width, int(col) + reach + 1)
         window = self.evidence[r0:r1, c0:c1] > 0
-        return self.points[r0:r1, c0:c1][window]
+        points = self.points[r0:r1, c0:c1][window]
+        if not self.aligned or points.shape[0] == 0:
+            return points
+        rr, cc = np.nonzero(window)
+        # Corner (i, j) of the lattice, i rows and j columns from the window's lower left.
+        corners = np.unique(
+            np.concatenate([(rr + dr) * (c1 - c0 + 1) + cc + dc for dr in (0, 1) for dc in (0, 1)])
+        )
+        i, j = np.divmod(corners, c1 - c0 + 1)
+        xy = self.origin + np.stack([j + c0, i + r0], axis=1) * self.cell
+        return np.concatenate([points, xy])
 
     def occupied_points(self) -> np.ndarray:
         """Every remembered obstacle point, (k, 2)."""
         return self.points[self.evidence > 0]
 
     def segments_clear(self, start: np.ndarray, ends: np.ndarray) -> np.ndarray:
-        """Whether each straight segment ``start`` -> ``ends[i]`` avoids blocked cells, (k,)."""
+        """Whether each straight segment ``start`` -> ``ends[i]`` avoids blocked cells, (k,).
+
+        An aligned memory tests every cell a segment passes through (its blocked cells are
+        the obstacles themselves, and a line can clip one's corner between two samples);
+        otherwise the segment is sampled every half cell (blocked regions are inflated by
+        the robot's radius, at least two cells across).
+        """
         ends = np.atleast_2d(ends)
-        length = np.linalg.norm(ends - start, axis=1)
-        n = max(2, math.ceil(float(length.max(initial=0.0)) / (0.5 * self.cell)) + 1)
-        frac = np.linspace(0.0, 1.0, n)
-        pts = start + frac[None, :, None] * (ends - start)[:, None, :]
-        row, col = self.cells(pts)
+        if self.aligned:
+            row, col = self._cells_crossed(np.asarray(start, dtype=float), ends)
+        else:
+            length = np.linalg.norm(ends - start, axis=1)
+            n = max(2, math.ceil(float(length.max(initial=0.0)) / (0.5 * self.cell)) + 1)
+            frac = np.linspace(0.0, 1.0, n)
+            pts = start + frac[None, :, None] * (ends - start)[:, None, :]
+            row, col = self.cells(pts)
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
+
+    def _cells_crossed(self, start: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Row and column of every cell each segment passes through, (k, m) each (rows padded
+        by repeating a cell of the segment). The segment is cut where it crosses the lattice
+        lines; the midpoint of every piece lies in one cell of it."""
+        a = (start - self.origin) / self.cell
+        b = (ends - self.origin) / self.cell
+        d = b - a
+        pieces = [np.zeros((b.shape[0], 1)), np.ones((b.shape[0], 1))]
+        for axis in (0, 1):
+            lo = np.floor(np.minimum(a[axis], b[:, axis]))
+            count = (np.floor(np.maximum(a[axis], b[:, axis])) - lo).astype(np.intp)
+            if count.max(initial=0) == 0:
+                continue
+            k = np.arange(1, count.max() + 1)
+            lines = lo[:, None] + k[None, :]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = (lines - a[axis]) / d[:, axis, None]
+            pieces.append(np.where(k[None, :] <= count[:, None], t, 1.0))
+        t = np.sort(np.clip(np.concatenate(pieces, axis=1), 0.0, 1.0), axis=1)
+        mid = 0.5 * (t[:, 1:] + t[:, :-1])
+        pts = a + mid[:, :, None] * d[:, None, :]
+        col = np.clip(np.floor(pts[..., 0]).astype(np.intp), 0, self.width - 1)
+        row = np.clip(np.floor(pts[..., 1]).astype(np.intp), 0, self.height - 1)
+        return row, col

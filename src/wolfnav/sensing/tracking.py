@@ -87,9 +87,11 @@ class MotionTracker:
             labels = np.unique(labels, return_inverse=True)[1]
         n_clusters = int(labels.max()) + 1
 
-        row, col = memory.cells(points)
-        suspicious = memory.appeared[row, col] | (
-            memory.seen_free[row, col] & (memory.evidence[row, col] == 0)
+        angles = scan.angles[beams]
+        row, col, vertex = memory.hit_cells(points, np.cos(angles), np.sin(angles))
+        suspicious = ~vertex & (
+            memory.appeared[row, col]
+            | (memory.seen_free[row, col] & (memory.evidence[row, col] == 0))
         )
         count = np.bincount(labels, minlength=n_clusters)
         frac = np.bincount(labels, weights=suspicious, minlength=n_clusters) / count

@@ -111,6 +111,7 @@ def _planner_spec(scenario: Scenario) -> PlannerSpec:
         sensor_fov=sensor.fov,
         sensor_beams=sensor.beams,
         goal_tolerance=scenario.goal.tolerance,
+        grid_resolution=None if scenario.world.grid is None else scenario.world.grid.resolution,
     )
 
 

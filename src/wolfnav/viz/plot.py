@@ -113,7 +113,20 @@ def draw_map(
     animation draws them frame by frame). Sets equal aspect, the limits and the labels.
     """
     xmin, ymin, xmax, ymax = (float(b) for b in scenario.world.bounds)
-    first_static = True
+    grid = scenario.world.grid
+    first_static = grid is None
+    if grid is not None:
+        from matplotlib.colors import to_rgba
+        from matplotlib.patches import Rectangle
+
+        rgba = np.zeros((*grid.occupied.shape, 4))
+        rgba[grid.occupied] = to_rgba(c.STATIC_FACE)
+        gx0, gy0, gx1, gy1 = grid.bounds
+        ax.imshow(
+            rgba, origin="lower", extent=(gx0, gx1, gy0, gy1), interpolation="nearest", zorder=2
+        )
+        # An empty patch: the legend entry of the image.
+        ax.add_patch(Rectangle((gx0, gy0), 0, 0, facecolor=c.STATIC_FACE, label="occupied cell"))
     for obstacle in scenario.world.static_obstacles:
         label = "static obstacle" if first_static else None
         ax.add_patch(
