@@ -20,11 +20,35 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--scenarios",
         nargs="+",
-        default=["paper"],
+        default=None,
         metavar="SPEC",
         help="'paper' (the built-in paper-* scenarios), built-in names, scenario .yaml files "
-        "or folders of them; comma-separated or several arguments (default: paper)",
+        "or folders of them; comma-separated or several arguments (default: paper, unless "
+        "--scen is given)",
     )
+    maps = p.add_argument_group("MovingAI problems as scenarios")
+    maps.add_argument(
+        "--scen",
+        nargs="+",
+        default=[],
+        metavar="FILE.scen",
+        help="MovingAI .scen files; their map is found beside the file or in the folder above",
+    )
+    maps.add_argument(
+        "--rows",
+        type=int,
+        default=None,
+        metavar="N",
+        help="problems per .scen file, spread evenly across its buckets (default: all)",
+    )
+    maps.add_argument(
+        "--sample-seed",
+        type=int,
+        default=0,
+        metavar="S",
+        help="seed of the row sample within each bucket (default: 0)",
+    )
+    maps.add_argument("--map", metavar="FILE.map", help="the map of every --scen file")
     p.add_argument(
         "--planners",
         nargs="+",
@@ -89,9 +113,19 @@ def run(args: argparse.Namespace) -> int:
         return _summary_only(args)
     from wolfnav.bench import sweep
     from wolfnav.cli.run import parse_params
+    from wolfnav.world.maps.scenarios import scen_scenarios
 
+    if not args.scen and (args.rows is not None or args.map is not None):
+        from wolfnav.errors import ParameterError
+
+        raise ParameterError("--rows and --map apply to --scen FILE.scen problems; add --scen")
+    scenarios: list = list(args.scenarios or ([] if args.scen else ["paper"]))
+    for scen in args.scen:
+        scenarios.extend(
+            scen_scenarios(scen, args.rows, sample_seed=args.sample_seed, map_path=args.map)
+        )
     outcome = sweep(
-        args.scenarios,
+        scenarios,
         args.planners,
         args.seeds,
         out=args.out,

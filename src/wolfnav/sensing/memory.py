@@ -10,12 +10,12 @@ it is updated incrementally from the cells that changed.
 
 An *aligned* memory (a grid world, the memory cell a multiple of the map's resolution and
 the same lattice) knows that obstacles fill whole cells: a hit is binned a hair beyond the
-surface (a hit on a cell's face belongs to the cell behind it, not to the free one in
-front; one on a vertex is left out), the tracker bins hits the same way, segments are tested
-against every cell they cross, and the corners of occupied cells count as obstacle points
-too. Sampled hits miss a convex corner by up to the beam spacing over the sine of the
-grazing angle, which at grazing incidence is more than any safety margin; the corner itself
-closes that gap.
+surface (a hit on a cell's face belongs to the cell behind it, not to the free one in front;
+one on a vertex or on the outer boundary is left out), the tracker bins hits the same way,
+segments are tested against every cell they cross, and the corners of occupied cells count
+as obstacle points too. Sampled hits miss a convex corner by up to the beam spacing over the
+sine of the grazing angle, which at grazing incidence is more than any safety margin; the
+corner itself closes that gap.
 """
 
 from __future__ import annotations
@@ -107,11 +107,12 @@ class OccupancyMemory:
         self, points: np.ndarray, cos: np.ndarray, sin: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cells of beam hits ``points`` (n, 2) on beams of directions (cos, sin), and which
-        hits say nothing of their cell (n,).
+        hits say nothing of a cell (n,).
 
         In an aligned memory a hit on a cell face (one lattice coordinate whole) belongs to
-        the cell behind the face, and one on a vertex (both whole) does not say which of the
-        cells meeting there is the obstacle; otherwise a hit is in the cell holding it.
+        the cell behind the face; one on a vertex (both whole) does not say which of the
+        cells meeting there is the obstacle, and one on the outer boundary belongs to no
+        cell (the outside is wall). Otherwise a hit is in the cell holding it (clipped).
         """
         if not self.aligned:
             row, col = self.cells(points)
@@ -123,7 +124,8 @@ class OccupancyMemory:
         ij = np.floor(lattice).astype(np.intp)
         col = np.clip(ij[:, 0], 0, self.width - 1)
         row = np.clip(ij[:, 1], 0, self.height - 1)
-        return row, col, on_line.all(axis=1)
+        void = on_line.all(axis=1) | (col != ij[:, 0]) | (row != ij[:, 1])
+        return row, col, void
 
     def centers(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
         """World coordinates of cell centres."""
@@ -157,9 +159,9 @@ class OccupancyMemory:
         hit_y = oy + ranges[hits] * sin[hits]
         hit_points = np.stack([hit_x, hit_y], axis=1)
         keep_hits = None if keep is None else keep[hits]
-        r_hit, c_hit, vertex = self.hit_cells(hit_points, cos[hits], sin[hits])
-        if vertex.any():
-            keep_hits = ~vertex if keep_hits is None else keep_hits & ~vertex
+        r_hit, c_hit, void = self.hit_cells(hit_points, cos[hits], sin[hits])
+        if void.any():
+            keep_hits = ~void if keep_hits is None else keep_hits & ~void
         hit = r_hit * self.width + c_hit
         if keep_hits is not None:
             hit_points = hit_points[keep_hits]

@@ -88,8 +88,8 @@ class MotionTracker:
         n_clusters = int(labels.max()) + 1
 
         angles = scan.angles[beams]
-        row, col, vertex = memory.hit_cells(points, np.cos(angles), np.sin(angles))
-        suspicious = ~vertex & (
+        row, col, void = memory.hit_cells(points, np.cos(angles), np.sin(angles))
+        suspicious = ~void & (
             memory.appeared[row, col]
             | (memory.seen_free[row, col] & (memory.evidence[row, col] == 0))
         )

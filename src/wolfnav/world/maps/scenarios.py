@@ -45,7 +45,14 @@ from wolfnav.world.scenario import (
     World,
 )
 
-__all__ = ["MIN_STEPS", "default_max_steps", "load_map_scenario", "scenario_from_grid"]
+__all__ = [
+    "MIN_STEPS",
+    "default_max_steps",
+    "load_map_scenario",
+    "sample_scen_rows",
+    "scen_scenarios",
+    "scenario_from_grid",
+]
 
 RADIUS_CELLS = 0.25
 SPEED_CELLS = 1.0
@@ -265,3 +272,80 @@ def load_map_scenario(
         scen=ref,
         source=label,
     )
+
+
+def sample_scen_rows(buckets: Sequence[int], n: int, seed: int = 0) -> list[int]:
+    """``n`` row indices spread across the difficulty buckets of a ``.scen`` file.
+
+    ``buckets[i]`` is row ``i``'s bucket. The buckets are sorted and ``n`` of them are taken
+    evenly spaced from the easiest to the hardest (repeating buckets when ``n`` exceeds their
+    number); each pick is a row of its bucket drawn without replacement by a generator
+    seeded with ``seed``. All rows, in file order, when ``n`` is at least their number.
+    The result is sorted.
+    """
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ParameterError(f"rows: expected a positive integer, got {n!r}")
+    count = len(buckets)
+    if n >= count:
+        return list(range(count))
+    rng = np.random.default_rng(seed)
+    labels = np.asarray(buckets)
+    levels = np.unique(labels)
+    picks = levels[np.round(np.linspace(0, levels.size - 1, n)).astype(int)]
+    chosen: list[int] = []
+    for level, times in zip(*np.unique(picks, return_counts=True), strict=True):
+        members = np.flatnonzero(labels == level)
+        extra = np.setdiff1d(np.flatnonzero(labels != level), chosen)
+        pool = rng.permutation(members)
+        if times > pool.size:
+            pool = np.concatenate([pool, rng.permutation(extra)])
+        chosen.extend(int(i) for i in pool[:times] if int(i) not in chosen)
+    return sorted(chosen)
+
+
+def _scen_map(scen: Path, map_name: str) -> Path:
+    name = Path(map_name.replace("\\", "/")).name
+    for folder in (scen.parent, scen.parent.parent):
+        if (folder / name).is_file():
+            return folder / name
+    raise ScenarioError(
+        f"{scen}: its map {name!r} is neither beside it nor in the folder above; pass --map FILE"
+    )
+
+
+def scen_scenarios(
+    scen: str | os.PathLike[str],
+    rows: int | None = None,
+    *,
+    sample_seed: int = 0,
+    map_path: str | os.PathLike[str] | None = None,
+    radius: float | None = None,
+    sensor_range: float | None = None,
+) -> list[Scenario]:
+    """Scenarios of ``rows`` problems of a MovingAI ``.scen`` file (all when None), spread
+    across its buckets by :func:`sample_scen_rows`.
+
+    The map is ``map_path``, or the file the rows name, looked for beside the ``.scen`` and
+    in the folder above it (the MovingAI MAPF layout keeps scen files in a subfolder).
+    """
+    path = Path(scen)
+    problems = read_movingai_scen(path)
+    if not problems:
+        raise ScenarioError(f"{path}: the file has no problems")
+    chosen = (
+        list(range(len(problems)))
+        if rows is None
+        else sample_scen_rows([r.bucket for r in problems], rows, sample_seed)
+    )
+    the_map = Path(map_path) if map_path is not None else _scen_map(path, problems[0].map_name)
+    return [
+        load_map_scenario(
+            the_map,
+            "movingai",
+            scen=path,
+            row=k,
+            radius=radius,
+            sensor_range=sensor_range,
+        )
+        for k in chosen
+    ]
