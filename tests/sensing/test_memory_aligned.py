@@ -16,14 +16,14 @@ NO_CIRCLES = np.empty((0, 3))
 NO_SEGMENTS = np.empty((0, 4))
 
 
-def ringed_grid(rng: np.random.Generator, size: int, res: float, origin, fill: float = 0.2):
-    """A random ``size`` x ``size`` grid, ``fill`` occupied, with an occupied border ring.
-
-    The ring keeps every beam from ending on the map's outer boundary (see
-    ``test_hits_on_the_map_boundary_mark_no_cell``, a known bug).
-    """
+def random_grid(
+    rng: np.random.Generator, size: int, res: float, origin, fill: float = 0.2, ring: bool = True
+) -> OccupancyGrid:
+    """A random ``size`` x ``size`` grid, ``fill`` occupied, with an occupied border ring
+    (``ring``) or with free cells on the map's edge, where beams end on the outer boundary."""
     occ = rng.random((size, size)) < fill
-    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
+    if ring:
+        occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = True
     return OccupancyGrid(occ, res, origin)
 
 
@@ -53,10 +53,10 @@ def lattice_kinds(points: np.ndarray, grid: OccupancyGrid) -> tuple[int, int]:
 
 
 @pytest.mark.parametrize(("res", "origin"), [(1.0, (0.0, 0.0)), (0.5, (1.0, -2.0))])
-@pytest.mark.parametrize("beams", [120, 360])
-def test_scans_of_a_grid_world_mark_only_occupied_cells(res, origin, beams):
+@pytest.mark.parametrize(("beams", "ring"), [(120, True), (360, True), (360, False)])
+def test_scans_of_a_grid_world_mark_only_occupied_cells(res, origin, beams, ring):
     rng = np.random.default_rng(11)
-    grid = ringed_grid(rng, 30, res, origin)
+    grid = random_grid(rng, 30, res, origin, ring=ring)
     lidar = Lidar(8 * res, 2 * math.pi, beams)
     aligned = OccupancyMemory(grid.bounds, res, 0.3 * res, aligned=True)
     plain = OccupancyMemory(grid.bounds, res, 0.3 * res)
@@ -97,10 +97,6 @@ def test_a_beam_through_a_vertex_marks_no_cell():
     assert not marked[3, 3]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="hits on the map's outer boundary are clipped into the free edge cells",
-)
 def test_hits_on_the_map_boundary_mark_no_cell():
     # An all-free map: every beam ends on the map's boundary (the outside counts as occupied).
     grid = OccupancyGrid(np.zeros((10, 10), dtype=bool))
@@ -112,6 +108,13 @@ def test_hits_on_the_map_boundary_mark_no_cell():
         mem.update(scan)
     assert not (mem.evidence > 0).any()
     assert not mem.blocked.any()
+    # hit_cells flags them: the cell behind the boundary is outside the memory.
+    pts = np.array([[10.0, 5.5], [0.0, 5.5], [5.5, 0.0], [5.5, 10.0], [9.0, 5.5]])
+    cos = np.array([1.0, -1.0, 0.0, 0.0, 1.0])
+    sin = np.array([0.0, 0.0, -1.0, 1.0, 0.0])
+    row, col, void = mem.hit_cells(pts, cos, sin)
+    assert void.tolist() == [True, True, True, True, False]
+    assert (int(row[-1]), int(col[-1])) == (5, 9)
 
 
 @pytest.mark.xfail(
@@ -214,7 +217,7 @@ def test_segment_clipping_a_blocked_corner_is_caught():
     assert not aligned.segments_clear(start, clip)[0]
     assert aligned.segments_clear(np.array([2.0, 3.05]), beside[:1])[0]
     assert aligned.segments_clear(np.array([2.0, 3.0015]), beside[1:])[0]
-    # Samples every half cell step over the clipped corner: the unaligned memory misses it.
+    # Its samples, half a cell apart, step over the clipped corner: the unaligned memory misses it.
     assert plain.segments_clear(start, clip)[0]
     # Through the middle of the cell, and ending inside it, both see it.
     assert not aligned.segments_clear(
@@ -327,7 +330,7 @@ def test_segments_clear_agrees_with_fine_sampling(cell, inflation):
 @pytest.mark.parametrize(("res", "origin"), [(1.0, (0.0, 0.0)), (0.5, (1.0, -2.0))])
 def test_points_near_includes_the_corners_of_occupied_cells(res, origin):
     rng = np.random.default_rng(8)
-    grid = ringed_grid(rng, 24, res, origin, fill=0.15)
+    grid = random_grid(rng, 24, res, origin, fill=0.15)
     lidar = Lidar(8 * res, 2 * math.pi, 240)
     aligned = OccupancyMemory(grid.bounds, res, 0.3 * res, aligned=True)
     for pose in robot_poses(rng, grid, 10):
@@ -357,24 +360,23 @@ def test_points_near_includes_the_corners_of_occupied_cells(res, origin):
         gap = np.linalg.norm(got[None, :, :] - corners[:, None, :], axis=2).min(axis=1)
         assert gap.max() < 1e-9
         tested += len(corners)
-        # The remembered hit points are kept, and every added point is a corner of an
-        # occupied cell, each once.
+        # Besides the remembered hit points (on faces, never on vertices) there are only
+        # lattice corners, each once, each a corner of an occupied cell.
+        u = (got - o) / res
+        on_vertex = (np.abs(u - np.round(u)) < 1e-9).all(axis=1)
+        u_mem = (remembered - o) / res
+        assert not (np.abs(u_mem - np.round(u_mem)) < 1e-9).all(axis=1).any()
         assert remembered.shape[0] >= near.sum()
-        assert np.array_equal(got[: remembered.shape[0]], remembered)
-        extra = got[remembered.shape[0] :]
-        u = (extra - o) / res
-        assert (np.abs(u - np.round(u)) < 1e-9).all()
-        assert len({tuple(x) for x in np.round(u).astype(int).tolist()}) == extra.shape[0]
+        key = np.lexsort(remembered.T)
+        assert np.array_equal(got[~on_vertex][np.lexsort(got[~on_vertex].T)], remembered[key])
+        ij = np.round(u[on_vertex]).astype(int)  # corner (col j, row i): 4 cells share it
+        assert len({tuple(x) for x in ij.tolist()}) == ij.shape[0]
         owners = aligned.evidence > 0
-        ij = np.round(u).astype(int)  # corner (col j, row i) is shared by 4 cells
-        touching = np.zeros(extra.shape[0], dtype=bool)
+        touching = np.zeros(ij.shape[0], dtype=bool)
         for dr in (0, 1):
             for dc in (0, 1):
                 r, c = ij[:, 1] - dr, ij[:, 0] - dc
                 ok = (r >= 0) & (r < aligned.height) & (c >= 0) & (c < aligned.width)
                 touching[ok] |= owners[r[ok], c[ok]]
         assert touching.all()
-        # Unaligned: the remembered points and nothing else (hits lie on faces, not vertices).
-        u = (remembered - o) / res
-        assert not (np.abs(u - np.round(u)) < 1e-9).all(axis=1).any()
     assert tested > 50

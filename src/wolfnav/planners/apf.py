@@ -57,7 +57,8 @@ class APFPlanner(Planner):
     goal_distance:
         ``d_star`` (m) where the attraction turns from quadratic to conic; default ``rho0``.
     safety_margin:
-        Clearance (m) beyond the radius for the safety layer; default 0.1 x radius + 0.05.
+        Clearance (m) beyond the radius for the safety layer;
+        default 0.1 x radius + 0.05 x unit (1 m; on a map, its resolution).
     cell_size:
         Memory cell (m); default as the swarm planner.
     """

@@ -291,7 +291,8 @@ class DStarLitePlanner(Planner):
     ----------
     safety_margin:
         Clearance (m) beyond the radius: the inflation of the blocked grid is
-        ``radius + safety_margin`` and the safety layer keeps it; default 0.1 x radius + 0.05.
+        ``radius + safety_margin`` and the safety layer keeps it;
+        default 0.1 x radius + 0.05 x unit (1 m; on a map, its resolution).
     cell_size:
         Memory cell (m); default as the swarm planner (half the radius, at most 40 000 cells).
     lookahead:

@@ -180,7 +180,8 @@ class DWAPlanner(Planner):
         Most negative speed as a fraction of the top speed; 0.5 (PythonRobotics'
         ``min_speed = -0.5`` for a 1 m/s robot).
     safety_margin, cell_size:
-        As for the other baselines (0.1 x radius + 0.05; the swarm planner's cell).
+        As for the other baselines (0.1 x radius + 0.05 x unit, the unit 1 m or a map's
+        resolution; the swarm planner's cell).
     """
 
     def __init__(

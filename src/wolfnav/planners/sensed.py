@@ -62,9 +62,25 @@ def segment_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray
     return np.sqrt(np.einsum("nmk,nmk->nm", diff, diff))
 
 
+def length_unit(spec: PlannerSpec) -> float:
+    """The length (m) the planners' absolute defaults are given in: 1 m, or the map's
+    resolution on a grid world, so a map behaves the same in cells at any resolution."""
+    return 1.0 if spec.grid_resolution is None else spec.grid_resolution
+
+
+def make_tracker(spec: PlannerSpec) -> MotionTracker:
+    """The moving-obstacle tracker every planner uses, its lengths in :func:`length_unit`."""
+    unit = length_unit(spec)
+    return MotionTracker(
+        gap=0.6 * unit, max_speed=4 * spec.max_speed + 1.0 * unit, min_speed=0.15 * unit
+    )
+
+
 def default_margin(spec: PlannerSpec) -> float:
-    """The safety margin every baseline keeps by default: 0.1 x radius + 0.05 (as the swarm)."""
-    return 0.1 * spec.radius + 0.05
+    """The safety margin every planner keeps by default (m): 0.1 x radius + 0.05 x unit,
+    the unit 1 m, or the map's resolution on a grid world (so a map's margin is the same
+    in cells at any resolution)."""
+    return 0.1 * spec.radius + 0.05 * length_unit(spec)
 
 
 class SensedObstacles:
@@ -87,7 +103,7 @@ class SensedObstacles:
         self.margin = float(margin)
         self.limit = spec.radius + self.margin
         self.memory = memory_for(spec, cell_size, self.limit if inflation is None else inflation)
-        self.tracker = MotionTracker(max_speed=4 * spec.max_speed + 1.0)
+        self.tracker = make_tracker(spec)
         self.step_length = spec.max_speed * spec.dt
         self.lookahead = max(2 * spec.radius, 5 * self.step_length)
         self.points = np.empty((0, 2))

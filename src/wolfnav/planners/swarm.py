@@ -40,9 +40,14 @@ from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.geodesic import CostToGo
-from wolfnav.planners.params import non_negative, positive
-from wolfnav.planners.sensed import default_margin, memory_for, segment_distances
-from wolfnav.sensing.tracking import MotionTracker
+from wolfnav.planners.params import non_negative, optional_non_negative, positive
+from wolfnav.planners.sensed import (
+    default_margin,
+    length_unit,
+    make_tracker,
+    memory_for,
+    segment_distances,
+)
 
 INFEASIBLE = 1.0e3
 GOAL_METRICS = ("geodesic", "euclidean")
@@ -61,12 +66,15 @@ class SwarmPlanner(Planner):
     n_agents, n_iter:
         The pack size and iterations per control step; Table 1's 10 and 10 by default.
     alpha_goal, alpha_obstacle, alpha_turn:
-        The weights alpha1, alpha2, alpha3 of eq (5), per metre, metre and radian.
+        The weights alpha1, alpha2, alpha3 of eq (5), per metre, metre and radian; by
+        default 1, 0.05 u^2 and 0.05 u with u the length unit (1 m, or a map's resolution:
+        then the minimiser of eq (5) is the same in cells at any resolution).
     lookahead:
         Distance (m) of the candidate point ``p'``; default twice the robot radius, at
         least five control steps of travel.
     safety_margin:
-        Clearance (m) a move must keep from every sensed point; default 0.1 x radius + 0.05.
+        Clearance (m) a move must keep from every sensed point;
+        default 0.1 x radius + 0.05 x unit (1 m; on a map, its resolution).
     horizon:
         Seconds over which moving points are extrapolated for the feasibility test;
         default the time to drive ``lookahead`` at full speed.
@@ -87,8 +95,8 @@ class SwarmPlanner(Planner):
         n_agents: int = 10,
         n_iter: int = 10,
         alpha_goal: float = 1.0,
-        alpha_obstacle: float = 0.05,
-        alpha_turn: float = 0.05,
+        alpha_obstacle: float | None = None,
+        alpha_turn: float | None = None,
         lookahead: float | None = None,
         safety_margin: float | None = None,
         horizon: float | None = None,
@@ -115,8 +123,8 @@ class SwarmPlanner(Planner):
         self.n_agents = int(n_agents)
         self.n_iter = int(n_iter)
         self.alpha_goal = non_negative("alpha_goal", alpha_goal)
-        self.alpha_obstacle = non_negative("alpha_obstacle", alpha_obstacle)
-        self.alpha_turn = non_negative("alpha_turn", alpha_turn)
+        self.alpha_obstacle = optional_non_negative("alpha_obstacle", alpha_obstacle)
+        self.alpha_turn = optional_non_negative("alpha_turn", alpha_turn)
         self.lookahead = None if lookahead is None else positive("lookahead", lookahead)
         self.safety_margin = (
             None if safety_margin is None else non_negative("safety_margin", safety_margin)
@@ -138,7 +146,12 @@ class SwarmPlanner(Planner):
         self.memory = memory_for(spec, self.cell_size, spec.radius + self._margin)
         self.last_carrot = None
         self._horizon = self.horizon or self._lookahead / spec.max_speed
-        self.tracker = MotionTracker(max_speed=4 * spec.max_speed + 1.0)
+        self.tracker = make_tracker(spec)
+        unit = length_unit(spec)
+        self._alpha_obstacle = (
+            0.05 * unit**2 if self.alpha_obstacle is None else self.alpha_obstacle
+        )
+        self._alpha_turn = 0.05 * unit if self.alpha_turn is None else self.alpha_turn
         self.field = CostToGo(self.memory, lookahead=spec.sensor_range)
         self._best: np.ndarray | None = None
         reach = self._lookahead + spec.radius + self._margin
@@ -170,7 +183,7 @@ class SwarmPlanner(Planner):
         radius = self.spec.radius
         limit = radius + self._margin
         lookahead = self._lookahead
-        a1, a2, a3 = self.alpha_goal, self.alpha_obstacle, self.alpha_turn
+        a1, a2, a3 = self.alpha_goal, self._alpha_obstacle, self._alpha_turn
         wx, wy = float(carrot[0]) - px, float(carrot[1]) - py
 
         # Static points: a move may not bring the disc closer than ``limit``; when the

@@ -133,7 +133,8 @@ class TangentBugPlanner(Planner):
         Distance (m) from the robot's centre to the followed boundary, and the offset of
         the tangent endpoints beside an obstacle edge; default radius + margin + radius / 2.
     safety_margin:
-        Clearance (m) beyond the radius the safety layer keeps; default 0.1 x radius + 0.05.
+        Clearance (m) beyond the radius the safety layer keeps;
+        default 0.1 x radius + 0.05 x unit (1 m; on a map, its resolution).
     hysteresis:
         Rise (m) of the heuristic distance that counts as "starts increasing"; default the
         sensor's resolution at full range, ``sensor_range x beam spacing``.
