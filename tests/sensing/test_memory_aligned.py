@@ -117,17 +117,12 @@ def test_hits_on_the_map_boundary_mark_no_cell():
     assert (int(row[-1]), int(col[-1])) == (5, 9)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a memory cell of 2 map cells bins a hit on a map vertex lying on a memory face "
-    "as a face hit, into a memory cell that holds no occupied map cell",
-)
 def test_a_coarser_aligned_memory_marks_only_cells_holding_an_occupied_map_cell():
     occ = np.zeros((16, 16), dtype=bool)
     occ[[0, -1], :] = occ[:, [0, -1]] = True
     occ[2, 10] = True  # the cell [10, 11] x [2, 3]: its corner (10, 3) is hit from (12.5, 5.5)
     grid = OccupancyGrid(occ)
-    mem = OccupancyMemory(grid.bounds, 2.0, 0.3, aligned=True)
+    mem = OccupancyMemory(grid.bounds, 2.0, 0.3, aligned=True, map_cell=1.0)
     lidar = Lidar(10.0, 2 * math.pi, 8)
     scan = lidar.scan(np.array([12.5, 5.5, 0.0]), NO_CIRCLES, NO_SEGMENTS, grid=grid)
     beam = int(np.argmin(np.abs(scan.angles + 3 * math.pi / 4)))

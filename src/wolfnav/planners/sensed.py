@@ -48,7 +48,7 @@ def memory_for(spec: PlannerSpec, cell: float | None, inflation: float) -> Occup
     cell = cell or default_cell_size(spec)
     res = spec.grid_resolution
     aligned = res is not None and abs(cell / res - round(cell / res)) < 1e-9
-    return OccupancyMemory(spec.bounds, cell, inflation, aligned=aligned)
+    return OccupancyMemory(spec.bounds, cell, inflation, aligned=aligned, map_cell=res)
 
 
 def segment_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -30,8 +30,8 @@ from wolfnav.sensing.lidar import Scan
 HIT_GAIN = 3
 MISS_LOSS = 1
 EVIDENCE_CAP = 6
-# An aligned memory: a hit coordinate this close (in cells) to a whole number is on a
-# lattice line, and is moved this far (in cells) past it along the beam to be binned.
+# An aligned memory: a hit coordinate this close (in map cells) to a whole number is on a
+# lattice line of the map, and is moved this far (in map cells) past it along the beam.
 LATTICE_TOL = 1e-6
 HIT_NUDGE = 0.01
 
@@ -41,7 +41,8 @@ class OccupancyMemory:
 
     ``inflation`` is the radius (m) around an occupied cell within which a cell counts as
     blocked for the robot's centre (normally the robot radius). ``aligned`` says the world's
-    obstacles fill whole cells of this lattice (module docstring).
+    obstacles fill whole cells of a map whose lattice is this one or a refinement of it, with
+    cells of side ``map_cell`` (default ``cell``; ``cell`` must be a whole multiple of it).
     """
 
     def __init__(
@@ -51,6 +52,7 @@ class OccupancyMemory:
         inflation: float,
         *,
         aligned: bool = False,
+        map_cell: float | None = None,
     ) -> None:
         xmin, ymin, xmax, ymax = (float(b) for b in bounds)
         if not (math.isfinite(cell) and cell > 0):
@@ -63,6 +65,15 @@ class OccupancyMemory:
         self.height = max(1, math.ceil((ymax - ymin) / cell))
         self.inflation = float(inflation)
         self.aligned = bool(aligned)
+        self.map_cell = self.cell if map_cell is None else float(map_cell)
+        if self.aligned and not (
+            self.map_cell > 0
+            and abs(self.cell / self.map_cell - round(self.cell / self.map_cell)) < 1e-9
+        ):
+            raise ParameterError(
+                f"an aligned memory's cell {cell} must be a whole multiple of its map cell "
+                f"{map_cell}"
+            )
         self.evidence = np.zeros((self.height, self.width), dtype=np.int8)
         self.points = np.zeros((self.height, self.width, 2))
         self.seen_free = np.zeros((self.height, self.width), dtype=bool)
@@ -109,19 +120,20 @@ class OccupancyMemory:
         """Cells of beam hits ``points`` (n, 2) on beams of directions (cos, sin), and which
         hits say nothing of a cell (n,).
 
-        In an aligned memory a hit on a cell face (one lattice coordinate whole) belongs to
-        the cell behind the face; one on a vertex (both whole) does not say which of the
-        cells meeting there is the obstacle, and one on the outer boundary belongs to no
-        cell (the outside is wall). Otherwise a hit is in the cell holding it (clipped).
+        In an aligned memory a hit on a face of a map cell (one coordinate whole in map
+        cells) belongs to the cell behind the face; one on a vertex (both whole) does not
+        say which of the cells meeting there is the obstacle, and one on the outer boundary
+        belongs to no cell (the outside is wall). Otherwise a hit is in the cell holding it
+        (clipped).
         """
         if not self.aligned:
             row, col = self.cells(points)
             return row, col, np.zeros(points.shape[0], dtype=bool)
-        lattice = (points - self.origin) / self.cell
+        lattice = (points - self.origin) / self.map_cell
         on_line = np.abs(lattice - np.round(lattice)) < LATTICE_TOL
         step = np.stack([np.sign(cos), np.sign(sin)], axis=1)
         lattice += np.where(on_line, HIT_NUDGE * step, 0.0)
-        ij = np.floor(lattice).astype(np.intp)
+        ij = np.floor(lattice * (self.map_cell / self.cell)).astype(np.intp)
         col = np.clip(ij[:, 0], 0, self.width - 1)
         row = np.clip(ij[:, 1], 0, self.height - 1)
         void = on_line.all(axis=1) | (col != ij[:, 0]) | (row != ij[:, 1])
