@@ -113,6 +113,7 @@ class CostToGo:
         self._on_path = np.zeros(memory.height * memory.width, dtype=bool)
         self._freed = 0
         self._pending: list[np.ndarray] = []
+        self._blocker = -1
         self.recomputes = 0
         self.repairs = 0
 
@@ -255,6 +256,23 @@ class CostToGo:
                 return
         self._recompute(goal_cell)
 
+    def _goal_in_sight(self, position: np.ndarray, goal: np.ndarray) -> bool:
+        """Whether the straight line to the goal avoids blocked cells.
+
+        On an aligned memory the blocked cell found last time is tried first: while it is
+        still blocked and the line still passes through it, the answer is the same without
+        walking the whole line (hundreds of cells on a large map).
+        """
+        mem = self.memory
+        if not self.incremental:
+            return bool(mem.segments_clear(position, goal[None, :])[0])
+        cell = self._blocker
+        if cell >= 0 and mem.cells_blocked(np.array([cell]))[0]:
+            if mem.crosses_cell(position, goal, cell):
+                return False
+        self._blocker = mem.blocked_on(position, goal)
+        return self._blocker < 0
+
     def carrot(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:
         """The point ``w`` to steer at and its cost-to-go ``D(w)``; (goal, 0) in plain sight.
 
@@ -265,7 +283,7 @@ class CostToGo:
         self._freed += freed
         if self.incremental and new_blocked.size:
             self._pending.append(new_blocked)
-        if mem.segments_clear(position, goal[None, :])[0]:
+        if self._goal_in_sight(position, goal):
             return goal, 0.0
         goal_cell = self._flat(goal)
         stale = (

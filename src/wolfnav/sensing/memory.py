@@ -293,6 +293,37 @@ class OccupancyMemory:
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
 
+    def blocked_on(self, start: np.ndarray, end: np.ndarray) -> int:
+        """A blocked cell (row-major index) the segment ``start`` -> ``end`` passes through,
+        or -1 when it is clear (the test of :meth:`segments_clear`)."""
+        start = np.asarray(start, dtype=float)
+        end = np.asarray(end, dtype=float)[None, :]
+        if self.aligned:
+            row, col = self._cells_crossed(start, end)
+        else:
+            length = float(np.linalg.norm(end[0] - start))
+            n = max(2, math.ceil(length / (0.5 * self.cell)) + 1)
+            row, col = self.cells(start + np.linspace(0.0, 1.0, n)[:, None] * (end - start))
+        row, col = row.ravel(), col.ravel()
+        hit = np.flatnonzero(self._blocked[row + self._pad, col + self._pad] > 0)
+        return int(row[hit[0]] * self.width + col[hit[0]]) if hit.size else -1
+
+    def crosses_cell(self, start: np.ndarray, end: np.ndarray, flat: int) -> bool:
+        """Whether the segment ``start`` -> ``end`` passes through the interior of cell
+        ``flat`` (a slab test: then every exact test of the segment's cells finds it)."""
+        row, col = divmod(int(flat), self.width)
+        a = (np.asarray(start, dtype=float) - self.origin) / self.cell
+        d = (np.asarray(end, dtype=float) - self.origin) / self.cell - a
+        enter, leave = -math.inf, math.inf
+        for lo, ai, di in ((col, a[0], d[0]), (row, a[1], d[1])):
+            if di == 0.0:
+                if not lo < ai < lo + 1:
+                    return False
+                continue
+            t0, t1 = (lo - ai) / di, (lo + 1 - ai) / di
+            enter, leave = max(enter, min(t0, t1)), min(leave, max(t0, t1))
+        return enter < leave and enter < 1.0 and leave > 0.0
+
     def _cells_crossed(self, start: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Row and column of every cell each segment passes through, (k, m) each (rows padded
         by repeating a cell of the segment). The segment is cut where it crosses the lattice
