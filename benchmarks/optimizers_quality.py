@@ -19,13 +19,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _doc_sections import write_section
 from scipy.stats import wilcoxon
 
 from wolfnav.optim import available, make
 from wolfnav.optim.functions import get_function
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "optimizers.md"
-BEGIN, END = "<!-- quality:begin -->", "<!-- quality:end -->"
 FUNCS = ("F1", "F5", "F9", "F10")
 # GWO means reported by Mirjalili et al. (2014), Table 5 (30-D, 30 agents, 500 iterations,
 # 30 runs); second-hand values as given in the project brief.
@@ -203,20 +203,6 @@ def table(res: dict, algs: tuple[str, ...], seeds: int) -> str:
     return "\n".join(out)
 
 
-def write_section(text: str) -> None:
-    """Replace the quality section of docs/optimizers.md, keeping everything else."""
-    DOC.parent.mkdir(parents=True, exist_ok=True)
-    doc = DOC.read_text() if DOC.exists() else "# Optimizers\n"
-    block = f"{BEGIN}\n{text}\n{END}"
-    if BEGIN in doc and END in doc:
-        head, rest = doc.split(BEGIN, 1)
-        tail = rest.split(END, 1)[1]
-        doc = head + block + tail
-    else:
-        doc = doc.rstrip() + "\n\n" + block + "\n"
-    DOC.write_text(doc)
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dim", type=int, default=30)
@@ -239,7 +225,7 @@ def main() -> int:
     )
     print(text)
     if not args.no_write:
-        write_section(text)
+        write_section(DOC, "quality", text, "Optimizers")
         print(f"\nwrote the quality section of {DOC}", file=sys.stderr)
     return 0
 

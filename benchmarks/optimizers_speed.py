@@ -29,11 +29,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from _doc_sections import write_section
 
 from wolfnav.optim import available, make
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "optimizers.md"
-BEGIN, END = "<!-- speed:begin -->", "<!-- speed:end -->"
 
 
 def ours_solver(name: str, f, lo, hi, n: int, T: int, x0=None) -> Callable[[int], float]:
@@ -157,20 +157,6 @@ def fmt_t(s: float) -> str:
     return f"{s * 1e6:.0f} µs" if s < 1e-2 else f"{s * 1e3:.1f} ms"
 
 
-def write_section(text: str) -> None:
-    """Replace the speed section of docs/optimizers.md, keeping everything else."""
-    DOC.parent.mkdir(parents=True, exist_ok=True)
-    doc = DOC.read_text() if DOC.exists() else "# Optimizers\n"
-    block = f"{BEGIN}\n{text}\n{END}"
-    if BEGIN in doc and END in doc:
-        head, rest = doc.split(BEGIN, 1)
-        tail = rest.split(END, 1)[1]
-        doc = head + block + tail
-    else:
-        doc = doc.rstrip() + "\n\n" + block + "\n"
-    DOC.write_text(doc)
-
-
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--solves", type=int, default=400, help="1-D solves per optimizer")
@@ -229,7 +215,7 @@ def main() -> int:
     text = "\n".join(lines)
     print(text)
     if not args.no_write:
-        write_section(text)
+        write_section(DOC, "speed", text, "Optimizers")
         print(f"\nwrote the speed section of {DOC}", file=sys.stderr)
     return 0
 

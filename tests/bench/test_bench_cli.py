@@ -61,3 +61,28 @@ def test_errors_are_one_line_with_the_valid_names(tiny_yaml, tmp_path, capsys):
     assert "seeds" in capsys.readouterr().err
     assert main(["bench", "--summarize-only", "--out", str(tmp_path / "none")]) == 2
     assert "no results file" in capsys.readouterr().err
+
+
+def test_bench_runs_movingai_rows(tmp_path, capsys):
+    (tmp_path / "tiny.map").write_text("type octile\nheight 3\nwidth 5\nmap\n.....\n.@@@.\n.....\n")
+    scen = tmp_path / "tiny.scen"
+    scen.write_text(
+        "version 1\n"
+        "0\ttiny.map\t5\t3\t0\t0\t1\t0\t1.00000000\n"
+        "1\ttiny.map\t5\t3\t0\t0\t4\t0\t4.00000000\n"
+        "2\ttiny.map\t5\t3\t0\t1\t4\t1\t4.82842712\n"
+    )
+    out = tmp_path / "out"
+    argv = ["bench", "--scen", str(scen), "--rows", "2", "--planners", "dstar-lite"]
+    argv += ["--seeds", "1", "--out", str(out), "--no-progress", "--no-figures"]
+    assert main(argv) == 0
+    assert "2 episodes: 2 run now (0 errors)" in capsys.readouterr().out
+    records = (out / "results.jsonl").read_text().splitlines()
+    assert len(records) == 2 and all('"scen_optimal_length"' in r for r in records)
+    assert main(argv) == 0
+    assert "0 run now (0 errors), 2 already done" in capsys.readouterr().out
+
+
+def test_bench_rows_without_scen_is_a_one_line_error(tmp_path, capsys):
+    assert main(["bench", "--rows", "3", "--out", str(tmp_path)]) == 2
+    assert "add --scen" in capsys.readouterr().err
