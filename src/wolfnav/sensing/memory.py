@@ -281,32 +281,28 @@ class OccupancyMemory:
         otherwise the segment is sampled every half cell (blocked regions are inflated by
         the robot's radius, at least two cells across).
         """
-        ends = np.atleast_2d(ends)
-        if self.aligned:
-            row, col = self._cells_crossed(np.asarray(start, dtype=float), ends)
-        else:
-            length = np.linalg.norm(ends - start, axis=1)
-            n = max(2, math.ceil(float(length.max(initial=0.0)) / (0.5 * self.cell)) + 1)
-            frac = np.linspace(0.0, 1.0, n)
-            pts = start + frac[None, :, None] * (ends - start)[:, None, :]
-            row, col = self.cells(pts)
+        row, col = self._segment_cells(np.asarray(start, dtype=float), np.atleast_2d(ends))
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
 
     def blocked_on(self, start: np.ndarray, end: np.ndarray) -> int:
         """A blocked cell (row-major index) the segment ``start`` -> ``end`` passes through,
         or -1 when it is clear (the test of :meth:`segments_clear`)."""
-        start = np.asarray(start, dtype=float)
-        end = np.asarray(end, dtype=float)[None, :]
-        if self.aligned:
-            row, col = self._cells_crossed(start, end)
-        else:
-            length = float(np.linalg.norm(end[0] - start))
-            n = max(2, math.ceil(length / (0.5 * self.cell)) + 1)
-            row, col = self.cells(start + np.linspace(0.0, 1.0, n)[:, None] * (end - start))
+        row, col = self._segment_cells(
+            np.asarray(start, dtype=float), np.asarray(end, dtype=float)[None, :]
+        )
         row, col = row.ravel(), col.ravel()
         hit = np.flatnonzero(self._blocked[row + self._pad, col + self._pad] > 0)
         return int(row[hit[0]] * self.width + col[hit[0]]) if hit.size else -1
+
+    def _segment_cells(self, start: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The cells :meth:`segments_clear` tests for each segment, (k, m) rows and columns."""
+        if self.aligned:
+            return self._cells_crossed(start, ends)
+        length = np.linalg.norm(ends - start, axis=1)
+        n = max(2, math.ceil(float(length.max(initial=0.0)) / (0.5 * self.cell)) + 1)
+        frac = np.linspace(0.0, 1.0, n)
+        return self.cells(start + frac[None, :, None] * (ends - start)[:, None, :])
 
     def crosses_cell(self, start: np.ndarray, end: np.ndarray, flat: int) -> bool:
         """Whether the segment ``start`` -> ``end`` passes through the interior of cell
