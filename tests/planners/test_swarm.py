@@ -117,3 +117,33 @@ def test_decide_speed_reaches_the_goal():
     )
     m = simulate(scenario, "mgwo", seed=0, decide_speed=True).metrics
     assert m.status == "reached" and m.collisions == 0
+
+
+# A map with 1-cell corridors and a dead end: the planners' defaults are in map cells.
+CORRIDORS = [
+    "###########",
+    "#.........#",
+    "#.#######.#",
+    "#.#.....#.#",
+    "#.#.###.#.#",
+    "#...#...#.#",
+    "#####.###.#",
+    "#.........#",
+    "###########",
+]
+
+
+@pytest.mark.parametrize("resolution", [1.0, 0.25, 0.05])
+def test_swarm_planner_behaves_the_same_in_cells_at_any_map_resolution(resolution):
+    from wolfnav.world.maps import OccupancyGrid
+    from wolfnav.world.maps.scenarios import scenario_from_grid
+
+    occ = np.array([[c == "#" for c in line] for line in CORRIDORS[::-1]])
+    grid = OccupancyGrid(occ, resolution, (0.0, 0.0))
+    start = grid.center_of(7, 1)  # top-left corridor
+    goal = grid.center_of(3, 5)  # the pocket inside, reached through the bottom corridor
+    scenario = scenario_from_grid(grid, start, goal)
+    result = simulate(scenario, planner="mgwo", seed=0)
+    assert result.status == "reached"
+    assert result.metrics.collisions == 0
+    assert result.metrics.length_ratio < 2.0
