@@ -168,13 +168,13 @@ class CostToGo:
         if cut.size == 0:
             return
         # The cells below a cut edge: the components of the predecessor forest without the
-        # cut edges that do not hold the goal.
+        # cut edges that do not hold the goal (one edge per cell: to its predecessor, or to
+        # itself when it has none or its edge is cut).
         linked = pred >= 0
         linked[cut] = False
-        indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(linked, out=indptr[1:])
-        forest = csr_matrix((np.ones(int(indptr[-1])), pred[linked], indptr), shape=(n, n))
-        _, labels = connected_components(forest, directed=True, connection="weak")
+        parent = np.where(linked, pred, np.arange(n))
+        forest = csr_matrix((np.ones(n), parent, np.arange(n + 1)), shape=(n, n))
+        _, labels = connected_components(forest, directed=False)
         region = np.flatnonzero(np.isfinite(dist) & (labels != labels[goal_cell]))
         k = region.size
         # Dijkstra over the region, from a virtual source k joined to every region cell by
