@@ -375,3 +375,33 @@ def test_points_near_includes_the_corners_of_occupied_cells(res, origin):
                 touching[ok] |= owners[r[ok], c[ok]]
         assert touching.all()
     assert tested > 50
+
+
+@pytest.mark.parametrize("aligned", [True, False])
+def test_blocked_on_names_a_blocked_cell_exactly_when_segments_clear_says_blocked(aligned):
+    rng = np.random.default_rng(11)
+    mem = OccupancyMemory((0.0, 0.0, 20.0, 20.0), 1.0, 0.0, aligned=aligned)
+    cells = rng.choice(400, 60, replace=False)
+    block(mem, cells // 20, cells % 20)
+    for _ in range(300):
+        a, b = rng.uniform(0.0, 20.0, (2, 2))
+        cell = mem.blocked_on(a, b)
+        assert (cell < 0) == bool(mem.segments_clear(a, b[None, :])[0])
+        if cell >= 0:
+            assert mem.cells_blocked(np.array([cell]))[0]
+
+
+def test_crosses_cell_is_the_interior_slab_test():
+    mem = OccupancyMemory((0.0, 0.0, 10.0, 10.0), 1.0, 0.0, aligned=True)
+    cell = 3 * 10 + 4  # row 3, col 4: the square [4, 5] x [3, 4]
+    assert mem.crosses_cell(np.array([3.5, 3.5]), np.array([5.5, 3.5]), cell)
+    assert mem.crosses_cell(np.array([4.5, 3.5]), np.array([4.6, 3.6]), cell)  # inside
+    assert not mem.crosses_cell(np.array([3.5, 4.0]), np.array([5.5, 4.0]), cell)  # on an edge
+    assert not mem.crosses_cell(np.array([3.0, 3.0]), np.array([4.0, 4.0]), cell)  # a corner
+    assert not mem.crosses_cell(np.array([0.5, 0.5]), np.array([3.9, 3.5]), cell)  # stops short
+    rng = np.random.default_rng(5)
+    block(mem, np.array([3]), np.array([4]))
+    for _ in range(500):
+        a, b = rng.uniform(2.0, 7.0, (2, 2))
+        if mem.crosses_cell(a, b, cell):
+            assert not mem.segments_clear(a, b[None, :])[0]
