@@ -147,3 +147,20 @@ def test_swarm_planner_behaves_the_same_in_cells_at_any_map_resolution(resolutio
     assert result.status == "reached"
     assert result.metrics.collisions == 0
     assert result.metrics.length_ratio < 2.0
+
+
+def test_swarm_planner_drives_when_the_goal_is_over_a_kilometre_away():
+    # The cost of every move is then above the fixed infeasibility penalty of 1000.
+    scenario = scenario_from_dict(
+        {
+            "name": "long-corridor",
+            "world": {"bounds": [0, 0, 1500, 20]},
+            "robot": {"start": [5, 10], "radius": 0.5},
+            "goal": {"position": [1495, 10]},
+            "obstacles": [{"type": "rectangle", "min": [20, 0], "max": [21, 12]}],
+            "sim": {"max_steps": 400},
+        }
+    )
+    result = simulate(scenario, planner="mgwo", seed=0, oracle=False)
+    assert result.metrics.collisions == 0
+    assert result.trajectory[-1, 0] > 30.0  # past the wall, still going

@@ -15,8 +15,10 @@ Every control step has two phases.
    the robot radius), and ``turn`` the heading change. The paper's ``alpha3 * theta``
    (eq 6) is read as this turning penalty, which is what its text says it is for. A move
    whose swept disc comes within ``safety_margin`` of a remembered static point, or of a
-   moving point at its predicted position, is infeasible: it costs ``INFEASIBLE`` plus its
-   violation, so the pack is still pulled towards feasibility.
+   moving point at its predicted position, is infeasible: it costs a penalty plus its cost
+   and violation, so the pack is still pulled towards feasibility. The penalty is
+   ``INFEASIBLE`` (1000), or twice the largest cost a feasible move can have when that is
+   more (a cost-to-go over a thousand metres, on a large map).
 
    ``G`` is the straight-line distance to the target (``goal_metric="euclidean"``, eq 3,
    the paper as written: a potential field with local minima) or the cost-to-go over
@@ -185,6 +187,11 @@ class SwarmPlanner(Planner):
         lookahead = self._lookahead
         a1, a2, a3 = self.alpha_goal, self._alpha_obstacle, self._alpha_turn
         wx, wy = float(carrot[0]) - px, float(carrot[1]) - py
+        # No feasible move costs more than this (goal term at the look-ahead's far end, a
+        # half-turn, the clearance floor): infeasible ones cost more than that.
+        bound = a1 * (math.hypot(wx, wy) + lookahead + carrot_cost) + a3 * math.pi + a2 * 1e3
+        penalty = INFEASIBLE if bound < INFEASIBLE else 2.0 * bound
+        self._infeasible = penalty
 
         # Static points: a move may not bring the disc closer than ``limit``; when the
         # robot is already closer (a wall seen late), it may not get any closer.
@@ -241,7 +248,7 @@ class SwarmPlanner(Planner):
                 clear2 = np.minimum(clear2, d2)
             if has_static or mrel_t is not None:
                 total += a2 / (np.maximum(np.sqrt(clear2), floor) - radius)
-                total = np.where(violation > 0, INFEASIBLE + total + 100.0 * violation, total)
+                total = np.where(violation > 0, penalty + total + 100.0 * violation, total)
             return total
 
         return cost
@@ -297,7 +304,7 @@ class SwarmPlanner(Planner):
             rng=self.rng,
             x0=x0,
         )
-        if res.fun < INFEASIBLE:
+        if res.fun < self._infeasible:
             self._best = np.asarray(res.x, dtype=float)
             phi = float(res.x[0])
             factor = float(res.x[1]) if self.decide_speed else 1.0
@@ -342,7 +349,7 @@ class SwarmPlanner(Planner):
             x = np.column_stack([headings, np.full(headings.size, factor)])
             costs = f(x)
             best = int(np.argmin(costs))
-            if costs[best] < INFEASIBLE:
+            if costs[best] < self._infeasible:
                 return self._command(pose, float(headings[best]), factor, static_pts)
         points = np.concatenate([static_pts, moving_pts]) if moving_pts.size else static_pts
         if points.shape[0]:
