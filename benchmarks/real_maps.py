@@ -125,9 +125,20 @@ def main(argv: list[str] | None = None) -> int:
         )
         what = RUNS.get(folder.name, "")
         total = sum(r.get("wall_s") or 0.0 for r in records)
+        rows: dict[tuple[str, str], int] = defaultdict(int)
+        for r in records:
+            rows[(_map(r["scenario"]), r["planner"])] += 1
+        full = max(rows.values())
+        short = ", ".join(f"{m} {p} {k}" for (m, p), k in sorted(rows.items()) if k < full)
+        unfinished = (
+            f" **Not finished:** rows done of {full}: {short} (the shortest rows first; the "
+            "same command resumes the run)."
+            if short
+            else ""
+        )
         parts.append(
             f"### `{rel}`\n\n{what}{'; ' if what else ''}{len(records)} episodes, "
-            f"{total / 60:.0f} min of episode time in all.\n\n{table(records)}"
+            f"{total / 60:.0f} min of episode time in all.{unfinished}\n\n{table(records)}"
         )
     write_section(args.out, "results", "\n\n".join(parts), "Real maps")
     print(f"wrote {args.out}")
