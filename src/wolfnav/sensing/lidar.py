@@ -266,6 +266,20 @@ def _directions(angles: NDArray) -> NDArray[np.float64]:
     return dirs
 
 
+def _ray_inputs(
+    origin: ArrayLike, angles: ArrayLike, max_range: float
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """The origin, beam angles and range of a public ray cast, checked."""
+    o = np.asarray(origin, dtype=np.float64)
+    if o.shape != (2,) or not _all_finite(o):
+        raise ParameterError(f"origin must be a finite (x, y) pair, got {origin!r}")
+    a = np.asarray(angles, dtype=np.float64)
+    if a.ndim != 1 or not _all_finite(a):
+        raise ParameterError("angles must be a finite 1-D array")
+    r = _max_range(max_range)
+    return o, a, r
+
+
 def cast_rays(
     origin: ArrayLike,
     angles: ArrayLike,
@@ -280,13 +294,7 @@ def cast_rays(
     ``max_range``. An origin inside or on a circle, or on a segment, is a robot in
     collision: every beam returns 0. Tolerances are those of the module docstring.
     """
-    o = np.asarray(origin, dtype=np.float64)
-    if o.shape != (2,) or not _all_finite(o):
-        raise ParameterError(f"origin must be a finite (x, y) pair, got {origin!r}")
-    a = np.asarray(angles, dtype=np.float64)
-    if a.ndim != 1 or not _all_finite(a):
-        raise ParameterError("angles must be a finite 1-D array")
-    r = _max_range(max_range)
+    o, a, r = _ray_inputs(origin, angles, max_range)
     return _cast(o, _directions(a), r, _circles_array(circles), _obstacles(segments, 4, "segments"))
 
 
@@ -398,13 +406,7 @@ def cast_rays_grid(
     """
     if not isinstance(grid, OccupancyGrid):
         raise ParameterError(f"grid must be an OccupancyGrid, got {type(grid).__name__}")
-    o = np.asarray(origin, dtype=np.float64)
-    if o.shape != (2,) or not _all_finite(o):
-        raise ParameterError(f"origin must be a finite (x, y) pair, got {origin!r}")
-    a = np.asarray(angles, dtype=np.float64)
-    if a.ndim != 1 or not _all_finite(a):
-        raise ParameterError("angles must be a finite 1-D array")
-    r = _max_range(max_range)
+    o, a, r = _ray_inputs(origin, angles, max_range)
     return _cast_grid(o, _directions(a)[:2], r, grid)
 
 
