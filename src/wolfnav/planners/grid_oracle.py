@@ -66,7 +66,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import shapely
@@ -884,6 +884,28 @@ class GridAnyAngle:
             return np.ones(owner.size, dtype=bool)
         return _tangent(d, cone[owner])
 
+    def _candidates(
+        self,
+        cone: NDArray | None,
+        dirs: _Directions | None,
+        owner: NDArray,
+        d: NDArray,
+        shape_test: Callable[[NDArray, NDArray], NDArray],
+        shape: NDArray,
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """Which candidates (offsets ``d`` from their owners' origins) pass the cone, their
+        own test (``shape_test(d, shape)``, e.g. grazing or tangent), a non-zero length and,
+        with ``dirs``, its accepted directions; and which of them lie inside its open
+        sectors."""
+        keep = self._cone(cone, owner, d)
+        keep[keep] = shape_test(d[keep], shape[keep])
+        keep &= np.abs(d).sum(axis=1) > 1e-9
+        inside = np.zeros(owner.size, dtype=bool)
+        if dirs is not None:
+            keep[keep] = dirs.accept(owner[keep], np.arctan2(d[keep, 1], d[keep, 0]))
+            inside[keep] = dirs.inside_open(owner[keep], np.arctan2(d[keep, 1], d[keep, 0]))
+        return keep, inside
+
     def _border_points(self, owner: NDArray, win: NDArray) -> tuple[NDArray, NDArray]:
         """Window corners and border lattice points where an obstacle edge meets the border.
 
@@ -956,13 +978,9 @@ class GridAnyAngle:
                 c_own, c_id = self._lookup(self._corner_lookup, w + 1, r_own, rects, lo, hi)
 
             d = self._corner_xy[c_id] - origins[c_own]
-            keep = self._cone(cone, c_own, d)
-            keep[keep] = _grazing(d[keep], self._corner_sign[c_id[keep]])
-            keep &= np.abs(d).sum(axis=1) > 1e-9
-            c_inside = np.zeros(c_own.size, dtype=bool)
-            if dirs is not None:
-                keep[keep] = dirs.accept(c_own[keep], np.arctan2(d[keep, 1], d[keep, 0]))
-                c_inside[keep] = dirs.inside_open(c_own[keep], np.arctan2(d[keep, 1], d[keep, 0]))
+            keep, c_inside = self._candidates(
+                cone, dirs, c_own, d, _grazing, self._corner_sign[c_id]
+            )
             c_own, c_id, d, c_inside = c_own[keep], c_id[keep], d[keep], c_inside[keep]
             if not arc:
                 seen = self._seen(origins, c_own, self._corner_xy[c_id], c_inside, prev)
@@ -980,15 +998,9 @@ class GridAnyAngle:
                     n_own, n_id = self._lookup(self._node_lookup, w, r_own, rects, lo, hi)
 
                 dn = self._node_xy[n_id] - origins[n_own]
-                keep = self._cone(cone, n_own, dn)
-                keep[keep] = _tangent(dn[keep], self._node_arms[n_id[keep]])
-                keep &= np.abs(dn).sum(axis=1) > 1e-9
-                n_inside = np.zeros(n_own.size, dtype=bool)
-                if dirs is not None:
-                    keep[keep] = dirs.accept(n_own[keep], np.arctan2(dn[keep, 1], dn[keep, 0]))
-                    n_inside[keep] = dirs.inside_open(
-                        n_own[keep], np.arctan2(dn[keep, 1], dn[keep, 0])
-                    )
+                keep, n_inside = self._candidates(
+                    cone, dirs, n_own, dn, _tangent, self._node_arms[n_id]
+                )
                 n_own, n_id, dn, n_inside = n_own[keep], n_id[keep], dn[keep], n_inside[keep]
                 target = self._node_xy[n_id]
                 # One line-of-sight pass for the corners and the nodes of the ring.
