@@ -118,8 +118,8 @@ class CostToGo:
         self.repairs = 0
 
     def _flat(self, point: np.ndarray) -> int:
-        row, col = self.memory.cells(point)
-        return int(row) * self.memory.width + int(col)
+        row, col = self.memory.cell_of(point)
+        return row * self.memory.width + col
 
     def _free(self, goal_cell: int) -> np.ndarray:
         free = ~self.memory.blocked
@@ -214,8 +214,9 @@ class CostToGo:
         chain = [start]
         pred = self.pred
         node = start
+        item = pred.item
         for _ in range(limit):
-            node = int(pred[node])
+            node = item(node)
             if node < 0:
                 break
             chain.append(node)
@@ -267,7 +268,7 @@ class CostToGo:
         if not self.incremental:
             return bool(mem.segments_clear(position, goal[None, :])[0])
         cell = self._blocker
-        if cell >= 0 and mem.cells_blocked(np.array([cell]))[0]:
+        if cell >= 0 and mem.cell_blocked(cell):
             if mem.crosses_cell(position, goal, cell):
                 return False
         self._blocker = mem.blocked_on(position, goal)

@@ -271,9 +271,7 @@ class SwarmPlanner(Planner):
         # (where corners matter), so both are used for the clearance test.
         scan = obs.scan
         close = tracked.static & (scan.ranges <= self._reach)
-        scan_pts = scan.origin + scan.ranges[close, None] * np.stack(
-            [np.cos(scan.angles[close]), np.sin(scan.angles[close])], axis=1
-        )
+        scan_pts = scan.points()[close[scan.hits]]
         static_pts = np.concatenate([self.memory.points_near(p, self._reach), scan_pts])
         near = np.einsum("ij,ij->i", static_pts - p, static_pts - p) <= self._reach**2
         static_pts = static_pts[near]

@@ -40,19 +40,12 @@ from wolfnav.planners.params import optional_non_negative, optional_positive
 from wolfnav.planners.sensed import SensedObstacles, default_margin
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
+from wolfnav.sensing.tracking import cluster_hits
 
 __all__ = ["TangentBugPlanner", "discontinuities", "followed_run"]
 
 MOTION_TO_GOAL = "motion-to-goal"
 BOUNDARY_FOLLOWING = "boundary-following"
-
-
-def _full_circle(scan: Scan) -> bool:
-    n = scan.angles.size
-    if n < 2:
-        return False
-    spacing = abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
-    return spacing * n >= 2 * math.pi - 1e-6
 
 
 def discontinuities(
@@ -72,7 +65,7 @@ def discontinuities(
     n = ranges.size
     if n < 2:
         return np.empty((0, 2)), np.empty(0)
-    a = np.arange(n if _full_circle(scan) else n - 1)
+    a = np.arange(n if scan.full_circle else n - 1)
     b = (a + 1) % n
     mixed = hits[a] != hits[b]
     both = hits[a] & hits[b] & (np.abs(ranges[a] - ranges[b]) > jump)
@@ -103,23 +96,9 @@ def discontinuities(
 def followed_run(scan: Scan, gap: float) -> np.ndarray:
     """Beam indices of the run of neighbouring hits around the nearest hit (the obstacle
     being followed): consecutive hits closer than ``gap`` to each other belong together."""
-    beams = np.flatnonzero(scan.hits)
+    beams, labels = cluster_hits(scan, gap)
     if beams.size == 0:
         return beams
-    pts = scan.points()
-    n = scan.ranges.size
-    step = np.diff(beams)
-    apart = np.linalg.norm(np.diff(pts, axis=0), axis=1) > gap
-    breaks = (step > 1) | apart
-    labels = np.concatenate([[0], np.cumsum(breaks)])
-    if (
-        _full_circle(scan)
-        and labels[-1] > 0
-        and beams[0] == 0
-        and beams[-1] == n - 1
-        and np.linalg.norm(pts[0] - pts[-1]) <= gap
-    ):
-        labels[labels == labels[-1]] = 0
     nearest = int(np.argmin(scan.ranges[beams]))
     return beams[labels == labels[nearest]]
 

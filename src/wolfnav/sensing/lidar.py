@@ -56,6 +56,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -427,14 +428,38 @@ class Scan:
         for arr in (self.origin, self.angles, self.ranges, self.hits):
             arr.setflags(write=False)
 
-    def points(self) -> NDArray[np.float64]:
-        """World coordinates (h, 2) of the hit points, in beam order."""
-        a = self.angles[self.hits]
+    @cached_property
+    def full_circle(self) -> bool:
+        """Whether the beams are evenly spread over the whole circle (the last beside the first)."""
+        n = self.angles.shape[0]
+        if n < 2:
+            return False
+        spacing = abs(math.remainder(float(self.angles[1] - self.angles[0]), 2 * math.pi))
+        return spacing * n >= 2 * math.pi - 1e-6
+
+    @cached_property
+    def directions(self) -> NDArray[np.float64]:
+        """(2, b): cosine and sine of every beam's angle (computed once, read-only)."""
+        dirs = np.empty((2, self.angles.shape[0]))
+        np.cos(self.angles, out=dirs[0])
+        np.sin(self.angles, out=dirs[1])
+        dirs.setflags(write=False)
+        return dirs
+
+    @cached_property
+    def _points(self) -> NDArray[np.float64]:
+        cos, sin = self.directions
         rng = self.ranges[self.hits]
-        out = np.empty((a.shape[0], 2))
-        out[:, 0] = self.origin[0] + rng * np.cos(a)
-        out[:, 1] = self.origin[1] + rng * np.sin(a)
+        out = np.empty((rng.shape[0], 2))
+        out[:, 0] = self.origin[0] + rng * cos[self.hits]
+        out[:, 1] = self.origin[1] + rng * sin[self.hits]
+        out.setflags(write=False)
         return out
+
+    def points(self) -> NDArray[np.float64]:
+        """World coordinates (h, 2) of the hit points, in beam order (computed once,
+        read-only: every consumer of a scan shares them)."""
+        return self._points
 
 
 class Lidar:

@@ -88,6 +88,8 @@ class OccupancyMemory:
         self.newly_blocked: list[np.ndarray] = []
         self._step_cache = np.empty(0)
         self.newly_freed = 0
+        self._last_scan: Scan | None = None
+        self._last_cells: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property
     def blocked(self) -> np.ndarray:
@@ -110,9 +112,23 @@ class OccupancyMemory:
     def cells(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Row and column indices of the cells holding ``points`` (n, 2), clipped to the grid."""
         ij = np.floor((points - self.origin) / self.cell).astype(np.intp)
-        col = np.clip(ij[..., 0], 0, self.width - 1)
-        row = np.clip(ij[..., 1], 0, self.height - 1)
+        col = np.minimum(np.maximum(ij[..., 0], 0), self.width - 1)
+        row = np.minimum(np.maximum(ij[..., 1], 0), self.height - 1)
         return row, col
+
+    def cell_of(self, point: np.ndarray) -> tuple[int, int]:
+        """Row and column of the cell holding one point, clipped (:meth:`cells` in plain
+        floats, for the many single-point lookups of a control step)."""
+        x, y = point[0], point[1]
+        ox, oy = self.origin.tolist()
+        col = math.floor((float(x) - ox) / self.cell)
+        row = math.floor((float(y) - oy) / self.cell)
+        return min(max(row, 0), self.height - 1), min(max(col, 0), self.width - 1)
+
+    def cell_blocked(self, flat: int) -> bool:
+        """Whether the cell with row-major index ``flat`` is blocked."""
+        row, col = divmod(flat, self.width)
+        return bool(self._blocked[row + self._pad, col + self._pad] > 0)
 
     def hit_cells(
         self, points: np.ndarray, cos: np.ndarray, sin: np.ndarray
@@ -130,18 +146,35 @@ class OccupancyMemory:
             row, col = self.cells(points)
             return row, col, np.zeros(points.shape[0], dtype=bool)
         lattice = (points - self.origin) / self.map_cell
-        on_line = np.abs(lattice - np.round(lattice)) < LATTICE_TOL
-        step = np.stack([np.sign(cos), np.sign(sin)], axis=1)
-        lattice += np.where(on_line, HIT_NUDGE * step, 0.0)
+        on_line = np.abs(lattice - np.rint(lattice)) < LATTICE_TOL
+        step = np.empty_like(lattice)
+        np.sign(cos, out=step[:, 0])
+        np.sign(sin, out=step[:, 1])
+        step *= HIT_NUDGE
+        lattice += np.where(on_line, step, 0.0)
         ij = np.floor(lattice * (self.map_cell / self.cell)).astype(np.intp)
-        col = np.clip(ij[:, 0], 0, self.width - 1)
-        row = np.clip(ij[:, 1], 0, self.height - 1)
-        void = on_line.all(axis=1) | (col != ij[:, 0]) | (row != ij[:, 1])
+        col = np.minimum(np.maximum(ij[:, 0], 0), self.width - 1)
+        row = np.minimum(np.maximum(ij[:, 1], 0), self.height - 1)
+        void = (on_line[:, 0] & on_line[:, 1]) | (col != ij[:, 0]) | (row != ij[:, 1])
         return row, col, void
+
+    def scan_hit_cells(self, scan: Scan) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`hit_cells` of every hit of ``scan`` (in beam order), kept for the last scan:
+        the tracker and :meth:`update` both need them."""
+        if scan is not self._last_scan:
+            cos, sin = scan.directions
+            self._last_cells = self.hit_cells(scan.points(), cos[scan.hits], sin[scan.hits])
+            self._last_scan = scan
+        return self._last_cells  # type: ignore[return-value]
 
     def centers(self, row: np.ndarray, col: np.ndarray) -> np.ndarray:
         """World coordinates of cell centres."""
-        return self.origin + (np.stack([col, row], axis=-1) + 0.5) * self.cell
+        xy = np.empty((*np.shape(col), 2))
+        xy[..., 0] = col
+        xy[..., 1] = row
+        xy += 0.5
+        xy *= self.cell
+        return np.add(self.origin, xy, out=xy)
 
     def update(self, scan: Scan, keep: np.ndarray | None = None) -> None:
         """Fold one scan into the grid.
@@ -151,7 +184,7 @@ class OccupancyMemory:
         """
         ranges = scan.ranges
         hits = scan.hits
-        cos, sin = np.cos(scan.angles), np.sin(scan.angles)
+        cos, sin = scan.directions
         ox, oy = float(scan.origin[0]), float(scan.origin[1])
         inv = 1.0 / self.cell
         steps = self._steps(scan.max_range)
@@ -162,16 +195,14 @@ class OccupancyMemory:
         k = steps[sample]
         col = ((ox - self.origin[0]) * inv + k * cos[beam]).astype(np.intp)
         row = ((oy - self.origin[1]) * inv + k * sin[beam]).astype(np.intp)
-        np.clip(col, 0, self.width - 1, out=col)
-        np.clip(row, 0, self.height - 1, out=row)
+        np.minimum(np.maximum(col, 0, out=col), self.width - 1, out=col)
+        np.minimum(np.maximum(row, 0, out=row), self.height - 1, out=row)
         miss = row * self.width + col
         limit *= self.cell
 
-        hit_x = ox + ranges[hits] * cos[hits]
-        hit_y = oy + ranges[hits] * sin[hits]
-        hit_points = np.stack([hit_x, hit_y], axis=1)
+        hit_points = scan.points()
         keep_hits = None if keep is None else keep[hits]
-        r_hit, c_hit, void = self.hit_cells(hit_points, cos[hits], sin[hits])
+        r_hit, c_hit, void = self.scan_hit_cells(scan)
         if void.any():
             keep_hits = ~void if keep_hits is None else keep_hits & ~void
         hit = r_hit * self.width + c_hit
@@ -200,7 +231,7 @@ class OccupancyMemory:
                 if ranges.size > 1
                 else 0.0
             )
-            tol = np.clip(0.5 * spacing * ahead, 0.25 * self.cell, 0.5 * self.cell)
+            tol = np.minimum(np.maximum(0.5 * spacing * ahead, 0.25 * self.cell), 0.5 * self.cell)
             cand = np.unique(cand[(perp < tol) & (ahead < limit[b])])
             if cand.size:
                 ev[cand] = np.maximum(ev[cand] - MISS_LOSS, 0)
@@ -211,8 +242,11 @@ class OccupancyMemory:
         ev[hit] = np.minimum(before_hit + HIT_GAIN, EVIDENCE_CAP)
         self.points.reshape(-1, 2)[hit] = hit_points
         fresh = before_hit == 0
-        added, first = np.unique(hit[fresh], return_index=True)
-        self.appeared.ravel()[added] = seen_before_hit[fresh][first]
+        if fresh.any():
+            added, first = np.unique(hit[fresh], return_index=True)
+            self.appeared.ravel()[added] = seen_before_hit[fresh][first]
+        else:
+            added = hit[fresh]
         freed = freed[ev[freed] == 0]
         if added.size:
             self._stamp_cells(added, +1)
@@ -253,21 +287,29 @@ class OccupancyMemory:
         """Remembered obstacle points around ``center``: those of the cells within
         ``radius`` (plus a cell), and for an aligned memory the corners of those cells, (k, 2)."""
         reach = math.ceil(radius / self.cell) + 1
-        row, col = self.cells(np.asarray(center, dtype=float))
-        r0, r1 = max(0, int(row) - reach), min(self.height, int(row) + reach + 1)
-        c0, c1 = max(0, int(col) - reach), min(self.width, int(col) + reach + 1)
+        row, col = self.cell_of(center)
+        r0, r1 = max(0, row - reach), min(self.height, row + reach + 1)
+        c0, c1 = max(0, col - reach), min(self.width, col + reach + 1)
         window = self.evidence[r0:r1, c0:c1] > 0
         points = self.points[r0:r1, c0:c1][window]
         if not self.aligned or points.shape[0] == 0:
             return points
-        rr, cc = np.nonzero(window)
-        # Corner (i, j) of the lattice, i rows and j columns from the window's lower left.
-        corners = np.unique(
-            np.concatenate([(rr + dr) * (c1 - c0 + 1) + cc + dc for dr in (0, 1) for dc in (0, 1)])
-        )
-        i, j = np.divmod(corners, c1 - c0 + 1)
-        xy = self.origin + np.stack([j + c0, i + r0], axis=1) * self.cell
-        return np.concatenate([points, xy])
+        # Lattice corner (i, j), i rows and j columns from the window's lower left, is a
+        # corner of an occupied cell; listed in row-major order.
+        corner = np.zeros((r1 - r0 + 1, c1 - c0 + 1), dtype=bool)
+        corner[:-1, :-1] = window
+        corner[1:, :-1] |= window
+        corner[:-1, 1:] |= window
+        corner[1:, 1:] |= window
+        i, j = np.nonzero(corner)
+        out = np.empty((points.shape[0] + i.shape[0], 2))
+        out[: points.shape[0]] = points
+        xy = out[points.shape[0] :]
+        xy[:, 0] = j + c0
+        xy[:, 1] = i + r0
+        xy *= self.cell
+        xy += self.origin
+        return out
 
     def occupied_points(self) -> np.ndarray:
         """Every remembered obstacle point, (k, 2)."""
@@ -308,10 +350,12 @@ class OccupancyMemory:
         """Whether the segment ``start`` -> ``end`` passes through the interior of cell
         ``flat`` (a slab test: then every exact test of the segment's cells finds it)."""
         row, col = divmod(int(flat), self.width)
-        a = (np.asarray(start, dtype=float) - self.origin) / self.cell
-        d = (np.asarray(end, dtype=float) - self.origin) / self.cell - a
+        ox, oy = self.origin.tolist()
+        ax, ay = (float(start[0]) - ox) / self.cell, (float(start[1]) - oy) / self.cell
+        dx = (float(end[0]) - ox) / self.cell - ax
+        dy = (float(end[1]) - oy) / self.cell - ay
         enter, leave = -math.inf, math.inf
-        for lo, ai, di in ((col, a[0], d[0]), (row, a[1], d[1])):
+        for lo, ai, di in ((col, ax, dx), (row, ay, dy)):
             if di == 0.0:
                 if not lo < ai < lo + 1:
                     return False
@@ -338,9 +382,11 @@ class OccupancyMemory:
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = (lines - a[axis]) / d[:, axis, None]
             pieces.append(np.where(k[None, :] <= count[:, None], t, 1.0))
-        t = np.sort(np.clip(np.concatenate(pieces, axis=1), 0.0, 1.0), axis=1)
+        t = np.concatenate(pieces, axis=1)
+        np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+        t.sort(axis=1)
         mid = 0.5 * (t[:, 1:] + t[:, :-1])
         pts = a + mid[:, :, None] * d[:, None, :]
-        col = np.clip(np.floor(pts[..., 0]).astype(np.intp), 0, self.width - 1)
-        row = np.clip(np.floor(pts[..., 1]).astype(np.intp), 0, self.height - 1)
+        col = np.minimum(np.maximum(np.floor(pts[..., 0]).astype(np.intp), 0), self.width - 1)
+        row = np.minimum(np.maximum(np.floor(pts[..., 1]).astype(np.intp), 0), self.height - 1)
         return row, col

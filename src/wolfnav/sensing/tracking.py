@@ -62,63 +62,42 @@ class MotionTracker:
     def update(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
         """Classify the hits of ``scan`` (before it is folded into ``memory``)."""
         static = scan.hits.copy()
-        beams = np.flatnonzero(scan.hits)
+        beams, labels = cluster_hits(scan, self.gap)
         if beams.size == 0:
             self.reset()
             self._time = time
             return TrackedScan(static, np.empty((0, 2)), np.empty((0, 2)))
-        points = scan.origin + scan.ranges[beams, None] * np.stack(
-            [np.cos(scan.angles[beams]), np.sin(scan.angles[beams])], axis=1
-        )
-        jump = np.linalg.norm(np.diff(points, axis=0), axis=1) > self.gap
-        breaks = (np.diff(beams) > 1) | jump
-        labels = np.concatenate([[0], np.cumsum(breaks)])
-        n_beams = scan.ranges.size
-        spacing = abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
-        full_circle = n_beams > 1 and spacing * n_beams >= 2 * math.pi - 1e-6
-        if (
-            full_circle
-            and labels[-1] > 0
-            and beams[0] == 0
-            and beams[-1] == n_beams - 1
-            and np.linalg.norm(points[0] - points[-1]) <= self.gap
-        ):
-            labels[labels == labels[-1]] = 0
-            labels = np.unique(labels, return_inverse=True)[1]
+        points = scan.points()
         n_clusters = int(labels.max()) + 1
 
-        angles = scan.angles[beams]
-        row, col, void = memory.hit_cells(points, np.cos(angles), np.sin(angles))
+        row, col, void = memory.scan_hit_cells(scan)
         suspicious = ~void & (
             memory.appeared[row, col]
             | (memory.seen_free[row, col] & (memory.evidence[row, col] == 0))
         )
         count = np.bincount(labels, minlength=n_clusters)
         frac = np.bincount(labels, weights=suspicious, minlength=n_clusters) / count
-        centroids = (
-            np.stack(
-                [
-                    np.bincount(labels, weights=points[:, 0], minlength=n_clusters),
-                    np.bincount(labels, weights=points[:, 1], minlength=n_clusters),
-                ],
-                axis=1,
-            )
-            / count[:, None]
-        )
+        centroids = np.empty((n_clusters, 2))
+        centroids[:, 0] = np.bincount(labels, weights=points[:, 0], minlength=n_clusters)
+        centroids[:, 1] = np.bincount(labels, weights=points[:, 1], minlength=n_clusters)
+        centroids /= count[:, None]
 
         velocities = np.zeros((n_clusters, 2))
         was_moving = np.zeros(n_clusters, dtype=bool)
         dt = None if self._time is None else time - self._time
         if dt is not None and dt > 0 and self._centroids.shape[0]:
             predicted = self._centroids + self._velocities * dt
-            dist = np.linalg.norm(centroids[:, None, :] - predicted[None, :, :], axis=2)
+            dx = centroids[:, 0, None] - predicted[None, :, 0]
+            dy = centroids[:, 1, None] - predicted[None, :, 1]
+            dist = np.sqrt(dx * dx + dy * dy)
             nearest = dist.argmin(axis=1)
             matched = dist[np.arange(n_clusters), nearest] <= self.max_speed * dt + self.gap
             raw = (centroids - self._centroids[nearest]) / dt
             blended = self.smoothing * raw + (1 - self.smoothing) * self._velocities[nearest]
             velocities[matched] = blended[matched]
             was_moving[matched] = self._moving[nearest][matched]
-        speed = np.linalg.norm(velocities, axis=1)
+        vx, vy = velocities[:, 0], velocities[:, 1]
+        speed = np.sqrt(vx * vx + vy * vy)
         moving = ((frac >= 0.5) | was_moving) & (speed >= self.min_speed)
 
         self._centroids = centroids
@@ -128,3 +107,32 @@ class MotionTracker:
         moving_hit = moving[labels]
         static[beams[moving_hit]] = False
         return TrackedScan(static, points[moving_hit], velocities[labels[moving_hit]])
+
+
+def cluster_hits(scan: Scan, gap: float) -> tuple[np.ndarray, np.ndarray]:
+    """The hit beams of ``scan`` and their cluster labels ``0 .. k-1`` (in beam order).
+
+    A cluster is a run of neighbouring beams whose hit points are at most ``gap`` apart; on
+    a full circle the run through the last beam continues into the first.
+    """
+    beams = np.flatnonzero(scan.hits)
+    if beams.size == 0:
+        return beams, beams
+    points = scan.points()
+    step = np.diff(points, axis=0)
+    dx, dy = step[:, 0], step[:, 1]
+    breaks = (np.diff(beams) > 1) | (np.sqrt(dx * dx + dy * dy) > gap)
+    labels = np.empty(beams.size, dtype=np.intp)
+    labels[0] = 0
+    np.cumsum(breaks, out=labels[1:])
+    last = labels[-1]
+    if (
+        last > 0
+        and scan.full_circle
+        and beams[0] == 0
+        and beams[-1] == scan.ranges.size - 1
+        and math.dist(points[0], points[-1]) <= gap
+    ):
+        # The labels left are 0 .. last - 1, still contiguous.
+        labels[labels == last] = 0
+    return beams, labels
