@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import wolfnav
-from wolfnav.planners import make
+from wolfnav.planners import geodesic, make
 from wolfnav.planners.geodesic import CostToGo, GridGraph
 from wolfnav.sensing.lidar import Lidar
 from wolfnav.sensing.memory import OccupancyMemory
@@ -105,6 +105,26 @@ def test_random_blocks_repaired_exactly(inflation):
     # The blocks did disconnect some free cells by now: inf where the fresh field is inf.
     free = ~field.memory.blocked
     assert (~np.isfinite(field.dist.reshape(size, size)) & free).any()
+
+
+def test_walking_the_subtrees_and_labelling_the_forest_repair_alike(monkeypatch):
+    """A repair finds its region by walking down the tree (small regions) or by labelling
+    the whole forest (past ``WALK_LEVELS`` levels): the field comes out the same, bit for bit."""
+    fields = []
+    for levels in (0, 2, geodesic.WALK_LEVELS):
+        monkeypatch.setattr(geodesic, "WALK_LEVELS", levels)
+        rng = np.random.default_rng(5)
+        size, goal = 40, 9 * 40 + 31
+        field = fresh_field(size, 1.0, goal)
+        for count in (1, 3, 10, 25, 60, 120):
+            cells = rng.choice(size * size, count, replace=False)
+            block(field.memory, cells[cells != goal])
+            repair(field, goal)
+        assert_exact(field, goal)
+        fields.append(field)
+    for field in fields[1:]:
+        assert np.array_equal(field.dist, fields[0].dist)
+        assert np.array_equal(field.pred, fields[0].pred)
 
 
 def test_a_block_beside_a_diagonal_tree_edge_makes_it_illegal():

@@ -49,6 +49,9 @@ _NEIGHBOURS = (
 _DR = np.array([n[0] for n in _NEIGHBOURS])
 _DC = np.array([n[1] for n in _NEIGHBOURS])
 _WEIGHTS = np.array([n[2] for n in _NEIGHBOURS])
+# A repair walks the subtrees below its cut edges down at most this many levels before it
+# labels the whole forest instead (see CostToGo._subtrees).
+WALK_LEVELS = 64
 
 
 class GridGraph:
@@ -150,9 +153,7 @@ class CostToGo:
         """Make the field exact again after cells were blocked (module docstring)."""
         mem = self.memory
         h, w = mem.height, mem.width
-        n = h * w
         dist, pred = self.dist, self.pred
-        free = self._free(goal_cell)
         roots = np.unique(np.concatenate(self._pending))
         self._pending = []
         self._on_path[:] = False
@@ -164,18 +165,10 @@ class CostToGo:
         inside = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
         cand = np.unique(rr[inside] * w + cc[inside])
         cand = cand[pred[cand] >= 0]
-        cut = cand[~self._edges_ok(free, cand, pred[cand])]
+        cut = cand[~self._edges_ok(None, cand, pred[cand])]
         if cut.size == 0:
             return
-        # The cells below a cut edge: the components of the predecessor forest without the
-        # cut edges that do not hold the goal (one edge per cell: to its predecessor, or to
-        # itself when it has none or its edge is cut).
-        linked = pred >= 0
-        linked[cut] = False
-        parent = np.where(linked, pred, np.arange(n))
-        forest = csr_matrix((np.ones(n), parent, np.arange(n + 1)), shape=(n, n))
-        _, labels = connected_components(forest, directed=False)
-        region = np.flatnonzero(np.isfinite(dist) & (labels != labels[goal_cell]))
+        region = self._subtrees(cut, goal_cell)
         k = region.size
         # Dijkstra over the region, from a virtual source k joined to every region cell by
         # the best path out of it through an unaffected neighbour.
@@ -183,10 +176,9 @@ class CostToGo:
         nr, nc = row[:, None] + _DR, col[:, None] + _DC
         inside = (nr >= 0) & (nr < h) & (nc >= 0) & (nc < w)
         nb = np.where(inside, nr * w + nc, 0)
-        open_ = inside & self._edges_ok(free, np.broadcast_to(region[:, None], nb.shape), nb)
-        local = np.full(n, -1, dtype=np.intp)
-        local[region] = np.arange(k)
-        nb_local = local[nb]
+        open_ = inside & self._edges_ok(None, np.broadcast_to(region[:, None], nb.shape), nb)
+        at = np.minimum(np.searchsorted(region, nb), k - 1)
+        nb_local = np.where(region[at] == nb, at, -1)  # index in region, or -1 outside it
         internal = open_ & (nb_local >= 0)
         via = np.where(open_ & (nb_local < 0), dist[nb] + _WEIGHTS, np.inf)
         best = via.argmin(axis=1)
@@ -209,6 +201,39 @@ class CostToGo:
         outer = nb[np.arange(k), best]
         new_pred = np.where(p == k, outer, region[np.where(p < k, np.maximum(p, 0), 0)])
         pred[region] = np.where(np.isfinite(d[:k]), new_pred, -9999)
+
+    def _subtrees(self, cut: np.ndarray, goal_cell: int) -> np.ndarray:
+        """The cells whose shortest path runs through a cell of ``cut`` (those included),
+        sorted: the region a repair recomputes.
+
+        A cell's children are among its 8 neighbours, so the subtrees are walked down level
+        by level over the grid, which costs only their size. Past ``WALK_LEVELS`` levels (a
+        large region) they are found at once instead, as the components of the predecessor
+        forest without the cut edges that do not hold the goal.
+        """
+        h, w = self.memory.height, self.memory.width
+        pred = self.pred
+        parts = [cut]
+        frontier = cut
+        for _ in range(WALK_LEVELS):
+            row, col = np.divmod(frontier, w)
+            nr, nc = row[:, None] + _DR, col[:, None] + _DC
+            inside = (nr >= 0) & (nr < h) & (nc >= 0) & (nc < w)
+            nb = (nr * w + nc)[inside]
+            parent = np.broadcast_to(frontier[:, None], inside.shape)[inside]
+            frontier = nb[pred[nb] == parent]
+            if frontier.size == 0:
+                return np.unique(np.concatenate(parts))
+            parts.append(frontier)
+        # One edge per cell: to its predecessor, or to itself when it has none or its edge
+        # is cut.
+        n = h * w
+        linked = pred >= 0
+        linked[cut] = False
+        parent = np.where(linked, pred, np.arange(n))
+        forest = csr_matrix((np.ones(n), parent, np.arange(n + 1)), shape=(n, n))
+        _, labels = connected_components(forest, directed=False)
+        return np.flatnonzero(np.isfinite(self.dist) & (labels != labels[goal_cell]))
 
     def _chain(self, start: int, limit: int) -> list[int]:
         chain = [start]

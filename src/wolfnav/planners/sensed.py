@@ -53,6 +53,15 @@ def memory_for(spec: PlannerSpec, cell: float | None, inflation: float) -> Occup
 
 def segment_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Distance from each segment a -> b[i] to each point q[j], (n, m)."""
+    if b.shape[0] == 1:  # one step's check: the same arithmetic on 1-D arrays, faster
+        d0, d1 = (b[0] - a).tolist()
+        rel = q - a
+        rx, ry = rel[:, 0], rel[:, 1]
+        t = (rx * d0 + ry * d1) / max(d0 * d0 + d1 * d1, 1e-12)
+        np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+        dx = rx - t * d0
+        dy = ry - t * d1
+        return np.sqrt(dx * dx + dy * dy)[None, :]
     d = b - a
     dd = np.einsum("ij,ij->i", d, d)
     rel = q[None, :, :] - a

@@ -215,10 +215,26 @@ class SwarmPlanner(Planner):
         rel_t = rel.T.copy()
         mrel_t = None if mrel is None else mrel.T.copy()
         floor = 1e-3 + radius
+        # Scratch arrays for the (pack, points) products, reused across the evaluations of
+        # this step (the optimizer's pack size is fixed within a run).
+        scratch: dict[int, tuple[np.ndarray, ...]] = {}
+
+        def buffers(n: int) -> tuple[np.ndarray, ...]:
+            bufs = scratch.get(n)
+            if bufs is None:
+                shape = (n, rel_t.shape[1])
+                bufs = scratch[n] = (
+                    np.empty((n, 2)),
+                    np.empty(shape),
+                    np.empty(shape),
+                    np.empty(shape),
+                    np.empty(shape),
+                )
+            return bufs
 
         def cost(x: np.ndarray) -> np.ndarray:
             phi = x[:, 0]
-            dirs = np.empty((phi.shape[0], 2))
+            dirs, proj, t, twice, work = buffers(phi.shape[0])
             np.cos(phi, out=dirs[:, 0])
             np.sin(phi, out=dirs[:, 1])
             scaled = x.shape[1] > 1
@@ -229,18 +245,24 @@ class SwarmPlanner(Planner):
             clear2 = np.inf
             violation = 0.0
             if has_static:
-                proj = dirs @ rel_t
+                np.matmul(dirs, rel_t, out=proj)
                 if scaled:
                     proj *= np.sign(reach)
                     span = np.abs(reach)
-                    t = np.clip(proj, 0.0, span)
+                    np.minimum(np.maximum(proj, 0.0, out=t), span, out=t)
                 else:
                     span = lookahead
-                    t = np.minimum(np.maximum(proj, 0.0), lookahead)
-                twice = 2.0 * proj
-                seg2 = (r2 - t * (twice - t)).min(axis=1)
+                    np.minimum(np.maximum(proj, 0.0, out=t), lookahead, out=t)
+                np.multiply(proj, 2.0, out=twice)
+                # |r|^2 - t (2 r.u - t): the squared distance of each point from the swept
+                # segment (t clipped to it), then from the segment's far end (t = span).
+                np.subtract(twice, t, out=work)
+                work *= t
+                seg2 = np.subtract(r2, work, out=work).min(axis=1)
                 violation = np.maximum(static_limit2 - seg2, 0.0)
-                clear2 = (r2 - span * (twice - span)).min(axis=1)
+                np.subtract(twice, span, out=work)
+                work *= span
+                clear2 = np.subtract(r2, work, out=work).min(axis=1)
             if mrel_t is not None:
                 f = frac * reach
                 d2 = (m2 - f * (2.0 * (dirs @ mrel_t) - f)).min(axis=1)
@@ -248,7 +270,9 @@ class SwarmPlanner(Planner):
                 clear2 = np.minimum(clear2, d2)
             if has_static or mrel_t is not None:
                 total += a2 / (np.maximum(np.sqrt(clear2), floor) - radius)
-                total = np.where(violation > 0, penalty + total + 100.0 * violation, total)
+                bad = violation > 0
+                if bad.any():
+                    total = np.where(bad, penalty + total + 100.0 * violation, total)
             return total
 
         return cost
@@ -334,7 +358,8 @@ class SwarmPlanner(Planner):
         """
         if static_pts.shape[0] == 0:
             return True
-        here = float(np.sqrt(((static_pts - start) ** 2).sum(axis=1)).min())
+        rel = static_pts - start
+        here = math.sqrt(float((rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]).min()))
         need = min(self.spec.radius + 0.5 * self._margin, here - 1e-9)
         return float(segment_distances(start, end[None, :], static_pts).min()) >= need
 

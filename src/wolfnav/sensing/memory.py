@@ -371,22 +371,30 @@ class OccupancyMemory:
         a = (start - self.origin) / self.cell
         b = (ends - self.origin) / self.cell
         d = b - a
-        pieces = [np.zeros((b.shape[0], 1)), np.ones((b.shape[0], 1))]
+        lo = np.floor(np.minimum(a, b))
+        count = (np.floor(np.maximum(a, b)) - lo).astype(np.intp)
+        most = count.max(axis=0, initial=0).tolist()
+        # Crossing parameters: 0 and 1, then those of the vertical lines, then of the
+        # horizontal ones; unused slots (a segment crossing fewer lines) are 1.
+        t = np.ones((b.shape[0], 2 + most[0] + most[1]))
+        t[:, 0] = 0.0
+        step = np.where(d == 0.0, 1.0, d)  # no line is crossed along an axis with d = 0
+        first = 2
         for axis in (0, 1):
-            lo = np.floor(np.minimum(a[axis], b[:, axis]))
-            count = (np.floor(np.maximum(a[axis], b[:, axis])) - lo).astype(np.intp)
-            if count.max(initial=0) == 0:
+            m = most[axis]
+            if m == 0:
                 continue
-            k = np.arange(1, count.max() + 1)
-            lines = lo[:, None] + k[None, :]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = (lines - a[axis]) / d[:, axis, None]
-            pieces.append(np.where(k[None, :] <= count[:, None], t, 1.0))
-        t = np.concatenate(pieces, axis=1)
+            k = np.arange(1, m + 1)
+            block = t[:, first : first + m]
+            np.subtract(lo[:, axis, None] + k, a[axis], out=block)
+            block /= step[:, axis, None]
+            block[k > count[:, axis, None]] = 1.0
+            first += m
         np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
         t.sort(axis=1)
         mid = 0.5 * (t[:, 1:] + t[:, :-1])
-        pts = a + mid[:, :, None] * d[:, None, :]
-        col = np.minimum(np.maximum(np.floor(pts[..., 0]).astype(np.intp), 0), self.width - 1)
-        row = np.minimum(np.maximum(np.floor(pts[..., 1]).astype(np.intp), 0), self.height - 1)
+        x = np.floor(a[0] + mid * d[:, 0, None]).astype(np.intp)
+        y = np.floor(a[1] + mid * d[:, 1, None]).astype(np.intp)
+        col = np.minimum(np.maximum(x, 0, out=x), self.width - 1, out=x)
+        row = np.minimum(np.maximum(y, 0, out=y), self.height - 1, out=y)
         return row, col
