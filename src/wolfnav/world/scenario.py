@@ -308,7 +308,9 @@ class World:
 
     def _walls_flat(self, pts: np.ndarray) -> np.ndarray:
         q = np.abs(pts - self._center) - self._half
-        box = np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+        qx, qy = q[:, 0], q[:, 1]
+        ox, oy = np.maximum(qx, 0.0), np.maximum(qy, 0.0)
+        box = np.sqrt(ox * ox + oy * oy) + np.minimum(np.maximum(qx, qy), 0.0)
         return -box
 
     def wall_clearance(self, points: Any) -> np.ndarray:

@@ -208,6 +208,10 @@ class OccupancyGrid(ArrayEq):
         flat = pts.reshape(-1, 2)
         res = self.resolution
         u = (flat - np.asarray(self.origin)) / res
+        if u.shape[0] == 1:  # the simulator's collision check: one point per step
+            one = self._point_distance(float(u[0, 0]), float(u[0, 1]))
+            if one is not None:
+                return np.full(lead, one * res)
         out = np.empty(u.shape[0])
         h, w = self.shape
         inside = (u[:, 0] >= 0) & (u[:, 0] <= w) & (u[:, 1] >= 0) & (u[:, 1] <= h)
@@ -220,6 +224,33 @@ class OccupancyGrid(ArrayEq):
             out[inside] = self._window_distance(u[inside])
         return (out * res).reshape(lead)
 
+    def _point_distance(self, ux: float, uy: float) -> float | None:
+        """:meth:`_window_distance` of one point inside the grid's box, the same arithmetic
+        on a window slice; None when the point is off the box or its window leaves the
+        padded grid (the general path handles those)."""
+        h, w = self.shape
+        if not (0.0 <= ux <= w and 0.0 <= uy <= h):
+            return None
+        col = min(math.floor(ux), w - 1)
+        row = min(math.floor(uy), h - 1)
+        blocked = bool(self.occupied[row, col])
+        to_occupied, to_free = self._ring_distances
+        steps = int((to_free if blocked else to_occupied)[row + 1, col + 1])
+        k = min(math.ceil(steps * _SQRT2) + 1, CLEARANCE_WINDOW)
+        if row + 1 - k < 0 or col + 1 - k < 0 or row + 2 + k > h + 2 or col + 2 + k > w + 2:
+            return None
+        want = self.padded[row + 1 - k : row + 2 + k, col + 1 - k : col + 2 + k] != blocked
+        offs = np.arange(-k, k + 1)
+        cols = col + offs
+        rows = row + offs
+        dx = np.maximum(np.maximum(cols - ux, ux - (cols + 1)), 0.0)
+        dy = np.maximum(np.maximum(rows - uy, uy - (rows + 1)), 0.0)
+        dist = min(
+            float(np.where(want, np.hypot(dx[None, :], dy[:, None]), np.inf).min()),
+            float(CLEARANCE_WINDOW - 1),
+        )
+        return -dist if blocked else dist
+
     def _window_distance(self, u: np.ndarray) -> np.ndarray:
         """Signed distance in cells for points ``u`` (cell units) inside the grid's box."""
         h, w = self.shape
@@ -231,12 +262,18 @@ class OccupancyGrid(ArrayEq):
         half = np.minimum(np.ceil(steps * _SQRT2).astype(np.int64) + 1, CLEARANCE_WINDOW)
         padded = self.padded
         out = np.empty(u.shape[0])
-        for k in np.unique(half):
-            pick = np.flatnonzero(half == k)
+        if half.shape[0] == 1:  # the simulator's collision check: one point per step
+            groups = [(int(half[0]), np.zeros(1, dtype=np.intp))]
+        else:
+            groups = [(k, np.flatnonzero(half == k)) for k in np.unique(half).tolist()]
+        for k, pick in groups:
             offs = np.arange(-k, k + 1)
             rows = row[pick, None, None] + offs[None, :, None]
             cols = col[pick, None, None] + offs[None, None, :]
-            cell = padded[np.clip(rows + 1, 0, h + 1), np.clip(cols + 1, 0, w + 1)]
+            cell = padded[
+                np.minimum(np.maximum(rows + 1, 0), h + 1),
+                np.minimum(np.maximum(cols + 1, 0), w + 1),
+            ]
             want = cell != blocked[pick, None, None]
             px = u[pick, 0, None, None]
             py = u[pick, 1, None, None]
