@@ -12,9 +12,11 @@ On an *aligned* memory (a grid world, see :mod:`wolfnav.sensing.memory`) the fie
 exact instead, and repaired *incrementally*: every newly blocked cell is remembered, and when
 the followed path is hit, only the cells whose shortest path ran through a changed cell (the
 subtrees of the shortest-path tree below the broken edges) are recomputed, by Dijkstra over
-that region seeded from its boundary. Nothing is recomputed for the whole map except when the
-goal changes cell or freed cells have accumulated. This is what lets the planner run on
-512 x 512 maps, where one whole-grid Dijkstra costs about a tenth of a second. Shape worlds
+that region seeded from its boundary. The subtrees are found by walking down the tree over
+the grid (a cell's children are among its neighbours), so a repair costs the size of its
+region, not of the map. Nothing is recomputed for the whole map except when the goal changes
+cell or freed cells have accumulated. This is what lets the planner run on 512 x 512 maps,
+where one whole-grid Dijkstra costs about a tenth of a second. Shape worlds
 keep the lazy whole-grid recompute their committed results were made with
 (``docs/design-notes.md``).
 
