@@ -24,6 +24,8 @@ RUNS = {
     "baseline and `mgwo`, seed 0",
     "large": "20 rows of each 256 x 256 and 512 x 512 map (`--rows 20`), `mgwo` and "
     "`dstar-lite`, seed 0",
+    "large-baselines": "the same 20 rows of each large map, the other baselines (`apf`, "
+    "`dwa`, `tangent-bug`), seed 0, 19 min wall on 2 workers",
 }
 PLANNER_ORDER = ["mgwo", "dstar-lite", "tangent-bug", "apf", "dwa"]
 
