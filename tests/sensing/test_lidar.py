@@ -457,3 +457,21 @@ def test_noise_requires_a_generator():
         lidar.scan([0, 0, 0], [], [], rng=42)  # type: ignore[arg-type]
     quiet = Lidar(5.0, 1.0, 3)
     assert quiet.scan([0, 0, 0], [[2, 0, 0.5]], [], rng=np.random.default_rng(0)).ranges[1] == 1.5
+
+
+def test_a_scan_computes_its_directions_and_points_once_read_only():
+    lidar = Lidar(5.0, 2 * math.pi, 72)
+    scan = lidar.scan(np.array([0.5, -0.2, 0.3]), np.array([[2.0, 0.0, 0.5]]), np.empty((0, 4)))
+    cos, sin = scan.directions
+    assert np.array_equal(cos, np.cos(scan.angles)) and np.array_equal(sin, np.sin(scan.angles))
+    pts = scan.points()
+    assert pts is scan.points() and not pts.flags.writeable and not scan.directions.flags.writeable
+    hit = scan.angles[scan.hits]
+    want = scan.origin + scan.ranges[scan.hits, None] * np.stack([np.cos(hit), np.sin(hit)], 1)
+    assert np.array_equal(pts, want)
+    assert (
+        scan.full_circle
+        and not Lidar(5.0, math.pi, 72)
+        .scan(np.zeros(3), np.empty((0, 3)), np.empty((0, 4)))
+        .full_circle
+    )

@@ -405,3 +405,24 @@ def test_crosses_cell_is_the_interior_slab_test():
         a, b = rng.uniform(2.0, 7.0, (2, 2))
         if mem.crosses_cell(a, b, cell):
             assert not mem.segments_clear(a, b[None, :])[0]
+
+
+def test_single_point_lookups_agree_with_the_array_ones():
+    """``cell_of``, ``cell_blocked`` and ``scan_hit_cells`` are the fast forms of ``cells``,
+    ``cells_blocked`` and ``hit_cells`` used every control step: same answers."""
+    rng = np.random.default_rng(4)
+    grid = random_grid(rng, 24, 0.5, (-3.0, 1.0))
+    mem = OccupancyMemory(grid.bounds, 0.5, 0.3, aligned=True, map_cell=0.5)
+    lidar = Lidar(4.0, 2 * math.pi, 90)
+    for pose in robot_poses(rng, grid, 6):
+        scan = lidar.scan(pose, np.empty((0, 3)), np.empty((0, 4)), grid=grid)
+        cos, sin = np.cos(scan.angles[scan.hits]), np.sin(scan.angles[scan.hits])
+        want = mem.hit_cells(scan.points(), cos, sin)
+        got = mem.scan_hit_cells(scan)
+        assert all(np.array_equal(a, b) for a, b in zip(want, got, strict=True))
+        mem.update(scan)
+    pts = rng.uniform(-5.0, 16.0, (200, 2))
+    rows, cols = mem.cells(pts)
+    assert [mem.cell_of(p) for p in pts] == list(zip(rows.tolist(), cols.tolist(), strict=True))
+    flat = rng.integers(0, mem.width * mem.height, 300)
+    assert [mem.cell_blocked(int(f)) for f in flat] == mem.cells_blocked(flat).tolist()
