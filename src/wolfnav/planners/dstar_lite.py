@@ -320,6 +320,8 @@ class DStarLitePlanner(Planner):
         self.memory = self.sensing.memory
         mem = self.memory
         self._known = np.zeros(mem.height * mem.width, dtype=bool)
+        self._stamps = mem.stamps
+        self._blocker = -1
         self._path_cells = max(2, math.ceil((self.lookahead or spec.sensor_range) / mem.cell))
         self._reach = self.sensing.lookahead + self.sensing.limit
         self.search: DStarLite | None = None
@@ -335,17 +337,17 @@ class DStarLitePlanner(Planner):
         row, col = self.memory.cells(np.asarray(point, dtype=float))
         return int(row) * self.memory.width + int(col)
 
-    def _entry(self, position: np.ndarray, blocked: np.ndarray) -> int:
+    def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest unblocked cell around it (-1 if none)."""
         mem = self.memory
         cell = self._flat(position)
-        if not blocked[cell]:
+        if not mem.cell_blocked(cell):
             return cell
         row, col = divmod(cell, mem.width)
         reach = max(2, math.ceil(mem.inflation / mem.cell) + 2)
         r0, r1 = max(0, row - reach), min(mem.height, row + reach + 1)
         c0, c1 = max(0, col - reach), min(mem.width, col + reach + 1)
-        window = blocked.reshape(mem.height, mem.width)[r0:r1, c0:c1]
+        window = mem.blocked[r0:r1, c0:c1]
         rr, cc = np.nonzero(~window)
         if rr.size == 0:
             return -1
@@ -353,25 +355,30 @@ class DStarLitePlanner(Planner):
         k = int(np.argmin(np.linalg.norm(centres - position, axis=1)))
         return int((rr[k] + r0) * mem.width + cc[k] + c0)
 
-    def _carrot(self, p: np.ndarray, goal: np.ndarray, blocked: np.ndarray) -> np.ndarray | None:
+    def _carrot(self, p: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
         """Bring the search up to date and return the point to steer at (None: no path)."""
         mem = self.memory
         goal_cell = self._flat(goal)
-        start = self._entry(p, blocked)
+        start = self._entry(p)
         if start < 0:
             return None
         search = self.search
         if search is None or search.goal != goal_cell:
-            search = DStarLite(blocked.reshape(mem.height, mem.width), start, goal_cell)
+            blocked = mem.blocked
+            search = DStarLite(blocked, start, goal_cell)
             self.search = search
             self.searches += 1
-            self._known = blocked.copy()
+            self._known = blocked.ravel()
+            self._stamps = mem.stamps
         else:
             search.move_start(start)
-            diff = np.flatnonzero(blocked != self._known)
-            if diff.size:
-                search.update_cells(diff, blocked[diff])
-                self._known = blocked.copy()
+            if mem.stamps != self._stamps:  # the blocked grid changed since it was read
+                blocked = mem.blocked.ravel()
+                diff = np.flatnonzero(blocked != self._known)
+                if diff.size:
+                    search.update_cells(diff, blocked[diff])
+                    self._known = blocked
+                self._stamps = mem.stamps
         search.compute_shortest_path()
         if not math.isfinite(search.cost_to_goal()):
             return None
@@ -390,10 +397,11 @@ class DStarLitePlanner(Planner):
         p = pose[:2]
         goal = np.asarray(obs.goal, dtype=float)
         self.sensing.update(obs, self._reach)
-        if self.memory.segments_clear(p, goal[None, :])[0]:
+        self._blocker = self.memory.sight_blocker(p, goal, self._blocker)
+        if self._blocker < 0:
             carrot = goal
         else:
-            carrot = self._carrot(p, goal, self.memory.blocked.ravel())
+            carrot = self._carrot(p, goal)
         self.last_carrot = carrot
         if carrot is None:
             return Action(0.0, 0.0)

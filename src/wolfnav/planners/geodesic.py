@@ -294,11 +294,7 @@ class CostToGo:
         mem = self.memory
         if not self.incremental:
             return bool(mem.segments_clear(position, goal[None, :])[0])
-        cell = self._blocker
-        if cell >= 0 and mem.cell_blocked(cell):
-            if mem.crosses_cell(position, goal, cell):
-                return False
-        self._blocker = mem.blocked_on(position, goal)
+        self._blocker = mem.sight_blocker(position, goal, self._blocker)
         return self._blocker < 0
 
     def carrot(self, position: np.ndarray, goal: np.ndarray) -> tuple[np.ndarray, float]:

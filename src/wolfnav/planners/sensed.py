@@ -63,12 +63,14 @@ def segment_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray
         dy = ry - t * d1
         return np.sqrt(dx * dx + dy * dy)[None, :]
     d = b - a
-    dd = np.einsum("ij,ij->i", d, d)
-    rel = q[None, :, :] - a
-    t = np.einsum("nmk,nk->nm", rel, d) / np.maximum(dd, 1e-12)[:, None]
-    np.clip(t, 0.0, 1.0, out=t)
-    diff = rel - t[:, :, None] * d[:, None, :]
-    return np.sqrt(np.einsum("nmk,nmk->nm", diff, diff))
+    d0, d1 = d[:, 0, None], d[:, 1, None]
+    rel = q - a
+    rx, ry = rel[None, :, 0], rel[None, :, 1]
+    t = (rx * d0 + ry * d1) / np.maximum(d0 * d0 + d1 * d1, 1e-12)
+    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+    dx = rx - t * d0
+    dy = ry - t * d1
+    return np.sqrt(dx * dx + dy * dy)
 
 
 def length_unit(spec: PlannerSpec) -> float:

@@ -88,6 +88,7 @@ class OccupancyMemory:
         self.newly_blocked: list[np.ndarray] = []
         self._step_cache = np.empty(0)
         self.newly_freed = 0
+        self.stamps = 0  # how many times the blocked grid changed (cells stamped in or out)
         self._last_scan: Scan | None = None
         self._last_cells: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
@@ -255,6 +256,7 @@ class OccupancyMemory:
             self.newly_freed += int(freed.size)
 
     def _stamp_cells(self, flat: np.ndarray, sign: int) -> None:
+        self.stamps += 1
         padded_width = self.width + 2 * self._pad
         row, col = np.divmod(flat, self.width)
         centre = (row + self._pad) * padded_width + (col + self._pad)
@@ -326,6 +328,16 @@ class OccupancyMemory:
         row, col = self._segment_cells(np.asarray(start, dtype=float), np.atleast_2d(ends))
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
+
+    def sight_blocker(self, start: np.ndarray, end: np.ndarray, hint: int = -1) -> int:
+        """:meth:`blocked_on`, trying first ``hint`` (the answer for an earlier segment): on
+        an aligned memory, while that cell is still blocked and this segment crosses its
+        interior, it is the answer without walking the whole line (hundreds of cells to a
+        far goal on a large map)."""
+        if hint >= 0 and self.aligned and self.cell_blocked(hint):
+            if self.crosses_cell(start, end, hint):
+                return hint
+        return self.blocked_on(start, end)
 
     def blocked_on(self, start: np.ndarray, end: np.ndarray) -> int:
         """A blocked cell (row-major index) the segment ``start`` -> ``end`` passes through,
