@@ -65,7 +65,7 @@ def _cell(records: list[dict]) -> dict:
         "ms": float(np.median(medians)) if medians else math.nan,
         "p99": float(np.median(p99)) if p99 else math.nan,
         "steps": _mean([r["steps"] for r in reached]),
-        "wall": sum(r.get("wall_s") or 0.0 for r in records),
+        "cpu": sum(r.get("cpu_s") or 0.0 for r in records),
     }
 
 
@@ -77,7 +77,7 @@ def table(records: list[dict]) -> str:
     maps = sorted({m for m, _ in groups})
     lines = [
         "| map | planner | rows | success | failures | collisions | length / continuous "
-        "optimum (mean, max) | length / octile | ms per step (median, p99) | steps | wall [s] |",
+        "optimum (mean, max) | length / octile | ms per step (median, p99) | steps | CPU [s] |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for m in maps:
@@ -91,7 +91,7 @@ def table(records: list[dict]) -> str:
                 f"| {m} | {p} | {c['n']} | {100 * c['success']:.1f} % | {c['failures']} | "
                 f"{c['collisions']} | {_f(c['ratio'])}, {_f(c['ratio_max'])} | "
                 f"{_f(c['octile'])} | {_f(c['ms'], '.2f')}, {_f(c['p99'], '.1f')} | "
-                f"{_f(c['steps'], '.0f')} | {c['wall']:.0f} |"
+                f"{_f(c['steps'], '.0f')} | {c['cpu']:.0f} |"
             )
     return "\n".join(lines)
 
@@ -111,9 +111,12 @@ def main(argv: list[str] | None = None) -> int:
         "success counts `reached` episodes, collisions the episodes with any contact. "
         "Lengths are over reached rows: against the continuous (any-angle) optimum of the "
         "grid, and against the `.scen` file's octile length (8-connected, no corner "
-        "cutting), which the continuous optimum never exceeds. Times are wall clock on the "
-        "2-core machine with both cores busy (`--workers 2`), so they are upper bounds; "
-        "`benchmarks/grid_step.py` measures the step time on its own.",
+        "cutting), which the continuous optimum never exceeds. The ms per step are wall clock "
+        "around the planner's step on the 2-core machine with both cores busy (`--workers "
+        "2`), so they are upper bounds (`benchmarks/grid_step.py` measures the step on its "
+        "own); CPU seconds are the worker's CPU time per episode, summed, which neither a "
+        "busy machine nor a paused run inflates. Runs resumed over several sessions mix "
+        "code versions that give the same trajectories, but not the same speed.",
     ]
     for folder in args.results:
         path = folder / "results.jsonl"
@@ -126,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
             folder.resolve().relative_to(ROOT) if folder.resolve().is_relative_to(ROOT) else folder
         )
         what = RUNS.get(folder.name, "")
-        total = sum(r.get("wall_s") or 0.0 for r in records)
+        total = sum(r.get("cpu_s") or 0.0 for r in records)
         rows: dict[tuple[str, str], int] = defaultdict(int)
         for r in records:
             rows[(_map(r["scenario"]), r["planner"])] += 1
@@ -140,7 +143,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         parts.append(
             f"### `{rel}`\n\n{what}{'; ' if what else ''}{len(records)} episodes, "
-            f"{total / 60:.0f} min of episode time in all.{unfinished}\n\n{table(records)}"
+            f"{total / 60:.0f} CPU-minutes in all.{unfinished}\n\n{table(records)}"
         )
     write_section(args.out, "results", "\n\n".join(parts), "Real maps")
     print(f"wrote {args.out}")
