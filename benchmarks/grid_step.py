@@ -5,7 +5,9 @@ for at most ``--steps`` control steps, twice in the same run: as shipped (the co
 repaired incrementally, :mod:`wolfnav.planners.geodesic`) and with a baseline whose every
 repair is a whole-map Dijkstra instead (same triggers, same distances). Prints the median,
 mean and 99th percentile of the planner's time per step (``act``: tracker, memory, field,
-optimiser) and of the lidar scan, and the baseline-over-incremental ratios.
+optimiser) and of the lidar scan, and the baseline-over-incremental ratios; then the same
+rows with ``dstar-lite`` (the same sensing and memory, D* Lite's own incremental search) for
+comparison.
 
 Run from the repository root::
 
@@ -41,8 +43,10 @@ class WholeMapField(CostToGo):
         self._recompute(goal_cell)
 
 
-def run(scenario, steps: int, whole_map: bool) -> tuple[np.ndarray, np.ndarray, str]:
-    planner = make("mgwo")
+def run(
+    scenario, steps: int, whole_map: bool, name: str = "mgwo"
+) -> tuple[np.ndarray, np.ndarray, str]:
+    planner = make(name)
     if whole_map:
         reset = planner.reset
 
@@ -96,6 +100,9 @@ def main() -> None:
         print(
             f"{name:16s} {'ratio':12s} {'':6s} {ratio[0]:10.2f}x {ratio[1]:6.2f}x {ratio[2]:6.2f}x"
         )
+        other = np.concatenate([run(s, args.steps, False, "dstar-lite")[0] for s in scenarios])
+        med, mean, p99 = stats(other)
+        print(f"{name:16s} {'dstar-lite':12s} {other.size:6d} {med:11.3f} {mean:7.3f} {p99:7.2f}")
 
 
 if __name__ == "__main__":
