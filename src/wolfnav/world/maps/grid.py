@@ -262,11 +262,8 @@ class OccupancyGrid(ArrayEq):
         half = np.minimum(np.ceil(steps * _SQRT2).astype(np.int64) + 1, CLEARANCE_WINDOW)
         padded = self.padded
         out = np.empty(u.shape[0])
-        if half.shape[0] == 1:  # the simulator's collision check: one point per step
-            groups = [(int(half[0]), np.zeros(1, dtype=np.intp))]
-        else:
-            groups = [(k, np.flatnonzero(half == k)) for k in np.unique(half).tolist()]
-        for k, pick in groups:
+        for k in np.unique(half).tolist():
+            pick = np.flatnonzero(half == k)
             offs = np.arange(-k, k + 1)
             rows = row[pick, None, None] + offs[None, :, None]
             cols = col[pick, None, None] + offs[None, None, :]
