@@ -334,8 +334,8 @@ class DStarLitePlanner(Planner):
         return self.memory.occupied_points()
 
     def _flat(self, point: np.ndarray) -> int:
-        row, col = self.memory.cells(np.asarray(point, dtype=float))
-        return int(row) * self.memory.width + int(col)
+        row, col = self.memory.cell_of(point)
+        return row * self.memory.width + col
 
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest unblocked cell around it (-1 if none)."""

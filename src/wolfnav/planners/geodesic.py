@@ -139,15 +139,12 @@ class CostToGo:
         self._pending = []
         self.recomputes += 1
 
-    def _edges_ok(self, free: np.ndarray | None, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Whether the grid moves a[i] -> b[i] (neighbours) are open: both cells and, for a
-        diagonal, both cells beside it free (``free`` the free grid, or None to ask the
-        memory cell by cell; the goal cell counts as free)."""
+    def _edges_ok(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Whether the grid moves a[i] -> b[i] (neighbours) are open in the memory: both cells
+        and, for a diagonal, both cells beside it unblocked (the goal cell counts as free)."""
         w = self.memory.width
         ra, ca = np.divmod(a, w)
         rb, cb = np.divmod(b, w)
-        if free is not None:
-            return free[ra, ca] & free[rb, cb] & free[ra, cb] & free[rb, ca]
         cells = np.stack([a, b, ra * w + cb, rb * w + ca])
         return ~(self.memory.cells_blocked(cells) & (cells != self._goal_cell)).any(axis=0)
 
@@ -167,7 +164,7 @@ class CostToGo:
         inside = (rr >= 0) & (rr < h) & (cc >= 0) & (cc < w)
         cand = np.unique(rr[inside] * w + cc[inside])
         cand = cand[pred[cand] >= 0]
-        cut = cand[~self._edges_ok(None, cand, pred[cand])]
+        cut = cand[~self._edges_ok(cand, pred[cand])]
         if cut.size == 0:
             return
         region = self._subtrees(cut, goal_cell)
@@ -178,7 +175,7 @@ class CostToGo:
         nr, nc = row[:, None] + _DR, col[:, None] + _DC
         inside = (nr >= 0) & (nr < h) & (nc >= 0) & (nc < w)
         nb = np.where(inside, nr * w + nc, 0)
-        open_ = inside & self._edges_ok(None, np.broadcast_to(region[:, None], nb.shape), nb)
+        open_ = inside & self._edges_ok(np.broadcast_to(region[:, None], nb.shape), nb)
         at = np.minimum(np.searchsorted(region, nb), k - 1)
         nb_local = np.where(region[at] == nb, at, -1)  # index in region, or -1 outside it
         internal = open_ & (nb_local >= 0)
@@ -256,7 +253,7 @@ class CostToGo:
         cells = np.asarray(chain)
         if not self.incremental:
             return bool(self.memory.cells_blocked(cells[1:]).any())
-        return not self._edges_ok(None, cells[:-1], cells[1:]).all()
+        return not self._edges_ok(cells[:-1], cells[1:]).all()
 
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest reachable cell around it when it is blocked."""
