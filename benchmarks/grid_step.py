@@ -1,12 +1,14 @@
 """Time per control step of the swarm planner on the 512 x 512 MovingAI maps.
 
 For each map, ``--rows`` problems spread over its ``.scen`` buckets are run with ``mgwo``
-for at most ``--steps`` control steps, twice in the same run: as shipped (the cost-to-go
-repaired incrementally, :mod:`wolfnav.planners.geodesic`) and with a baseline whose every
-repair is a whole-map Dijkstra instead (same triggers, same distances). Prints the median,
-mean and 99th percentile of the planner's time per step (``act``: tracker, memory, field,
-optimiser) and of the lidar scan, and the baseline-over-incremental ratios; then the same
-rows with ``dstar-lite`` (the same sensing and memory, D* Lite's own incremental search) for
+for at most ``--steps`` control steps, three times in the same run: as shipped (the
+cost-to-go repaired incrementally, :mod:`wolfnav.planners.geodesic`, and eq (5) compiled
+when Numba is installed, :mod:`wolfnav._jit`), with eq (5) in NumPy alone, and with a
+baseline whose every repair is a whole-map Dijkstra instead (same triggers, same
+distances). All three drive the same trajectory. Prints the median, mean and 99th
+percentile of the planner's time per step (``act``: tracker, memory, field, optimiser) and
+of the lidar scan, and the ratios of the other two to the shipped one; then the same rows
+with ``dstar-lite`` (the same sensing and memory, D* Lite's own incremental search) for
 comparison.
 
 Run from the repository root::
@@ -22,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import wolfnav as wn
-from wolfnav.planners import make
+from wolfnav.planners import make, swarm
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.world.maps.scenarios import scen_scenarios
 
@@ -44,10 +46,15 @@ class WholeMapField(CostToGo):
 
 
 def run(
-    scenario, steps: int, whole_map: bool, name: str = "mgwo"
+    scenario, steps: int, variant: str = "shipped", name: str = "mgwo"
 ) -> tuple[np.ndarray, np.ndarray, str]:
+    """One episode; ``variant`` is ``shipped``, ``numpy`` (eq (5) without the compiled
+    kernel) or ``whole-map`` (the baseline field)."""
     planner = make(name)
-    if whole_map:
+    kernel = swarm.EQ5
+    if variant == "numpy":
+        swarm.EQ5 = None  # the closure is built every step: NumPy eq (5) for this episode
+    if variant == "whole-map":
         reset = planner.reset
 
         def reset_whole(spec, rng):
@@ -55,7 +62,10 @@ def run(
             planner.field = WholeMapField(planner.memory, lookahead=spec.sensor_range)
 
         planner.reset = reset_whole
-    result = wn.simulate(scenario, planner=planner, seed=0, max_steps=steps, oracle=False)
+    try:
+        result = wn.simulate(scenario, planner=planner, seed=0, max_steps=steps, oracle=False)
+    finally:
+        swarm.EQ5 = kernel
     return result.plan_seconds, result.sense_seconds, result.status
 
 
@@ -73,34 +83,36 @@ def main() -> None:
     )
     args = parser.parse_args()
     print(
-        f"{'map':16s} {'field':12s} {'steps':>6s} {'plan ms med':>11s} {'mean':>7s} "
+        f"{'map':16s} {'variant':12s} {'steps':>6s} {'plan ms med':>11s} {'mean':>7s} "
         f"{'p99':>7s} {'scan ms med':>11s}"
     )
     for name in args.maps:
         scenarios = scen_scenarios(DATA / MAPS[name], args.rows + 2)[1:-1]
-        times: dict[bool, list[np.ndarray]] = {False: [], True: []}
+        variants = ("shipped", "numpy", "whole-map")
+        times: dict[str, list[np.ndarray]] = {v: [] for v in variants}
         scans: list[np.ndarray] = []
         for scenario in scenarios:
-            for whole in (False, True):
-                plan, sense, _ = run(scenario, args.steps, whole)
-                times[whole].append(plan)
-                if not whole:
+            for variant in variants:
+                plan, sense, _ = run(scenario, args.steps, variant)
+                times[variant].append(plan)
+                if variant == "shipped":
                     scans.append(sense)
         summary = {}
-        for whole in (False, True):
-            plan = np.concatenate(times[whole])
-            summary[whole] = stats(plan)
-            med, mean, p99 = summary[whole]
-            label = "whole-map" if whole else "incremental"
-            scan = f"{np.median(np.concatenate(scans)) * 1e3:11.3f}" if not whole else ""
+        for variant in variants:
+            plan = np.concatenate(times[variant])
+            summary[variant] = stats(plan)
+            med, mean, p99 = summary[variant]
+            scan = f"{np.median(np.concatenate(scans)) * 1e3:11.3f}" if variant == "shipped" else ""
             print(
-                f"{name:16s} {label:12s} {plan.size:6d} {med:11.3f} {mean:7.3f} {p99:7.2f} {scan}"
+                f"{name:16s} {variant:12s} {plan.size:6d} {med:11.3f} {mean:7.3f} {p99:7.2f} {scan}"
             )
-        ratio = [b / a for a, b in zip(summary[False], summary[True], strict=True)]
-        print(
-            f"{name:16s} {'ratio':12s} {'':6s} {ratio[0]:10.2f}x {ratio[1]:6.2f}x {ratio[2]:6.2f}x"
-        )
-        other = np.concatenate([run(s, args.steps, False, "dstar-lite")[0] for s in scenarios])
+        for variant in variants[1:]:
+            ratio = [b / a for a, b in zip(summary["shipped"], summary[variant], strict=True)]
+            print(
+                f"{name:16s} {'x ' + variant:12s} {'':6s} {ratio[0]:10.2f}x {ratio[1]:6.2f}x "
+                f"{ratio[2]:6.2f}x"
+            )
+        other = np.concatenate([run(s, args.steps, name="dstar-lite")[0] for s in scenarios])
         med, mean, p99 = stats(other)
         print(f"{name:16s} {'dstar-lite':12s} {other.size:6d} {med:11.3f} {mean:7.3f} {p99:7.2f}")
 

@@ -41,6 +41,7 @@ import numpy as np
 from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
+from wolfnav.planners.cost_kernel import EQ5
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.sensed import (
@@ -231,6 +232,42 @@ class SwarmPlanner(Planner):
                     np.empty(shape),
                 )
             return bufs
+
+        eq5 = EQ5
+        if eq5 is not None:
+            prm = np.array(
+                (
+                    lookahead,
+                    wx,
+                    wy,
+                    carrot_cost,
+                    heading,
+                    a1,
+                    a2,
+                    a3,
+                    radius,
+                    floor,
+                    penalty,
+                    static_limit2,
+                    moving_limit2 if mrel is not None else 0.0,
+                )
+            )
+            no_points = np.empty((0, 0))
+            m2_k = m2 if mrel is not None else np.empty(0)
+            frac_k = frac if mrel is not None else np.empty(0)
+
+            def compiled_cost(x: np.ndarray) -> np.ndarray:
+                dirs, proj, _, _, _ = buffers(x.shape[0])
+                np.cos(x[:, 0], out=dirs[:, 0])
+                np.sin(x[:, 0], out=dirs[:, 1])
+                if has_static:
+                    np.matmul(dirs, rel_t, out=proj)
+                mproj = dirs @ mrel_t if mrel_t is not None else no_points
+                out = np.empty(x.shape[0])
+                eq5(x, dirs, proj, r2, mproj, m2_k, frac_k, prm, out)
+                return out
+
+            return compiled_cost
 
         def cost(x: np.ndarray) -> np.ndarray:
             phi = x[:, 0]

@@ -26,6 +26,7 @@ import numpy as np
 
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan
+from wolfnav.sensing.segment_kernel import FIRST_BLOCKED
 
 HIT_GAIN = 3
 MISS_LOSS = 1
@@ -325,7 +326,11 @@ class OccupancyMemory:
         otherwise the segment is sampled every half cell (blocked regions are inflated by
         the robot's radius, at least two cells across).
         """
-        row, col = self._segment_cells(np.asarray(start, dtype=float), np.atleast_2d(ends))
+        start = np.asarray(start, dtype=float)
+        ends = np.atleast_2d(ends)
+        if self.aligned and FIRST_BLOCKED is not None:
+            return self._first_blocked(start, ends) < 0
+        row, col = self._segment_cells(start, ends)
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
 
@@ -342,12 +347,29 @@ class OccupancyMemory:
     def blocked_on(self, start: np.ndarray, end: np.ndarray) -> int:
         """A blocked cell (row-major index) the segment ``start`` -> ``end`` passes through,
         or -1 when it is clear (the test of :meth:`segments_clear`)."""
-        row, col = self._segment_cells(
-            np.asarray(start, dtype=float), np.asarray(end, dtype=float)[None, :]
-        )
+        start = np.asarray(start, dtype=float)
+        end = np.asarray(end, dtype=float)[None, :]
+        if self.aligned and FIRST_BLOCKED is not None:
+            return int(self._first_blocked(start, end)[0])
+        row, col = self._segment_cells(start, end)
         row, col = row.ravel(), col.ravel()
         hit = np.flatnonzero(self._blocked[row + self._pad, col + self._pad] > 0)
         return int(row[hit[0]] * self.width + col[hit[0]]) if hit.size else -1
+
+    def _first_blocked(self, start: np.ndarray, ends: np.ndarray) -> np.ndarray:
+        """The first blocked cell on each segment of an aligned memory, or -1, (k,): the
+        compiled walk over the cells of :meth:`_cells_crossed`."""
+        out = np.empty(ends.shape[0], dtype=np.intp)
+        FIRST_BLOCKED(
+            start,
+            np.asarray(ends, dtype=float),
+            self.origin,
+            self.cell,
+            self._blocked,
+            self._pad,
+            out,
+        )
+        return out
 
     def _segment_cells(self, start: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The cells :meth:`segments_clear` tests for each segment, (k, m) rows and columns."""

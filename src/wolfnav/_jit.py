@@ -1,0 +1,57 @@
+"""Optional compiled kernels: the NumPy code's own arithmetic, fused into one call.
+
+A control step of the swarm planner is a few hundred NumPy calls on arrays of ten to a
+hundred numbers, so its time is NumPy's fixed cost per call, not arithmetic. With the
+``fast`` extra (`Numba <https://numba.pydata.org>`_) installed, the hottest chains of
+those calls run as one compiled loop each.
+
+A kernel is written as plain loops over the same IEEE-exact operations (``+ - * /``,
+``sqrt``, ``abs``, comparisons, and the C library's ``hypot``) in the same order as the
+NumPy code it replaces, with NumPy's rules for NaN (``minimum``/``maximum`` propagate it)
+and without fast-math, so it returns the NumPy result bit for bit: trajectories do not
+depend on whether Numba is installed (``tests/test_jit.py`` and
+``benchmarks/trajectory_hashes.py`` check this). What a kernel cannot reproduce exactly,
+it leaves to NumPy: BLAS products (whose summation order and fused multiply-adds depend
+on the CPU) and the pack's ``cos``/``sin``.
+
+Set the environment variable ``WOLFNAV_JIT=0`` to use the NumPy code alone.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from typing import Any
+
+try:  # pragma: no cover - depends on the installed extras
+    import numba
+except ImportError:  # pragma: no cover
+    numba = None
+
+
+def enabled() -> bool:
+    """Whether compiled kernels are used: Numba importable and ``WOLFNAV_JIT`` not ``0``."""
+    return numba is not None and os.environ.get("WOLFNAV_JIT", "1") != "0"
+
+
+def kernel(fn: Callable[..., Any]) -> Callable[..., Any] | None:
+    """``fn`` compiled in nopython mode (cached on disk, NumPy's error model: ``sqrt`` of a
+    negative number is NaN, not an exception), or ``None`` when kernels are off."""
+    if not enabled():
+        return None
+    return numba.njit(cache=True, error_model="numpy")(fn)
+
+
+def fmax(a: float, b: float) -> float:
+    """``numpy.maximum`` of two floats: NaN if either is NaN, ``b`` when they are equal."""
+    return a if (a > b or a != a) else b
+
+
+def fmin(a: float, b: float) -> float:
+    """``numpy.minimum`` of two floats: NaN if either is NaN, ``b`` when they are equal."""
+    return a if (a < b or a != a) else b
+
+
+if enabled():  # the helpers inline into the kernels that call them
+    fmax = numba.njit(inline="always")(fmax)
+    fmin = numba.njit(inline="always")(fmin)

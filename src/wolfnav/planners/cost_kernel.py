@@ -1,0 +1,81 @@
+"""Eq (5) over the pack as one compiled loop (see :mod:`wolfnav._jit`).
+
+:func:`eq5_loops` is the arithmetic of the NumPy closure built by
+:meth:`wolfnav.planners.swarm.SwarmPlanner._cost_function`, operation for operation and in
+the same order, for one candidate at a time; :data:`EQ5` is it compiled, or ``None``
+without Numba. The closure still computes the pack's headings (``cos``, ``sin``) and the
+products of the headings with the points (``matmul``) with NumPy, and passes them in.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wolfnav._jit import fmax, fmin, kernel
+
+
+def eq5_loops(
+    x: np.ndarray,
+    dirs: np.ndarray,
+    proj: np.ndarray,
+    r2: np.ndarray,
+    mproj: np.ndarray,
+    m2: np.ndarray,
+    frac: np.ndarray,
+    prm: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Write the eq (5) cost of each row of ``x`` (heading, optional speed factor) to ``out``.
+
+    ``dirs`` holds ``(cos phi, sin phi)``, ``proj`` (pack x static points) and ``mproj``
+    (pack x predicted moving points) the dot products of ``dirs`` with the points relative
+    to the robot, ``r2`` and ``m2`` those points' squared distances, ``frac`` the fraction
+    of the move at each prediction; no static (moving) points: ``r2`` (``m2``) empty.
+    ``prm`` holds the step's constants: look-ahead, carrot offset ``(wx, wy)`` from the
+    robot, carrot cost-to-go, heading, ``alpha1..3``, radius, clearance floor, infeasibility
+    penalty, and the squared static and moving clearance limits.
+    """
+    lookahead, wx, wy, carrot_cost, heading = prm[0], prm[1], prm[2], prm[3], prm[4]
+    a1, a2, a3, radius, floor, penalty = prm[5], prm[6], prm[7], prm[8], prm[9], prm[10]
+    static_limit2, moving_limit2 = prm[11], prm[12]
+    scaled = x.shape[1] > 1
+    n_static = r2.shape[0]
+    n_moving = m2.shape[0]
+    for i in range(x.shape[0]):
+        phi = x[i, 0]
+        reach = lookahead * x[i, 1] if scaled else lookahead
+        total = a1 * (np.hypot(dirs[i, 0] * reach - wx, dirs[i, 1] * reach - wy) + carrot_cost)
+        total += a3 * abs(phi - heading)
+        clear2 = math.inf
+        violation = 0.0
+        if n_static:
+            if scaled:
+                sign = 1.0 if reach > 0.0 else (-1.0 if reach < 0.0 else reach * 0.0)
+                span = abs(reach)
+            else:
+                span = lookahead
+            seg2 = math.inf
+            for j in range(n_static):
+                p = proj[i, j] * sign if scaled else proj[i, j]
+                t = fmin(fmax(p, 0.0), span)
+                twice = p * 2.0
+                seg2 = fmin(seg2, r2[j] - (twice - t) * t)
+                clear2 = fmin(clear2, r2[j] - (twice - span) * span)
+            violation = fmax(static_limit2 - seg2, 0.0)
+        if n_moving:
+            d2 = math.inf
+            for j in range(n_moving):
+                f = frac[j] * reach
+                d2 = fmin(d2, m2[j] - f * (2.0 * mproj[i, j] - f))
+            violation = violation + fmax(moving_limit2 - d2, 0.0)
+            clear2 = fmin(clear2, d2)
+        if n_static or n_moving:
+            total += a2 / (fmax(math.sqrt(clear2), floor) - radius)
+            if violation > 0:
+                total = penalty + total + 100.0 * violation
+        out[i] = total
+
+
+EQ5 = kernel(eq5_loops)

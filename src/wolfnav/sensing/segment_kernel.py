@@ -1,0 +1,82 @@
+"""The first blocked cell on each segment, as one compiled loop (see :mod:`wolfnav._jit`).
+
+:func:`first_blocked_loops` walks the cells that
+:meth:`wolfnav.sensing.memory.OccupancyMemory._cells_crossed` lists for a batch of segments
+(with the same arithmetic: the crossing parameters of the lattice lines, padded with ones up
+to the batch's largest count, clipped, sorted, and the cell under the midpoint of each
+piece), in the same order, and stops at the first blocked one. :data:`FIRST_BLOCKED` is it
+compiled, or ``None`` without Numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wolfnav._jit import fmax, fmin, kernel
+
+
+def first_blocked_loops(
+    start: np.ndarray,
+    ends: np.ndarray,
+    origin: np.ndarray,
+    cell: float,
+    blocked: np.ndarray,
+    pad: int,
+    out: np.ndarray,
+) -> None:
+    """Write to ``out[i]`` the row-major index of the first cell of ``blocked`` (padded by
+    ``pad`` on every side, a cell blocked when > 0) that the segment ``start`` ->
+    ``ends[i]`` passes through, or -1 when there is none."""
+    height = blocked.shape[0] - 2 * pad
+    width = blocked.shape[1] - 2 * pad
+    ax = (start[0] - origin[0]) / cell
+    ay = (start[1] - origin[1]) / cell
+    k = ends.shape[0]
+    # The batch's largest crossing counts set every segment's number of pieces.
+    most_x = 0
+    most_y = 0
+    for i in range(k):
+        bx = (ends[i, 0] - origin[0]) / cell
+        by = (ends[i, 1] - origin[1]) / cell
+        most_x = max(most_x, math.floor(fmax(ax, bx)) - math.floor(fmin(ax, bx)))
+        most_y = max(most_y, math.floor(fmax(ay, by)) - math.floor(fmin(ay, by)))
+    t = np.empty(2 + most_x + most_y)
+    for i in range(k):
+        bx = (ends[i, 0] - origin[0]) / cell
+        by = (ends[i, 1] - origin[1]) / cell
+        dx = bx - ax
+        dy = by - ay
+        lox = math.floor(fmin(ax, bx))
+        loy = math.floor(fmin(ay, by))
+        count_x = math.floor(fmax(ax, bx)) - lox
+        count_y = math.floor(fmax(ay, by)) - loy
+        step_x = 1.0 if dx == 0.0 else dx
+        step_y = 1.0 if dy == 0.0 else dy
+        t[0] = 0.0
+        t[1] = 1.0
+        for j in range(1, most_x + 1):
+            t[1 + j] = (lox + j - ax) / step_x if j <= count_x else 1.0
+        for j in range(1, most_y + 1):
+            t[1 + most_x + j] = (loy + j - ay) / step_y if j <= count_y else 1.0
+        for j in range(t.shape[0]):
+            t[j] = fmin(fmax(t[j], 0.0), 1.0)
+        for j in range(1, t.shape[0]):  # insertion sort: rows are short
+            v = t[j]
+            m = j - 1
+            while m >= 0 and t[m] > v:
+                t[m + 1] = t[m]
+                m -= 1
+            t[m + 1] = v
+        out[i] = -1
+        for j in range(t.shape[0] - 1):
+            mid = 0.5 * (t[j + 1] + t[j])
+            col = min(max(math.floor(ax + mid * dx), 0), width - 1)
+            row = min(max(math.floor(ay + mid * dy), 0), height - 1)
+            if blocked[row + pad, col + pad] > 0:
+                out[i] = row * width + col
+                break
+
+
+FIRST_BLOCKED = kernel(first_blocked_loops)

@@ -1,0 +1,51 @@
+"""The first-blocked-cell walk (``segment_kernel``) answers as the NumPy cell lists do."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wolfnav.sensing import memory, segment_kernel
+from wolfnav.sensing.memory import OccupancyMemory
+
+KERNELS = [pytest.param(segment_kernel.first_blocked_loops, id="python-loops")]
+if segment_kernel.FIRST_BLOCKED is not None:
+    KERNELS.append(pytest.param(segment_kernel.FIRST_BLOCKED, id="compiled"))
+
+
+def _answers(mem, kernel, start, ends):
+    saved = memory.FIRST_BLOCKED
+    memory.FIRST_BLOCKED = kernel
+    try:
+        clear = mem.segments_clear(start, ends)
+        first = [mem.blocked_on(start, end) for end in ends]
+    finally:
+        memory.FIRST_BLOCKED = saved
+    return clear, first
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("cell", [1.0, 0.25])
+def test_kernel_equals_numpy_cell_lists(kernel, cell):
+    rng = np.random.default_rng(11)
+    for density in (0.02, 0.1, 0.3):
+        mem = OccupancyMemory((0.0, 0.0, 40 * cell, 30 * cell), cell, 0.0, aligned=True)
+        p = mem._pad
+        mem._blocked[p:-p, p:-p] = rng.random((mem.height, mem.width)) < density
+        for _ in range(20):
+            start = rng.uniform(0, 30 * cell, 2)
+            # Far, near, axis-parallel, lattice-exact and degenerate (zero-length) segments.
+            ends = np.vstack(
+                [
+                    rng.uniform(0, (40 * cell, 30 * cell), (6, 2)),
+                    start + rng.normal(0, 2 * cell, (3, 2)),
+                    [start[0], rng.uniform(0, 30 * cell)],
+                    [rng.uniform(0, 40 * cell), start[1]],
+                    np.round(rng.uniform(0, 30, 2)) * cell,
+                    start,
+                ]
+            ).clip(0, (40 * cell - 1e-9, 30 * cell - 1e-9))
+            clear, first = _answers(mem, kernel, start, ends)
+            want_clear, want_first = _answers(mem, None, start, ends)
+            assert (clear == want_clear).all() and first == want_first
+            assert all((f < 0) == c for f, c in zip(first, clear, strict=True))
