@@ -2,8 +2,8 @@
 
 For each map, ``--rows`` problems spread over its ``.scen`` buckets are run with ``mgwo``
 for at most ``--steps`` control steps, three times in the same run: as shipped (the
-cost-to-go repaired incrementally, :mod:`wolfnav.planners.geodesic`, and eq (5) compiled
-when Numba is installed, :mod:`wolfnav._jit`), with eq (5) in NumPy alone, and with a
+cost-to-go repaired incrementally, :mod:`wolfnav.planners.geodesic`, and the compiled
+kernels of :mod:`wolfnav._jit` when Numba is installed), with NumPy alone, and with a
 baseline whose every repair is a whole-map Dijkstra instead (same triggers, same
 distances). All three drive the same trajectory. Prints the median, mean and 99th
 percentile of the planner's time per step (``act``: tracker, memory, field, optimiser) and
@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 
 import wolfnav as wn
-from wolfnav.planners import make, swarm
+from wolfnav.planners import geodesic, make, sensed, swarm
 from wolfnav.planners.geodesic import CostToGo
+from wolfnav.sensing import memory, tracking
 from wolfnav.world.maps.scenarios import scen_scenarios
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "movingai"
@@ -35,6 +36,16 @@ MAPS = {
     "8room_000": "room/8room_000.map.scen",
     "Berlin_0_256": "street/Berlin_0_256.map.scen",
 }
+
+
+# Where each compiled kernel is looked up at call time: (module, attribute).
+KERNELS = [
+    (swarm, "EQ5"),
+    (memory, "FIRST_BLOCKED"),
+    (tracking, "TRACK"),
+    (sensed, "SEGMENT_MIN"),
+    (geodesic, "CHAIN_BROKEN"),
+]
 
 
 class WholeMapField(CostToGo):
@@ -48,12 +59,13 @@ class WholeMapField(CostToGo):
 def run(
     scenario, steps: int, variant: str = "shipped", name: str = "mgwo"
 ) -> tuple[np.ndarray, np.ndarray, str]:
-    """One episode; ``variant`` is ``shipped``, ``numpy`` (eq (5) without the compiled
-    kernel) or ``whole-map`` (the baseline field)."""
+    """One episode; ``variant`` is ``shipped``, ``numpy`` (without the compiled kernels)
+    or ``whole-map`` (the baseline field)."""
     planner = make(name)
-    kernel = swarm.EQ5
+    kernels = [getattr(module, name) for module, name in KERNELS]
     if variant == "numpy":
-        swarm.EQ5 = None  # the closure is built every step: NumPy eq (5) for this episode
+        for module, name in KERNELS:
+            setattr(module, name, None)
     if variant == "whole-map":
         reset = planner.reset
 
@@ -65,7 +77,8 @@ def run(
     try:
         result = wn.simulate(scenario, planner=planner, seed=0, max_steps=steps, oracle=False)
     finally:
-        swarm.EQ5 = kernel
+        for (module, name), kernel in zip(KERNELS, kernels, strict=True):
+            setattr(module, name, kernel)
     return result.plan_seconds, result.sense_seconds, result.status
 
 

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
+from wolfnav.planners.field_kernel import CHAIN_BROKEN
 from wolfnav.sensing.memory import OccupancyMemory
 
 _NEIGHBOURS = (
@@ -251,6 +252,9 @@ class CostToGo:
         if len(chain) < 2:
             return False
         cells = np.asarray(chain)
+        if CHAIN_BROKEN is not None:
+            blocked, pad = self.memory.padded_blocked
+            return CHAIN_BROKEN(cells, blocked, pad, self._goal_cell, self.incremental)
         if not self.incremental:
             return bool(self.memory.cells_blocked(cells[1:]).any())
         return not self._edges_ok(cells[:-1], cells[1:]).all()

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from wolfnav.planners.base import Action, Observation, PlannerSpec
+from wolfnav.planners.clearance_kernel import SEGMENT_MIN
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.sensing.tracking import MotionTracker
 
@@ -49,6 +50,18 @@ def memory_for(spec: PlannerSpec, cell: float | None, inflation: float) -> Occup
     res = spec.grid_resolution
     aligned = res is not None and abs(cell / res - round(cell / res)) < 1e-9
     return OccupancyMemory(spec.bounds, cell, inflation, aligned=aligned, map_cell=res)
+
+
+def segment_min_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Distance from each segment a -> b[i] to the nearest point q[j], (n,); q not empty.
+
+    ``segment_distances(a, b, q).min(axis=1)``, in one compiled loop when Numba is there.
+    """
+    if SEGMENT_MIN is None:
+        return segment_distances(a, b, q).min(axis=1)
+    out = np.empty(b.shape[0])
+    SEGMENT_MIN(np.asarray(a, dtype=float), b, q, out)
+    return out
 
 
 def segment_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -159,7 +172,7 @@ class SensedObstacles:
         if points.shape[0] == 0:
             return np.ones(ends.shape[0], dtype=bool)
         need = self._need(start, points, self.limit if limit is None else limit)
-        return segment_distances(start, ends, points).min(axis=1) >= need
+        return segment_min_distances(start, ends, points) >= need
 
     def step_safe(self, pose: np.ndarray, speed: float, turn_rate: float) -> bool:
         """Whether the unicycle step (turn first, then drive) keeps ``radius + margin/2`` clear."""

@@ -49,7 +49,7 @@ from wolfnav.planners.sensed import (
     length_unit,
     make_tracker,
     memory_for,
-    segment_distances,
+    segment_min_distances,
 )
 
 INFEASIBLE = 1.0e3
@@ -398,7 +398,7 @@ class SwarmPlanner(Planner):
         rel = static_pts - start
         here = math.sqrt(float((rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]).min()))
         need = min(self.spec.radius + 0.5 * self._margin, here - 1e-9)
-        return float(segment_distances(start, end[None, :], static_pts).min()) >= need
+        return float(segment_min_distances(start, end[None, :], static_pts)[0]) >= need
 
     def _fallback(
         self, pose: np.ndarray, f, static_pts: np.ndarray, moving_pts: np.ndarray

@@ -99,6 +99,12 @@ class OccupancyMemory:
         p = self._pad
         return self._blocked[p:-p, p:-p] > 0
 
+    @property
+    def padded_blocked(self) -> tuple[np.ndarray, int]:
+        """The grid of blocking counts padded by ``pad`` cells on every side (a cell is
+        blocked when > 0) and ``pad``: what the compiled kernels read."""
+        return self._blocked, self._pad
+
     def _steps(self, max_range: float) -> np.ndarray:
         """Sample distances 1, 2, ... cells along a beam of ``max_range``, cached."""
         n = max(1, math.ceil(max_range / self.cell))

@@ -20,6 +20,7 @@ import numpy as np
 
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
+from wolfnav.sensing.tracking_kernel import TRACK
 
 
 @dataclass(frozen=True)
@@ -61,6 +62,8 @@ class MotionTracker:
 
     def update(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
         """Classify the hits of ``scan`` (before it is folded into ``memory``)."""
+        if TRACK is not None and scan.hits.any():
+            return self._update_compiled(scan, memory, time)
         static = scan.hits.copy()
         beams, labels = cluster_hits(scan, self.gap)
         if beams.size == 0:
@@ -106,6 +109,48 @@ class MotionTracker:
         self._time = time
         moving_hit = moving[labels]
         static[beams[moving_hit]] = False
+        return TrackedScan(static, points[moving_hit], velocities[labels[moving_hit]])
+
+    def _update_compiled(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
+        """:meth:`update` of a scan with hits, as one compiled loop (``tracking_kernel``)."""
+        points = scan.points()
+        h = points.shape[0]
+        row, col, void = memory.scan_hit_cells(scan)
+        dt = -1.0 if self._time is None else time - self._time
+        join = scan.full_circle and math.dist(points[0], points[-1]) <= self.gap
+        static = np.empty(scan.hits.shape[0], dtype=bool)
+        labels = np.empty(h, dtype=np.intp)
+        centroids = np.empty((h, 2))
+        velocities = np.empty((h, 2))
+        moving = np.empty(h, dtype=bool)
+        moving_hit = np.empty(h, dtype=bool)
+        prm = np.array((self.gap, self.max_speed, self.smoothing, self.min_speed))
+        k = TRACK(
+            scan.hits,
+            points,
+            row,
+            col,
+            void,
+            memory.appeared,
+            memory.seen_free,
+            memory.evidence,
+            self._centroids,
+            self._velocities,
+            self._moving,
+            dt,
+            prm,
+            join,
+            static,
+            labels,
+            centroids,
+            velocities,
+            moving,
+            moving_hit,
+        )
+        self._centroids = centroids[:k]
+        self._velocities = velocities[:k]
+        self._moving = moving[:k]
+        self._time = time
         return TrackedScan(static, points[moving_hit], velocities[labels[moving_hit]])
 
 
