@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import wolfnav as wn
+from wolfnav.optim import gwo
 from wolfnav.planners import geodesic, make, sensed, swarm
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.sensing import memory, tracking
@@ -45,6 +46,9 @@ KERNELS = [
     (tracking, "TRACK"),
     (sensed, "SEGMENT_MIN"),
     (geodesic, "CHAIN_BROKEN"),
+    (gwo, "PACK_MOVES"),
+    (gwo, "CLIP"),
+    (gwo, "MERGE_LEADERS"),
 ]
 
 

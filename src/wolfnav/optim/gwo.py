@@ -50,6 +50,7 @@ from wolfnav.optim.base import (
     random_blocks,
     sanitize,
 )
+from wolfnav.optim.gwo_kernel import CLIP, MERGE_LEADERS, PACK_MOVES
 
 __all__ = [
     "GWO",
@@ -213,6 +214,8 @@ class GWO(Optimizer):
         hist: list[float] = []
         record = hist.append
 
+        moves, clip, merge = PACK_MOVES, CLIP, MERGE_LEADERS
+        top3 = np.empty(3, dtype=np.intp)
         mul = np.multiply
         sub = np.subtract
         absolute = np.absolute
@@ -228,6 +231,17 @@ class GWO(Optimizer):
             H -= 0.5  # A = 2a·(r1 − ½), eq (9): the factor 2a is in Wt
             C += C  # C = 2·r2, eq (10)
             for Hj, Cj, Wj in zip(H, C, Wt[c0 : c0 + mc], strict=True):
+                if merge is not None:  # the same steps, compiled (gwo_kernel)
+                    moves(Cj, LL, XX, Hj, tmp)
+                    dot(Wj, B2, out=XX2)
+                    clip(XX, LO, HI)
+                    c = f(X)
+                    if type(c) is not ndarray or c.shape != shp or c.dtype != f64:
+                        c = as_costs(c, n)
+                    if merge(cb, c, Q, LL, top3):
+                        best = cb.item(0)
+                    record(best)
+                    continue
                 mul(Cj, LL, tmp)
                 sub(tmp, XX, tmp)
                 absolute(tmp, tmp)  # D, eq (12)

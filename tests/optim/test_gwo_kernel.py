@@ -1,0 +1,53 @@
+"""The compiled GWO bookkeeping (``gwo_kernel``) gives the NumPy runs bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wolfnav import optim
+from wolfnav.optim import gwo, gwo_kernel
+
+LOOPS = (gwo_kernel.pack_moves_loops, gwo_kernel.clip_loops, gwo_kernel.merge_leaders_loops)
+VARIANTS = [pytest.param(LOOPS, id="python-loops")]
+if gwo_kernel.MERGE_LEADERS is not None:
+    COMPILED = (gwo_kernel.PACK_MOVES, gwo_kernel.CLIP, gwo_kernel.MERGE_LEADERS)
+    VARIANTS.append(pytest.param(COMPILED, id="compiled"))
+
+
+def _sphere(x):
+    return (x * x).sum(axis=1)
+
+
+def _plateau(x):  # many ties: rounding to a coarse grid
+    return np.round(np.abs(x).sum(axis=1))
+
+
+def _holes(x):  # NaN and -inf in parts of the box
+    c = (x * x).sum(axis=1)
+    c[x[:, 0] > 2.0] = np.nan
+    c[x[:, 0] < -4.5] = -np.inf
+    return c
+
+
+def _run(kernels, name, f, d, seed):
+    saved = gwo.PACK_MOVES, gwo.CLIP, gwo.MERGE_LEADERS
+    gwo.PACK_MOVES, gwo.CLIP, gwo.MERGE_LEADERS = kernels
+    try:
+        return optim.make(name).minimize(
+            f, [-5.0] * d, [5.0] * d, n_agents=8, n_iter=15, rng=np.random.default_rng(seed)
+        )
+    finally:
+        gwo.PACK_MOVES, gwo.CLIP, gwo.MERGE_LEADERS = saved
+
+
+@pytest.mark.parametrize("kernels", VARIANTS)
+@pytest.mark.parametrize("name", ["gwo", "mgwo-a", "mgwo-w", "mgwo"])
+@pytest.mark.parametrize("f", [_sphere, _plateau, _holes])
+@pytest.mark.parametrize("d", [1, 3])
+def test_kernel_run_equals_numpy_run(kernels, name, f, d):
+    for seed in range(3):
+        got = _run(kernels, name, f, d, seed)
+        want = _run((None, None, None), name, f, d, seed)
+        assert got.x.tobytes() == want.x.tobytes() and got.fun == want.fun
+        assert got.history.tobytes() == want.history.tobytes()
