@@ -43,6 +43,7 @@ MAPS = {
 KERNELS = [
     (swarm, "EQ5"),
     (memory, "FIRST_BLOCKED"),
+    (memory, "FOLD_SCAN"),
     (tracking, "TRACK"),
     (sensed, "SEGMENT_MIN"),
     (geodesic, "CHAIN_BROKEN"),

@@ -26,11 +26,13 @@ import numpy as np
 
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan
+from wolfnav.sensing.memory_kernel import FOLD_SCAN
 from wolfnav.sensing.segment_kernel import FIRST_BLOCKED
 
 HIT_GAIN = 3
 MISS_LOSS = 1
 EVIDENCE_CAP = 6
+_GAIN_LOSS_CAP = np.array((HIT_GAIN, MISS_LOSS, EVIDENCE_CAP))
 # An aligned memory: a hit coordinate this close (in map cells) to a whole number is on a
 # lattice line of the map, and is moved this far (in map cells) past it along the beam.
 LATTICE_TOL = 1e-6
@@ -194,8 +196,36 @@ class OccupancyMemory:
         hits = scan.hits
         cos, sin = scan.directions
         ox, oy = float(scan.origin[0]), float(scan.origin[1])
-        inv = 1.0 / self.cell
         steps = self._steps(scan.max_range)
+        spacing = (
+            abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
+            if ranges.size > 1
+            else 0.0
+        )
+        if FOLD_SCAN is not None:
+            r_hit, c_hit, void = self.scan_hit_cells(scan)
+            prm = np.array((ox, oy, self.origin[0], self.origin[1], self.cell, spacing))
+            added, freed = FOLD_SCAN(
+                ranges,
+                hits,
+                hits if keep is None else keep,
+                cos,
+                sin,
+                prm,
+                steps,
+                scan.points(),
+                r_hit,
+                c_hit,
+                void,
+                self.evidence,
+                self.seen_free,
+                self.appeared,
+                self.points,
+                _GAIN_LOSS_CAP,
+            )
+            self._stamp_changes(added, freed)
+            return
+        inv = 1.0 / self.cell
         # Samples one cell apart along every beam, in cell units, up to one cell short
         # of the hit (the hit cell itself is not crossed).
         limit = np.where(hits, ranges * inv - 1.0, ranges * inv)
@@ -234,11 +264,6 @@ class OccupancyMemory:
             qx, qy = q[:, 0] - ox, q[:, 1] - oy
             ahead = qx * cos[b] + qy * sin[b]
             perp = np.abs(qx * sin[b] - qy * cos[b])
-            spacing = (
-                abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
-                if ranges.size > 1
-                else 0.0
-            )
             tol = np.minimum(np.maximum(0.5 * spacing * ahead, 0.25 * self.cell), 0.5 * self.cell)
             cand = np.unique(cand[(perp < tol) & (ahead < limit[b])])
             if cand.size:
@@ -255,7 +280,11 @@ class OccupancyMemory:
             self.appeared.ravel()[added] = seen_before_hit[fresh][first]
         else:
             added = hit[fresh]
-        freed = freed[ev[freed] == 0]
+        self._stamp_changes(added, freed[ev[freed] == 0])
+
+    def _stamp_changes(self, added: np.ndarray, freed: np.ndarray) -> None:
+        """Stamp the cells that became occupied into the inflated grid, and out those that
+        became free."""
         if added.size:
             self._stamp_cells(added, +1)
         if freed.size:

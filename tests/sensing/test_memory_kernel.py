@@ -1,0 +1,65 @@
+"""The compiled scan fold (``memory_kernel``) leaves the memory as the NumPy update does."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+import wolfnav as wn
+from wolfnav.sensing import memory, memory_kernel
+from wolfnav.sensing.memory import OccupancyMemory
+
+KERNELS = [pytest.param(memory_kernel.fold_scan_loops, id="python-loops")]
+if memory_kernel.FOLD_SCAN is not None:
+    KERNELS.append(pytest.param(memory_kernel.FOLD_SCAN, id="compiled"))
+
+GRID_MAP = "\n".join(
+    [
+        "type octile",
+        "height 20",
+        "width 20",
+        "map",
+        *["." * 20] * 3,
+        *["...@@@@......@@@...."] * 4,
+        *["." * 20] * 4,
+        *["......@@@@@@@@......"] * 3,
+        *["." * 20] * 6,
+    ]
+)
+STATE = ("evidence", "seen_free", "appeared", "points", "_blocked", "newly_freed", "stamps")
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("name", ["paper-dynamic-obstacles", "paper-map4-trap", "grid"])
+def test_fold_kernel_equals_numpy(monkeypatch, tmp_path, kernel, name):
+    twins: dict[int, OccupancyMemory] = {}
+    update = OccupancyMemory.update
+    changes = []
+
+    def shadowed(self, scan, keep=None):
+        twin = twins.get(id(self))
+        if twin is None:
+            twin = twins[id(self)] = copy.deepcopy(self)
+        monkeypatch.setattr(memory, "FOLD_SCAN", None)
+        update(twin, scan, keep)
+        monkeypatch.setattr(memory, "FOLD_SCAN", kernel)
+        update(self, scan, keep)
+        for attr in STATE:
+            a, b = getattr(self, attr), getattr(twin, attr)
+            assert np.array_equal(a, b) and np.asarray(a).tobytes() == np.asarray(b).tobytes()
+        got, want = self.take_changes(), twin.take_changes()
+        assert got[0].tobytes() == want[0].tobytes() and got[1] == want[1]
+        changes.append(got[0].size + got[1])
+        # Hand the changes back: the planner reads them from the real memory.
+        self.newly_blocked, self.newly_freed = [got[0]], got[1]
+
+    monkeypatch.setattr(OccupancyMemory, "update", shadowed)
+    if name == "grid":  # an aligned memory: hits on faces and vertices, void hits
+        (tmp_path / "g.map").write_text(GRID_MAP + "\n")
+        scenario = wn.load_scenario(tmp_path / "g.map", start=(1, 1), goal=(18, 18))
+    else:
+        scenario = wn.load_scenario(name)
+    wn.simulate(scenario, planner="mgwo", seed=2, max_steps=200, oracle=False)
+    assert len(changes) > 100 and sum(changes) > 0
