@@ -15,25 +15,12 @@ KERNELS = [pytest.param(memory_kernel.fold_scan_loops, id="python-loops")]
 if memory_kernel.FOLD_SCAN is not None:
     KERNELS.append(pytest.param(memory_kernel.FOLD_SCAN, id="compiled"))
 
-GRID_MAP = "\n".join(
-    [
-        "type octile",
-        "height 20",
-        "width 20",
-        "map",
-        *["." * 20] * 3,
-        *["...@@@@......@@@...."] * 4,
-        *["." * 20] * 4,
-        *["......@@@@@@@@......"] * 3,
-        *["." * 20] * 6,
-    ]
-)
 STATE = ("evidence", "seen_free", "appeared", "points", "_blocked", "newly_freed", "stamps")
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("name", ["paper-dynamic-obstacles", "paper-map4-trap", "grid"])
-def test_fold_kernel_equals_numpy(monkeypatch, tmp_path, kernel, name):
+def test_fold_kernel_equals_numpy(monkeypatch, scenario_named, kernel, name):
     twins: dict[int, OccupancyMemory] = {}
     update = OccupancyMemory.update
     changes = []
@@ -56,10 +43,6 @@ def test_fold_kernel_equals_numpy(monkeypatch, tmp_path, kernel, name):
         self.newly_blocked, self.newly_freed = [got[0]], got[1]
 
     monkeypatch.setattr(OccupancyMemory, "update", shadowed)
-    if name == "grid":  # an aligned memory: hits on faces and vertices, void hits
-        (tmp_path / "g.map").write_text(GRID_MAP + "\n")
-        scenario = wn.load_scenario(tmp_path / "g.map", start=(1, 1), goal=(18, 18))
-    else:
-        scenario = wn.load_scenario(name)
+    scenario = scenario_named(name)
     wn.simulate(scenario, planner="mgwo", seed=2, max_steps=200, oracle=False)
     assert len(changes) > 100 and sum(changes) > 0

@@ -13,24 +13,9 @@ if tracking_kernel.TRACK is not None:
     KERNELS.append(pytest.param(tracking_kernel.TRACK, id="compiled"))
 
 
-GRID_MAP = "\n".join(
-    [
-        "type octile",
-        "height 20",
-        "width 20",
-        "map",
-        *["." * 20] * 3,
-        *["...@@@@......@@@...."] * 4,
-        *["." * 20] * 4,
-        *["......@@@@@@@@......"] * 3,
-        *["." * 20] * 6,
-    ]
-)
-
-
 @pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("name", ["paper-dynamic-obstacles", "paper-map2-narrow", "grid"])
-def test_tracker_kernel_equals_numpy(monkeypatch, tmp_path, kernel, name):
+def test_tracker_kernel_equals_numpy(monkeypatch, scenario_named, kernel, name):
     twins: dict[int, MotionTracker] = {}
     update = MotionTracker.update
     compared = []
@@ -52,11 +37,7 @@ def test_tracker_kernel_equals_numpy(monkeypatch, tmp_path, kernel, name):
         return got
 
     monkeypatch.setattr(MotionTracker, "update", shadowed)
-    if name == "grid":  # an aligned memory: hits on cell faces and vertices
-        (tmp_path / "g.map").write_text(GRID_MAP + "\n")
-        scenario = wn.load_scenario(tmp_path / "g.map", start=(1, 1), goal=(18, 18))
-    else:
-        scenario = wn.load_scenario(name)
+    scenario = scenario_named(name)
     wn.simulate(scenario, planner="mgwo", seed=1, max_steps=250, oracle=False)
     assert len(compared) > 100
     if name == "paper-dynamic-obstacles":
