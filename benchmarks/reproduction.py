@@ -3,8 +3,9 @@
     wolfnav bench --scenarios paper --planners all --seeds 30 --workers 2 --out results/paper
     python benchmarks/reproduction.py [--results results/paper] [--out docs/reproduction.md]
 
-Everything in the document is computed from ``results.jsonl``; nothing is typed in by
-hand except the paper's own numbers (Tables 2-3) and the wording of its claims.
+Everything in the document is computed from ``results.jsonl`` (and the sweep's time from
+``runs.jsonl``); nothing is typed in by hand except the paper's own numbers (Tables 2-3)
+and the wording of its claims.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from wolfnav.bench import load_results
+from wolfnav.bench.results import read_runs
 from wolfnav.bench.stats import cell_stats, enhancement
 
 # Paper, Table 3: enhancement of MGWO's path length over its rival on each map.
@@ -47,6 +49,26 @@ def main(argv: list[str] | None = None) -> int:
     seeds = sorted({int(r["seed"]) for r in records})
 
     wall = sum(r.get("wall_s") or 0.0 for r in records)
+    cpu = sum(r.get("cpu_s") or 0.0 for r in records)
+    runs = read_runs(args.results)
+    ran = sum(int(run.get("episodes_run", 0)) for run in runs)
+    if runs and ran == len(records):
+        minutes = sum(float(run.get("episodes_wall_s", 0.0)) for run in runs) / 60
+        backends = ", ".join(sorted({str(run.get("backend")) for run in runs}))
+        speed = (
+            f"Speed: the sweep's {ran} episodes took {minutes:.1f} min of wall time "
+            f"({len(runs)} run(s) of `wolfnav bench`, on {backends}; `runs.jsonl`) and "
+            f"{cpu / 60:.0f} CPU-minutes in all (mean {cpu / max(ran, 1):.2f} CPU-s per "
+            "episode). The issue's goal of at most 3 minutes with `--workers 2` is "
+            + ("met." if minutes <= 3.0 else "not met.")
+        )
+    else:
+        speed = (
+            f"Speed: the episodes' wall times add up to {wall / 60:.0f} "
+            f"min (mean {wall / max(len(records), 1):.2f} s "
+            "per episode, measured while other jobs shared the 2 cores), so with `--workers 2` "
+            "the sweep takes at least half of that: the 3-minute goal of the issue is not met."
+        )
 
     def stats(scenario: str, planner: str) -> dict:
         return cell_stats(cells.get((scenario, planner), []))
@@ -60,10 +82,7 @@ def main(argv: list[str] | None = None) -> int:
         "`wolfnav bench --scenarios paper --planners all --seeds 30 --workers 2 "
         "--out results/paper` and this script to regenerate it.",
         "",
-        f"Speed: the episodes' wall times add up to {wall / 60:.0f} "
-        f"min (mean {wall / max(len(records), 1):.2f} s "
-        "per episode, measured while other jobs shared the 2 cores), so with `--workers 2` "
-        "the sweep takes at least half of that: the 3-minute goal of the issue is not met.",
+        speed,
         "",
         "The paper compares single runs of its own drawings; its pixel lengths cannot be "
         "reproduced. What can be checked is the *enhancement rate* "

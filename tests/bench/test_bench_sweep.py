@@ -9,7 +9,7 @@ import pytest
 from wolfnav import __version__
 from wolfnav.bench import load_results, run_sweep, scenario_hash, sweep
 from wolfnav.bench import runner as bench_runner
-from wolfnav.bench.results import METRIC_FIELDS, TIMING_FIELDS
+from wolfnav.bench.results import METRIC_FIELDS, TIMING_FIELDS, read_runs
 from wolfnav.errors import ParameterError
 
 FAST = {"progress": False, "figures": False}
@@ -69,6 +69,11 @@ def test_a_repeated_run_does_nothing_and_says_so(tmp_path, tiny, capsys):
     assert outcome.records == first
     assert len(lines(out)) == 3
     assert "3 already done" in capsys.readouterr().err
+    # Only the run that ran something is in the run log.
+    (run,) = read_runs(out)
+    assert (run["episodes_run"], run["already_done"]) == (3, 0)
+    assert run["backend"] == "sequential" and run["episodes_wall_s"] > 0
+    assert run["wolfnav_version"] == __version__
 
 
 def test_an_interrupted_run_resumes_where_it_stopped(tmp_path, tiny):

@@ -24,6 +24,7 @@ from wolfnav.errors import ParameterError
 from wolfnav.sim.metrics import Metrics
 
 RESULTS_FILE = "results.jsonl"
+RUNS_FILE = "runs.jsonl"
 METRIC_FIELDS = tuple(f.name for f in fields(Metrics))
 CONFIG_FIELDS = (
     "scenario",
@@ -42,6 +43,29 @@ _REQUIRED = ("scenario", "scenario_hash", "planner", "seed", "status")
 def results_path(out: str | os.PathLike[str]) -> Path:
     """``out/results.jsonl``."""
     return Path(out) / RESULTS_FILE
+
+
+def log_run(out: str | os.PathLike[str], run: Mapping[str, Any]) -> None:
+    """Append one line to ``out/runs.jsonl``: what one ``wolfnav bench`` invocation ran and
+    how long it took (the provenance of the records' timings)."""
+    with open(Path(out) / RUNS_FILE, "a", encoding="utf-8") as fh:
+        fh.write(json.dumps(dict(run)) + "\n")
+
+
+def read_runs(out: str | os.PathLike[str]) -> list[dict[str, Any]]:
+    """The run log of ``out`` (``[]`` when there is none); unreadable lines are skipped."""
+    path = Path(out) / RUNS_FILE
+    if not path.exists():
+        return []
+    runs = []
+    for line in path.read_text(encoding="utf-8").splitlines():
+        try:
+            run = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(run, dict):
+            runs.append(run)
+    return runs
 
 
 def _valid(record: Any) -> bool:

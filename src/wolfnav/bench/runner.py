@@ -30,7 +30,14 @@ from wolfnav.bench.config import (
     resolve_planners,
     resolve_scenarios,
 )
-from wolfnav.bench.results import METRIC_FIELDS, ResultsLog, latest, read_records, results_path
+from wolfnav.bench.results import (
+    METRIC_FIELDS,
+    ResultsLog,
+    latest,
+    log_run,
+    read_records,
+    results_path,
+)
 from wolfnav.errors import ParameterError, WolfnavError
 from wolfnav.sim import EpisodeResult, simulate
 from wolfnav.world import Scenario, scenario_from_dict
@@ -355,6 +362,7 @@ def sweep(
         )
 
     kept: dict[tuple, EpisodeResult] = {}
+    loop_started = time.perf_counter()
     failed: list[tuple[EpisodeTask, str]] = []
     errors = 0
     ran = 0
@@ -381,6 +389,18 @@ def sweep(
                             kept[task.key] = result
                     bar.update(1)
                     bar.set_postfix(errors=errors, refresh=False)
+        if ran:
+            log_run(
+                folder,
+                {
+                    "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                    "wolfnav_version": __version__,
+                    "backend": backend.name,
+                    "episodes_run": ran,
+                    "already_done": already,
+                    "episodes_wall_s": round(time.perf_counter() - loop_started, 3),
+                },
+            )
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
         if figures:
