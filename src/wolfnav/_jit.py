@@ -39,7 +39,10 @@ def kernel(fn: Callable[..., Any]) -> Callable[..., Any] | None:
     negative number is NaN, not an exception), or ``None`` when kernels are off."""
     if not enabled():
         return None
-    return numba.njit(cache=True, error_model="numpy")(fn)
+    try:
+        return numba.njit(cache=True, error_model="numpy")(fn)
+    except RuntimeError:  # pragma: no cover - no writable cache location: compile per process
+        return numba.njit(error_model="numpy")(fn)
 
 
 def fmax(a: float, b: float) -> float:

@@ -212,59 +212,41 @@ class SwarmPlanner(Planner):
             moving_limit2 = min(limit, here - 1e-9) ** 2
         else:
             mrel = None
+            m2 = frac = np.empty(0)
+            moving_limit2 = 0.0
         has_static = r2.size > 0
         rel_t = rel.T.copy()
         mrel_t = None if mrel is None else mrel.T.copy()
         floor = 1e-3 + radius
         # Scratch arrays for the (pack, points) products, reused across the evaluations of
         # this step (the optimizer's pack size is fixed within a run).
+        # (The compiled kernel needs one of them, the NumPy code four.)
         scratch: dict[int, tuple[np.ndarray, ...]] = {}
+        eq5 = EQ5
+        n_products = 1 if eq5 is not None else 4
 
         def buffers(n: int) -> tuple[np.ndarray, ...]:
             bufs = scratch.get(n)
             if bufs is None:
                 shape = (n, rel_t.shape[1])
-                bufs = scratch[n] = (
-                    np.empty((n, 2)),
-                    np.empty(shape),
-                    np.empty(shape),
-                    np.empty(shape),
-                    np.empty(shape),
-                )
+                products = tuple(np.empty(shape) for _ in range(n_products))
+                bufs = scratch[n] = (np.empty((n, 2)), *products)
             return bufs
 
-        eq5 = EQ5
         if eq5 is not None:
-            prm = np.array(
-                (
-                    lookahead,
-                    wx,
-                    wy,
-                    carrot_cost,
-                    heading,
-                    a1,
-                    a2,
-                    a3,
-                    radius,
-                    floor,
-                    penalty,
-                    static_limit2,
-                    moving_limit2 if mrel is not None else 0.0,
-                )
-            )
+            constants = (lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor)
+            prm = np.array((*constants, penalty, static_limit2, moving_limit2))
             no_points = np.empty((0, 0))
-            m2_k = m2 if mrel is not None else np.empty(0)
-            frac_k = frac if mrel is not None else np.empty(0)
 
             def compiled_cost(x: np.ndarray) -> np.ndarray:
-                dirs, proj, _, _, _ = buffers(x.shape[0])
+                dirs, proj = buffers(x.shape[0])
                 np.cos(x[:, 0], out=dirs[:, 0])
                 np.sin(x[:, 0], out=dirs[:, 1])
                 if has_static:
                     np.matmul(dirs, rel_t, out=proj)
                 mproj = dirs @ mrel_t if mrel_t is not None else no_points
                 out = np.empty(x.shape[0])
-                eq5(x, dirs, proj, r2, mproj, m2_k, frac_k, prm, out)
+                eq5(x, dirs, proj, r2, mproj, m2, frac, prm, out)
                 return out
 
             return compiled_cost
