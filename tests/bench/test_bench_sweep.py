@@ -73,7 +73,7 @@ def test_a_repeated_run_does_nothing_and_says_so(tmp_path, tiny, capsys):
     (run,) = read_runs(out)
     assert (run["episodes_run"], run["already_done"]) == (3, 0)
     assert run["backend"] == "sequential" and run["episodes_wall_s"] > 0
-    assert run["wolfnav_version"] == __version__
+    assert run["wolfnav_version"] == __version__ and isinstance(run["compiled_kernels"], bool)
 
 
 def test_an_interrupted_run_resumes_where_it_stopped(tmp_path, tiny):

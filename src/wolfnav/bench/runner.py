@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from wolfnav import __version__
+from wolfnav._jit import enabled as jit_enabled
 from wolfnav.bench.config import (
     EpisodeTask,
     ScenarioSpec,
@@ -396,6 +397,7 @@ def sweep(
                     "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
                     "wolfnav_version": __version__,
                     "backend": backend.name,
+                    "compiled_kernels": jit_enabled(),
                     "episodes_run": ran,
                     "already_done": already,
                     "episodes_wall_s": round(time.perf_counter() - loop_started, 3),
