@@ -30,3 +30,10 @@ def test_segment_min_equals_numpy(monkeypatch, kernel):
         for i in range(n):
             one = sensed.segment_distances(a, ends[i : i + 1], q).min()
             assert got[i].tobytes() == one.tobytes()
+
+
+def test_no_points_is_an_error_either_way(monkeypatch):
+    for kernel in (None, clearance_kernel.SEGMENT_MIN):
+        monkeypatch.setattr(sensed, "SEGMENT_MIN", kernel)
+        with pytest.raises(ValueError):
+            sensed.segment_min_distances(np.zeros(2), np.ones((1, 2)), np.empty((0, 2)))

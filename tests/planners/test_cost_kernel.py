@@ -57,6 +57,7 @@ def test_kernel_equals_numpy(spec, kernel, decide_speed, points):
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_kernel_propagates_nan_like_numpy(spec, kernel):
+    """NaN where NumPy gives NaN (its sign bit may differ: NumPy's reductions return +NaN)."""
     planner = SwarmPlanner("mgwo", decide_speed=True)
     planner.reset(spec, np.random.default_rng(0))
     pose = np.array([10.0, 10.0, 0.0])

@@ -9,6 +9,7 @@ import pytest
 
 import wolfnav as wn
 from wolfnav.sensing import memory, memory_kernel
+from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
 
 KERNELS = [pytest.param(memory_kernel.fold_scan_loops, id="python-loops")]
@@ -46,3 +47,25 @@ def test_fold_kernel_equals_numpy(monkeypatch, scenario_named, kernel, name):
     scenario = scenario_named(name)
     wn.simulate(scenario, planner="mgwo", seed=2, max_steps=200, oracle=False)
     assert len(changes) > 100 and sum(changes) > 0
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize(
+    ("cell", "value", "ranges"),
+    [((5, 7), 125, [2.0]), ((5, 6), -128, [3.0]), ((5, 6), 6, [3.0]), ((5, 7), 0, [2.0])],
+)
+def test_fold_kernel_int8_evidence_as_numpy(monkeypatch, kernel, cell, value, ranges):
+    """Evidence outside 0..6 (never made by update, set here by hand) wraps in int8 as in
+    NumPy; a hit adds to it and a crossing beam takes from it."""
+    states = []
+    for k in (None, kernel):
+        mem = OccupancyMemory((0.0, 0.0, 10.0, 10.0), 1.0, 0.0)
+        mem.evidence[cell] = value
+        mem.points[cell] = (cell[1] + 0.5, cell[0] + 0.5)
+        scan = Scan(np.array([5.5, 5.5]), np.array([0.0]), np.array(ranges), np.array([True]), 5.0)
+        monkeypatch.setattr(memory, "FOLD_SCAN", k)
+        mem.update(scan)
+        states.append(
+            [getattr(mem, a).tobytes() for a in STATE[:5]] + [mem.take_changes()[0].tolist()]
+        )
+    assert states[0] == states[1]

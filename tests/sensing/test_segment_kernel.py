@@ -49,3 +49,25 @@ def test_kernel_equals_numpy_cell_lists(kernel, cell):
             want_clear, want_first = _answers(mem, None, start, ends)
             assert (clear == want_clear).all() and first == want_first
             assert all((f < 0) == c for f, c in zip(first, clear, strict=True))
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_kernel_equals_numpy_off_the_grid(kernel):
+    """Segments leaving the grid (clipped cells), from outside it, and with non-finite or
+    astronomically far ends (the NumPy code answers those)."""
+    rng = np.random.default_rng(4)
+    mem = OccupancyMemory((-3.0, -2.0, 17.0, 18.0), 1.0, 0.0, aligned=True)
+    blocked, pad = mem.padded_blocked
+    blocked[pad:-pad, pad:-pad] = rng.random((mem.height, mem.width)) < 0.1
+    far = [[np.inf, 3.5], [3.5, -np.inf], [np.nan, 1.0], [1e19, 2.0], [-1e19, -1e19]]
+    with np.errstate(invalid="ignore"):
+        for _ in range(50):
+            start = rng.uniform(-6, 20, 2)
+            ends = np.vstack([rng.uniform(-10, 25, (6, 2)), far])
+            for batch in (ends[:6], ends):
+                clear, first = _answers(mem, kernel, start, batch)
+                want_clear, want_first = _answers(mem, None, start, batch)
+                assert (clear == want_clear).all() and first == want_first
+        clear, first = _answers(mem, kernel, np.array([np.inf, 1.0]), ends[:3])
+        want_clear, want_first = _answers(mem, None, np.array([np.inf, 1.0]), ends[:3])
+        assert (clear == want_clear).all() and first == want_first

@@ -57,7 +57,7 @@ def segment_min_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.nda
 
     ``segment_distances(a, b, q).min(axis=1)``, in one compiled loop when Numba is there.
     """
-    if SEGMENT_MIN is None:
+    if SEGMENT_MIN is None or q.shape[0] == 0:
         return segment_distances(a, b, q).min(axis=1)
     out = np.empty(b.shape[0])
     SEGMENT_MIN(np.asarray(a, dtype=float), b, q, out)

@@ -364,7 +364,9 @@ class OccupancyMemory:
         start = np.asarray(start, dtype=float)
         ends = np.atleast_2d(ends)
         if self.aligned and FIRST_BLOCKED is not None:
-            return self._first_blocked(start, ends) < 0
+            first = self._first_blocked(start, ends)
+            if first is not None:
+                return first < 0
         row, col = self._segment_cells(start, ends)
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
@@ -385,17 +387,20 @@ class OccupancyMemory:
         start = np.asarray(start, dtype=float)
         end = np.asarray(end, dtype=float)[None, :]
         if self.aligned and FIRST_BLOCKED is not None:
-            return int(self._first_blocked(start, end)[0])
+            first = self._first_blocked(start, end)
+            if first is not None:
+                return int(first[0])
         row, col = self._segment_cells(start, end)
         row, col = row.ravel(), col.ravel()
         hit = np.flatnonzero(self._blocked[row + self._pad, col + self._pad] > 0)
         return int(row[hit[0]] * self.width + col[hit[0]]) if hit.size else -1
 
-    def _first_blocked(self, start: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    def _first_blocked(self, start: np.ndarray, ends: np.ndarray) -> np.ndarray | None:
         """The first blocked cell on each segment of an aligned memory, or -1, (k,): the
-        compiled walk over the cells of :meth:`_cells_crossed`."""
+        compiled walk over the cells of :meth:`_cells_crossed`; ``None`` for a segment with
+        non-finite or astronomically far ends, which the NumPy code answers."""
         out = np.empty(ends.shape[0], dtype=np.intp)
-        FIRST_BLOCKED(
+        ok = FIRST_BLOCKED(
             start,
             np.asarray(ends, dtype=float),
             self.origin,
@@ -404,7 +409,7 @@ class OccupancyMemory:
             self._pad,
             out,
         )
-        return out
+        return out if ok else None
 
     def _segment_cells(self, start: np.ndarray, ends: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The cells :meth:`segments_clear` tests for each segment, (k, m) rows and columns."""

@@ -99,7 +99,7 @@ def fold_scan_loops(
     freed = np.empty(cleared.shape[0], dtype=np.intp)
     n_freed = 0
     for c in cleared:
-        ev[c] = max(ev[c] - loss, 0)
+        ev[c] = max(np.int8(ev[c] - loss), 0)  # int8 arithmetic, as NumPy's
         if ev[c] == 0:
             came[c] = False
             freed[n_freed] = c
@@ -111,7 +111,7 @@ def fold_scan_loops(
     n_fresh = 0
     for m in range(n_kept):
         c = hit_cells[m]
-        ev[c] = min(before[m] + gain, cap)
+        ev[c] = min(np.int8(before[m] + gain), cap)
         pts[c, 0] = hit_points[kept[m], 0]
         pts[c, 1] = hit_points[kept[m], 1]
         if before[m] == 0:

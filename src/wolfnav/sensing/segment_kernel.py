@@ -16,6 +16,8 @@ import numpy as np
 
 from wolfnav._jit import fmax, fmin, kernel
 
+FAR = 1e12  # cells; beyond this a segment is left to the NumPy code
+
 
 def first_blocked_loops(
     start: np.ndarray,
@@ -25,14 +27,21 @@ def first_blocked_loops(
     blocked: np.ndarray,
     pad: int,
     out: np.ndarray,
-) -> None:
+) -> bool:
     """Write to ``out[i]`` the row-major index of the first cell of ``blocked`` (padded by
     ``pad`` on every side, a cell blocked when > 0) that the segment ``start`` ->
-    ``ends[i]`` passes through, or -1 when there is none."""
+    ``ends[i]`` passes through, or -1 when there is none.
+
+    Returns ``False``, writing nothing, when a coordinate is not finite or more than
+    ``FAR`` cells away: the NumPy code then answers (its integer casts of such counts are
+    not a loop's).
+    """
     height = blocked.shape[0] - 2 * pad
     width = blocked.shape[1] - 2 * pad
     ax = (start[0] - origin[0]) / cell
     ay = (start[1] - origin[1]) / cell
+    if not (abs(ax) < FAR and abs(ay) < FAR):
+        return False
     k = ends.shape[0]
     # The batch's largest crossing counts set every segment's number of pieces.
     most_x = 0
@@ -40,6 +49,8 @@ def first_blocked_loops(
     for i in range(k):
         bx = (ends[i, 0] - origin[0]) / cell
         by = (ends[i, 1] - origin[1]) / cell
+        if not (abs(bx) < FAR and abs(by) < FAR):
+            return False
         most_x = max(most_x, math.floor(fmax(ax, bx)) - math.floor(fmin(ax, bx)))
         most_y = max(most_y, math.floor(fmax(ay, by)) - math.floor(fmin(ay, by)))
     t = np.empty(2 + most_x + most_y)
@@ -77,6 +88,7 @@ def first_blocked_loops(
             if blocked[row + pad, col + pad] > 0:
                 out[i] = row * width + col
                 break
+    return True
 
 
 FIRST_BLOCKED = kernel(first_blocked_loops)
