@@ -56,13 +56,11 @@ def main(argv: list[str] | None = None) -> int:
         minutes = sum(float(run.get("episodes_wall_s", 0.0)) for run in runs) / 60
         backends = ", ".join(sorted({str(run.get("backend")) for run in runs}))
         kernels = {run.get("compiled_kernels") for run in runs}
-        how = {
-            frozenset({True}): "with the compiled kernels of the `fast` extra",
-            frozenset({False}): "with NumPy alone",
-        }.get(frozenset(kernels), "")
+        how = {True: ", with the compiled kernels of the `fast` extra", False: ", with NumPy alone"}
+        how = how.get(kernels.pop(), "") if len(kernels) == 1 else ""
         speed = (
             f"Speed: the sweep's {ran} episodes took {minutes:.1f} min of wall time "
-            f"({len(runs)} run(s) of `wolfnav bench`, on {backends}{', ' if how else ''}{how}; "
+            f"({len(runs)} run(s) of `wolfnav bench`, on {backends}{how}; "
             "`runs.jsonl`) and "
             f"{cpu / 60:.0f} CPU-minutes in all (mean {cpu / max(ran, 1):.2f} CPU-s per "
             "episode). The issue's goal of at most 3 minutes with `--workers 2` is "

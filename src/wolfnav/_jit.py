@@ -6,15 +6,15 @@ hundred numbers, so its time is NumPy's fixed cost per call, not arithmetic. Wit
 those calls run as one compiled loop each.
 
 A kernel is written as plain loops over the same IEEE-exact operations (``+ - * /``,
-``sqrt``, ``abs``, comparisons, and the C library's ``hypot``) in the same order as the
+``sqrt``, ``abs``, comparisons, and ``numpy.hypot``) in the same order as the
 NumPy code it replaces, with NumPy's rules for NaN (``minimum``/``maximum`` propagate it)
 and without fast-math, so it returns the NumPy result bit for bit (a NaN result is NaN in
 both, but its sign bit may differ: NumPy's reductions return the positive NaN, a loop
 whichever NaN arose; every consumer treats any NaN alike): trajectories do not depend on
-whether Numba is installed (``tests/test_jit.py`` and
-``benchmarks/trajectory_hashes.py`` check this). What a kernel cannot reproduce exactly,
-it leaves to NumPy: BLAS products (whose summation order and fused multiply-adds depend
-on the CPU) and the pack's ``cos``/``sin``.
+whether Numba is installed (each kernel's test compares it with the NumPy code, and
+``benchmarks/trajectory_hashes.py`` compares whole episodes). What a kernel cannot
+reproduce exactly, it leaves to NumPy: BLAS products (whose summation order and fused
+multiply-adds depend on the CPU), the pack's ``cos``/``sin`` and ``math.dist``.
 
 Set the environment variable ``WOLFNAV_JIT=0`` to use the NumPy code alone.
 """

@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 import os
 import warnings
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import fields
 from pathlib import Path
 from typing import IO, Any
@@ -54,17 +54,7 @@ def log_run(out: str | os.PathLike[str], run: Mapping[str, Any]) -> None:
 
 def read_runs(out: str | os.PathLike[str]) -> list[dict[str, Any]]:
     """The run log of ``out`` (``[]`` when there is none); unreadable lines are skipped."""
-    path = Path(out) / RUNS_FILE
-    if not path.exists():
-        return []
-    runs = []
-    for line in path.read_text(encoding="utf-8").splitlines():
-        try:
-            run = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(run, dict):
-            runs.append(run)
+    runs, _ = _read_json_lines(Path(out) / RUNS_FILE, lambda run: isinstance(run, dict))
     return runs
 
 
@@ -77,6 +67,12 @@ def _valid(record: Any) -> bool:
 
 def read_records(path: Path) -> tuple[list[dict[str, Any]], int]:
     """Every whole record of ``path`` in file order (``[]`` if missing), and the bad-line count."""
+    return _read_json_lines(path, _valid)
+
+
+def _read_json_lines(path: Path, valid: Callable[[Any], bool]) -> tuple[list[dict[str, Any]], int]:
+    """The ``valid`` JSON lines of ``path`` in file order (``[]`` if missing), and how many
+    lines were not."""
     if not path.exists():
         return [], 0
     records: list[dict[str, Any]] = []
@@ -93,7 +89,7 @@ def read_records(path: Path) -> tuple[list[dict[str, Any]], int]:
         except ValueError:
             bad += 1
             continue
-        if _valid(record):
+        if valid(record):
             records.append(record)
         else:
             bad += 1
