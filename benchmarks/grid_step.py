@@ -28,6 +28,7 @@ from wolfnav.optim import gwo
 from wolfnav.planners import geodesic, make, sensed, swarm
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.sensing import memory, tracking
+from wolfnav.world import scenario as world_scenario
 from wolfnav.world.maps.scenarios import scen_scenarios
 
 DATA = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "movingai"
@@ -43,10 +44,13 @@ MAPS = {
 KERNELS = [
     (swarm, "EQ5"),
     (memory, "FIRST_BLOCKED"),
+    (memory, "FIRST_BLOCKED_SAMPLED"),
     (memory, "FOLD_SCAN"),
     (tracking, "TRACK"),
     (sensed, "SEGMENT_MIN"),
     (geodesic, "CHAIN_BROKEN"),
+    (geodesic, "OPEN_EDGES"),
+    (world_scenario, "SIGNED_DISTANCE"),
     (gwo, "PACK_MOVES"),
     (gwo, "CLIP"),
     (gwo, "MERGE_LEADERS"),

@@ -38,3 +38,27 @@ def test_chain_broken_equals_numpy(monkeypatch, kernel, aligned):
         assert field._broken(chain) == want
         answers.append(want)
     assert 0 < sum(answers) < len(answers)
+
+
+EDGES = [pytest.param(field_kernel.open_edges_loops, id="python-loops")]
+if field_kernel.OPEN_EDGES is not None:
+    EDGES.append(pytest.param(field_kernel.OPEN_EDGES, id="compiled"))
+
+
+@pytest.mark.parametrize("kernel", EDGES)
+@pytest.mark.parametrize(("height", "width"), [(1, 1), (1, 6), (5, 1), (7, 9), (31, 23)])
+def test_open_edges_equal_numpy(monkeypatch, kernel, height, width):
+    """The CSR arrays (hence SciPy's distances and predecessors) equal the NumPy build's."""
+    rng = np.random.default_rng(height * 100 + width)
+    for density in (0.0, 0.15, 0.5, 1.0):
+        free = rng.random((height, width)) >= density
+        graph = geodesic.GridGraph(height, width)
+        monkeypatch.setattr(geodesic, "OPEN_EDGES", None)
+        want = graph.open_edges(free)
+        want_dist, want_pred = graph.distances(free, 0)
+        monkeypatch.setattr(geodesic, "OPEN_EDGES", kernel)
+        got = graph.open_edges(free)
+        for a, b in zip(got, want, strict=True):
+            assert a.dtype == b.dtype and np.array_equal(a, b)
+        dist, pred = graph.distances(free, 0)
+        assert np.array_equal(dist, want_dist) and np.array_equal(pred, want_pred)

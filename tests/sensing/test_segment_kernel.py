@@ -13,14 +13,15 @@ if segment_kernel.FIRST_BLOCKED is not None:
     KERNELS.append(pytest.param(segment_kernel.FIRST_BLOCKED, id="compiled"))
 
 
-def _answers(mem, kernel, start, ends):
-    saved = memory.FIRST_BLOCKED
-    memory.FIRST_BLOCKED = kernel
+def _answers(mem, kernel, start, ends, attr="FIRST_BLOCKED"):
+    """``segments_clear`` and ``blocked_on`` with ``memory.<attr>`` set to ``kernel``."""
+    saved = getattr(memory, attr)
+    setattr(memory, attr, kernel)
     try:
         clear = mem.segments_clear(start, ends)
         first = [mem.blocked_on(start, end) for end in ends]
     finally:
-        memory.FIRST_BLOCKED = saved
+        setattr(memory, attr, saved)
     return clear, first
 
 
@@ -71,3 +72,48 @@ def test_kernel_equals_numpy_off_the_grid(kernel):
         clear, first = _answers(mem, kernel, np.array([np.inf, 1.0]), ends[:3])
         want_clear, want_first = _answers(mem, None, np.array([np.inf, 1.0]), ends[:3])
         assert (clear == want_clear).all() and first == want_first
+
+
+SAMPLED = [pytest.param(segment_kernel.first_blocked_sampled_loops, id="python-loops")]
+if segment_kernel.FIRST_BLOCKED_SAMPLED is not None:
+    SAMPLED.append(pytest.param(segment_kernel.FIRST_BLOCKED_SAMPLED, id="compiled"))
+
+
+@pytest.mark.parametrize("kernel", SAMPLED)
+@pytest.mark.parametrize("cell", [0.3, 0.25, 1.0])
+def test_sampled_kernel_equals_numpy_samples(kernel, cell):
+    """A memory that is not aligned samples every half cell: same cells, same first one,
+    including segments leaving the grid (clipped), from outside it and of zero length."""
+    rng = np.random.default_rng(12)
+    for density in (0.02, 0.1, 0.3):
+        mem = OccupancyMemory((-1.3, 0.7, -1.3 + 40 * cell, 0.7 + 30 * cell), cell, 0.4)
+        assert not mem.aligned
+        blocked, pad = mem.padded_blocked
+        blocked[pad:-pad, pad:-pad] = rng.random((mem.height, mem.width)) < density
+        for _ in range(20):
+            start = rng.uniform((-3, 0), (-1.3 + 42 * cell, 0.7 + 32 * cell))
+            ends = np.vstack(
+                [
+                    rng.uniform((-3, 0), (-1.3 + 42 * cell, 0.7 + 32 * cell), (6, 2)),
+                    start + rng.normal(0, 2 * cell, (3, 2)),
+                    [start[0], rng.uniform(0.7, 0.7 + 30 * cell)],
+                    start,
+                ]
+            )
+            for batch in (ends, ends[-1:], ends[:0]):
+                clear, first = _answers(mem, kernel, start, batch, "FIRST_BLOCKED_SAMPLED")
+                want_clear, want_first = _answers(mem, None, start, batch, "FIRST_BLOCKED_SAMPLED")
+                # (A batch is sampled as densely as its longest segment needs, so a lone
+                # segment's answer may differ from its answer in the batch.)
+                assert (clear == want_clear).all() and first == want_first
+
+
+@pytest.mark.parametrize("kernel", SAMPLED)
+def test_sampled_kernel_leaves_non_finite_ends_to_numpy(kernel):
+    mem = OccupancyMemory((0.0, 0.0, 10.0, 10.0), 0.3, 0.4)
+    blocked, pad = mem.padded_blocked
+    out = np.empty(2, dtype=np.intp)
+    for bad in ([np.inf, 1.0], [np.nan, 2.0], [1e19, 1.0]):
+        ends = np.array([[1.0, 1.0], bad])
+        assert not kernel(np.array([5.0, 5.0]), ends, mem.origin, mem.cell, blocked, pad, out)
+        assert not kernel(np.array(bad), ends[:1], mem.origin, mem.cell, blocked, pad, out)

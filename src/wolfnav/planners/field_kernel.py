@@ -1,8 +1,10 @@
-"""Whether the followed path is still open, as one compiled loop (see :mod:`wolfnav._jit`).
+"""The cost-to-go's grid work as compiled loops (see :mod:`wolfnav._jit`).
 
-:func:`chain_broken_loops` is the test of :meth:`wolfnav.planners.geodesic.CostToGo._broken`
-(integer work only, so any loop gives the NumPy answer); :data:`CHAIN_BROKEN` is it
-compiled, or ``None`` without Numba.
+:func:`chain_broken_loops` is the test of :meth:`wolfnav.planners.geodesic.CostToGo._broken`;
+:func:`open_edges_loops` builds the CSR arrays of the open moves that
+:meth:`wolfnav.planners.geodesic.GridGraph.distances` hands to SciPy's Dijkstra. Both do
+integer work and copies only, so any loop gives the NumPy answer. :data:`CHAIN_BROKEN` and
+:data:`OPEN_EDGES` are them compiled, or ``None`` without Numba.
 """
 
 from __future__ import annotations
@@ -37,3 +39,42 @@ def chain_broken_loops(
 
 
 CHAIN_BROKEN = kernel(chain_broken_loops)
+
+
+_DR = np.array([0, 0, 1, -1, 1, 1, -1, -1])
+_DC = np.array([1, -1, 0, 0, 1, -1, 1, -1])
+
+
+def open_edges_loops(
+    free: np.ndarray, height: int, width: int, weights: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """CSR ``(data, indices, indptr)`` of the open 8-connected moves over ``free`` (flat,
+    row-major): both cells free and, for a diagonal, both cells beside it free.
+
+    Rows are source cells; within a row the moves follow the neighbour order of
+    :data:`wolfnav.planners.geodesic._NEIGHBOURS`, whose weights ``weights`` are, so the
+    arrays equal those :class:`~wolfnav.planners.geodesic.GridGraph` builds with NumPy.
+    """
+    n = height * width
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    indices = np.empty(8 * n, dtype=np.int64)
+    data = np.empty(8 * n)
+    m = 0
+    for r in range(height):
+        for c in range(width):
+            a = r * width + c
+            if free[a]:
+                for k in range(8):
+                    r2, c2 = r + _DR[k], c + _DC[k]
+                    if r2 < 0 or r2 >= height or c2 < 0 or c2 >= width:
+                        continue
+                    b = r2 * width + c2
+                    if free[b] and free[r * width + c2] and free[r2 * width + c]:
+                        indices[m] = b
+                        data[m] = weights[k]
+                        m += 1
+            indptr[a + 1] = m
+    return data[:m], indices[:m], indptr
+
+
+OPEN_EDGES = kernel(open_edges_loops)

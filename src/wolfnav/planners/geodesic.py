@@ -29,12 +29,13 @@ in a straight line through unblocked cells, and the goal term becomes
 from __future__ import annotations
 
 import math
+from functools import cached_property
 
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from wolfnav.planners.field_kernel import CHAIN_BROKEN
+from wolfnav.planners.field_kernel import CHAIN_BROKEN, OPEN_EDGES
 from wolfnav.sensing.memory import OccupancyMemory
 
 _NEIGHBOURS = (
@@ -58,12 +59,21 @@ WALK_LEVELS = 64
 
 
 class GridGraph:
-    """The 8-connected grid graph of a ``height`` x ``width`` grid, edges in CSR order."""
+    """The 8-connected grid graph of a ``height`` x ``width`` grid, edges in CSR order.
+
+    The edge list is built on first use: with the compiled :data:`OPEN_EDGES` the open
+    moves are found without it.
+    """
 
     def __init__(self, height: int, width: int) -> None:
         self.height, self.width = height, width
-        n = height * width
-        row, col = np.divmod(np.arange(n), width)
+
+    @cached_property
+    def _edges(self) -> tuple[np.ndarray, ...]:
+        """Every move (source, target, weight, the two cells beside it), sorted by source
+        with the neighbour order kept within a source."""
+        height, width = self.height, self.width
+        row, col = np.divmod(np.arange(height * width), width)
         src, dst, weight, side_a, side_b = [], [], [], [], []
         for dr, dc, w in _NEIGHBOURS:
             r2, c2 = row + dr, col + dc
@@ -78,20 +88,25 @@ class GridGraph:
                 side_a.append(dst[-1])
                 side_b.append(dst[-1])
         order = np.argsort(np.concatenate(src), kind="stable")
-        self.src = np.concatenate(src)[order]
-        self.dst = np.concatenate(dst)[order]
-        self.weight = np.concatenate(weight)[order]
-        self.side_a = np.concatenate(side_a)[order]
-        self.side_b = np.concatenate(side_b)[order]
+        return tuple(np.concatenate(x)[order] for x in (src, dst, weight, side_a, side_b))
+
+    def open_edges(self, free: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """CSR ``(data, indices, indptr)`` of the moves open over ``free`` cells: both cells
+        and, for a diagonal, both cells beside it free."""
+        flat = free.ravel()
+        n = self.height * self.width
+        if OPEN_EDGES is not None:
+            return OPEN_EDGES(flat, self.height, self.width, _WEIGHTS)
+        src, dst, weight, side_a, side_b = self._edges
+        ok = flat[src] & flat[dst] & flat[side_a] & flat[side_b]
+        indptr = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(np.bincount(src[ok], minlength=n), out=indptr[1:])
+        return weight[ok], dst[ok], indptr
 
     def distances(self, free: np.ndarray, source: int) -> tuple[np.ndarray, np.ndarray]:
         """Shortest path lengths from ``source`` over ``free`` cells and the predecessors."""
-        flat = free.ravel()
-        ok = flat[self.src] & flat[self.dst] & flat[self.side_a] & flat[self.side_b]
         n = self.height * self.width
-        indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(self.src[ok], minlength=n), out=indptr[1:])
-        graph = csr_matrix((self.weight[ok], self.dst[ok], indptr), shape=(n, n))
+        graph = csr_matrix(self.open_edges(free), shape=(n, n))
         dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
         return dist, pred
 

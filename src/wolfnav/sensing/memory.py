@@ -27,7 +27,7 @@ import numpy as np
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory_kernel import FOLD_SCAN
-from wolfnav.sensing.segment_kernel import FIRST_BLOCKED
+from wolfnav.sensing.segment_kernel import FIRST_BLOCKED, FIRST_BLOCKED_SAMPLED
 
 HIT_GAIN = 3
 MISS_LOSS = 1
@@ -363,10 +363,9 @@ class OccupancyMemory:
         """
         start = np.asarray(start, dtype=float)
         ends = np.atleast_2d(ends)
-        if self.aligned and FIRST_BLOCKED is not None:
-            first = self._first_blocked(start, ends)
-            if first is not None:
-                return first < 0
+        first = self._first_blocked(start, ends)
+        if first is not None:
+            return first < 0
         row, col = self._segment_cells(start, ends)
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
@@ -386,21 +385,23 @@ class OccupancyMemory:
         or -1 when it is clear (the test of :meth:`segments_clear`)."""
         start = np.asarray(start, dtype=float)
         end = np.asarray(end, dtype=float)[None, :]
-        if self.aligned and FIRST_BLOCKED is not None:
-            first = self._first_blocked(start, end)
-            if first is not None:
-                return int(first[0])
+        first = self._first_blocked(start, end)
+        if first is not None:
+            return int(first[0])
         row, col = self._segment_cells(start, end)
         row, col = row.ravel(), col.ravel()
         hit = np.flatnonzero(self._blocked[row + self._pad, col + self._pad] > 0)
         return int(row[hit[0]] * self.width + col[hit[0]]) if hit.size else -1
 
     def _first_blocked(self, start: np.ndarray, ends: np.ndarray) -> np.ndarray | None:
-        """The first blocked cell on each segment of an aligned memory, or -1, (k,): the
-        compiled walk over the cells of :meth:`_cells_crossed`; ``None`` for a segment with
+        """The first blocked cell on each segment, or -1, (k,): the compiled walk over the
+        cells of :meth:`_segment_cells`; ``None`` without the kernels or for a segment with
         non-finite or astronomically far ends, which the NumPy code answers."""
+        walk = FIRST_BLOCKED if self.aligned else FIRST_BLOCKED_SAMPLED
+        if walk is None:
+            return None
         out = np.empty(ends.shape[0], dtype=np.intp)
-        ok = FIRST_BLOCKED(
+        ok = walk(
             start,
             np.asarray(ends, dtype=float),
             self.origin,

@@ -4,8 +4,11 @@
 :meth:`wolfnav.sensing.memory.OccupancyMemory._cells_crossed` lists for a batch of segments
 (with the same arithmetic: the crossing parameters of the lattice lines, padded with ones up
 to the batch's largest count, clipped, sorted, and the cell under the midpoint of each
-piece), in the same order, and stops at the first blocked one. :data:`FIRST_BLOCKED` is it
-compiled, or ``None`` without Numba.
+piece), in the same order, and stops at the first blocked one: the test of an aligned
+memory. :func:`first_blocked_sampled_loops` does the same over the half-cell samples of
+:meth:`~wolfnav.sensing.memory.OccupancyMemory._segment_cells` on any other memory.
+:data:`FIRST_BLOCKED` and :data:`FIRST_BLOCKED_SAMPLED` are them compiled, or ``None``
+without Numba.
 """
 
 from __future__ import annotations
@@ -92,3 +95,52 @@ def first_blocked_loops(
 
 
 FIRST_BLOCKED = kernel(first_blocked_loops)
+
+
+def first_blocked_sampled_loops(
+    start: np.ndarray,
+    ends: np.ndarray,
+    origin: np.ndarray,
+    cell: float,
+    blocked: np.ndarray,
+    pad: int,
+    out: np.ndarray,
+) -> bool:
+    """:func:`first_blocked_loops` for a memory that is not aligned: the cells are those
+    under ``n`` evenly spaced samples of each segment (``numpy.linspace(0, 1, n)``, ``n``
+    set by the batch's longest segment: one sample every half cell).
+
+    Returns ``False``, writing nothing, for the coordinates the NumPy code must answer.
+    """
+    height = blocked.shape[0] - 2 * pad
+    width = blocked.shape[1] - 2 * pad
+    k = ends.shape[0]
+    longest = 0.0
+    for i in range(k):
+        for j in range(2):
+            if not abs((ends[i, j] - origin[j]) / cell) < FAR:
+                return False
+            if not abs((start[j] - origin[j]) / cell) < FAR:
+                return False
+        dx = ends[i, 0] - start[0]
+        dy = ends[i, 1] - start[1]
+        longest = fmax(longest, math.sqrt(dx * dx + dy * dy))
+    n = max(2, math.ceil(longest / (0.5 * cell)) + 1)
+    step = 1.0 / (n - 1)
+    for i in range(k):
+        dx = ends[i, 0] - start[0]
+        dy = ends[i, 1] - start[1]
+        out[i] = -1
+        for j in range(n):
+            frac = 1.0 if j == n - 1 else j * step + 0.0
+            col = math.floor((start[0] + frac * dx - origin[0]) / cell)
+            row = math.floor((start[1] + frac * dy - origin[1]) / cell)
+            col = min(max(col, 0), width - 1)
+            row = min(max(row, 0), height - 1)
+            if blocked[row + pad, col + pad] > 0:
+                out[i] = row * width + col
+                break
+    return True
+
+
+FIRST_BLOCKED_SAMPLED = kernel(first_blocked_sampled_loops)

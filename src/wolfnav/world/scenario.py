@@ -35,6 +35,7 @@ from wolfnav.world._util import (
     fmt,
     readonly,
 )
+from wolfnav.world.distance_kernel import SIGNED_DISTANCE
 from wolfnav.world.geometry import (
     SHAPE_TYPES,
     BBox,
@@ -124,6 +125,9 @@ def _stack_signed_distance(
     return out
 
 
+_ORIGIN = np.zeros(2)  # the unused wall box of a shape-only signed distance
+
+
 class _ShapeSet:
     """Shapes stacked for vectorised distance: circle rows and ring edges, with owners."""
 
@@ -166,6 +170,10 @@ class _ShapeSet:
         segments = self.segments if segments is None else segments
         if self.width == 0:
             return np.full(pts.shape[0], np.inf)
+        if SIGNED_DISTANCE is not None:
+            out = np.empty(pts.shape[0])
+            SIGNED_DISTANCE(pts, circles, segments, self.ring_starts, _ORIGIN, _ORIGIN, False, out)
+            return out
         return chunked(
             lambda p: _stack_signed_distance(p, circles, segments, self.ring_starts),
             pts,
@@ -319,7 +327,21 @@ class World:
         return self._walls_flat(pts).reshape(lead)
 
     def _static_flat(self, pts: np.ndarray) -> np.ndarray:
-        out = np.minimum(self._walls_flat(pts), self._static_set.signed_distance(pts))
+        if SIGNED_DISTANCE is not None:
+            shapes = self._static_set
+            out = np.empty(pts.shape[0])
+            SIGNED_DISTANCE(
+                pts,
+                shapes.circles,
+                shapes.segments,
+                shapes.ring_starts,
+                self._center,
+                self._half,
+                True,
+                out,
+            )
+        else:
+            out = np.minimum(self._walls_flat(pts), self._static_set.signed_distance(pts))
         if self._grid is not None:
             out = np.minimum(out, self._grid.distance(pts))
         return out
