@@ -41,19 +41,20 @@ def chain_broken_loops(
 CHAIN_BROKEN = kernel(chain_broken_loops)
 
 
-_DR = np.array([0, 0, 1, -1, 1, 1, -1, -1])
-_DC = np.array([1, -1, 0, 0, 1, -1, 1, -1])
-
-
 def open_edges_loops(
-    free: np.ndarray, height: int, width: int, weights: np.ndarray
+    free: np.ndarray,
+    height: int,
+    width: int,
+    drow: np.ndarray,
+    dcol: np.ndarray,
+    weights: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """CSR ``(data, indices, indptr)`` of the open 8-connected moves over ``free`` (flat,
     row-major): both cells free and, for a diagonal, both cells beside it free.
 
-    Rows are source cells; within a row the moves follow the neighbour order of
-    :data:`wolfnav.planners.geodesic._NEIGHBOURS`, whose weights ``weights`` are, so the
-    arrays equal those :class:`~wolfnav.planners.geodesic.GridGraph` builds with NumPy.
+    Rows are source cells; within a row the moves follow the neighbour order given by
+    ``drow``, ``dcol`` and ``weights`` (those of :data:`wolfnav.planners.geodesic._NEIGHBOURS`),
+    so the arrays equal those :class:`~wolfnav.planners.geodesic.GridGraph` builds with NumPy.
     """
     n = height * width
     indptr = np.zeros(n + 1, dtype=np.int64)
@@ -65,7 +66,7 @@ def open_edges_loops(
             a = r * width + c
             if free[a]:
                 for k in range(8):
-                    r2, c2 = r + _DR[k], c + _DC[k]
+                    r2, c2 = r + drow[k], c + dcol[k]
                     if r2 < 0 or r2 >= height or c2 < 0 or c2 >= width:
                         continue
                     b = r2 * width + c2

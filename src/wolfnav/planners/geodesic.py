@@ -94,11 +94,11 @@ class GridGraph:
         """CSR ``(data, indices, indptr)`` of the moves open over ``free`` cells: both cells
         and, for a diagonal, both cells beside it free."""
         flat = free.ravel()
-        n = self.height * self.width
         if OPEN_EDGES is not None:
-            return OPEN_EDGES(flat, self.height, self.width, _WEIGHTS)
+            return OPEN_EDGES(flat, self.height, self.width, _DR, _DC, _WEIGHTS)
         src, dst, weight, side_a, side_b = self._edges
         ok = flat[src] & flat[dst] & flat[side_a] & flat[side_b]
+        n = self.height * self.width
         indptr = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(np.bincount(src[ok], minlength=n), out=indptr[1:])
         return weight[ok], dst[ok], indptr
