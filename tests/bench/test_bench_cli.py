@@ -86,3 +86,32 @@ def test_bench_runs_movingai_rows(tmp_path, capsys):
 def test_bench_rows_without_scen_is_a_one_line_error(tmp_path, capsys):
     assert main(["bench", "--rows", "3", "--out", str(tmp_path)]) == 2
     assert "add --scen" in capsys.readouterr().err
+
+
+def test_episodes_that_raise_are_recorded_and_exit_1(tiny_yaml, tmp_path, capsys):
+    """A cell far too small for the arena fails in every episode's reset: the sweep records
+    each error and goes on, and the exit status says that not every episode ran."""
+    out = tmp_path / "out"
+    assert bench(tiny_yaml, out, "--no-figures", "--param", "cell_size=0.0001") == 1
+    captured = capsys.readouterr()
+    assert "4 run now (4 errors)" in captured.out
+    assert "4 episodes raised an error" in captured.err and "--retry-errors" in captured.err
+    assert (out / "results.jsonl").read_text().count('"status": "error"') == 4
+
+
+def test_too_many_seeds_is_refused_at_once(tiny_yaml, tmp_path, capsys):
+    assert (
+        main(
+            [
+                "bench",
+                "--scenarios",
+                str(tiny_yaml),
+                "--seeds",
+                "100000000",
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
+        == 2
+    )
+    assert "at most 100000 seeds" in capsys.readouterr().err

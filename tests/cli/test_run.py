@@ -46,6 +46,13 @@ def test_run_with_plot(tmp_path, capsys):
         (["run", "paper-map1-free", "--param", "n_agents"], "KEY=VALUE"),
         (["run", "paper-map1-free", "--param", "alpha_goal=nan"], "alpha_goal"),
         (["run", "paper-map1-free", "--plot", "out.bmp"], ".png"),
+        (["run", "paper-map1-free", "--param", "n_agent=5"], "did you mean 'n_agents'"),
+        (["run", "paper-map1-free", "--param", "n_agents=2"], "n_agents must be an integer >= 3"),
+        (["run", "paper-map1-free", "--param", "optimizer_params=3"], "must be a mapping"),
+        (["run", "paper-map1-free", "--param", "cell_size=0.0001"], "cell_size"),
+        (["run", "paper-map1-free", "--max-steps", "10" * 12], "max_steps"),
+        (["optimize", "--function", "sphere", "--shifted", "--shift-seed", "-1"], "shift_seed"),
+        (["optimize", "--function", "sphere", "--plot", "conv.jpg"], ".png"),
     ],
 )
 def test_errors_are_one_line_with_status_2(argv, fragment, capsys):
@@ -67,3 +74,24 @@ def test_bad_scenario_file_is_a_clear_error(tmp_path, capsys):
     assert main(["run", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "obstacles[0].radius" in err
+
+
+def test_an_unreachable_goal_is_said_on_stderr(tmp_path, capsys):
+    walls = "".join(
+        f"  - {{type: rectangle, min: [{a}, {b}], max: [{c}, {d}]}}\n"
+        for a, b, c, d in (
+            (12, 12, 18, 12.5),
+            (12, 17.5, 18, 18),
+            (12, 12, 12.5, 18),
+            (17.5, 12, 18, 18),
+        )
+    )
+    path = tmp_path / "boxed.yaml"
+    path.write_text(
+        "world: {bounds: [0, 0, 20, 20]}\nrobot: {start: [2, 2]}\ngoal: {position: [15, 15]}\n"
+        f"sim: {{max_steps: 60}}\nobstacles:\n{walls}"
+    )
+    assert main(["run", str(path), "--planner", "apf"]) == 1
+    captured = capsys.readouterr()
+    assert "optimal n/a " in captured.out
+    assert "cannot be reached from the start even knowing the whole map" in captured.err

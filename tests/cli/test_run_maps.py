@@ -79,3 +79,41 @@ def test_errors_are_one_line_and_exit_2(capsys, argv, fragment):
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("wolfnav: error:")
     assert fragment in lines[0]
+
+
+def _split_map(folder: Path) -> Path:
+    """A 12 x 12 MovingAI map cut in two by a wall in column 6, with a .scen row across it."""
+    rows = ["." * 6 + "@" + "." * 5] * 12
+    path = folder / "split.map"
+    path.write_text("type octile\nheight 12\nwidth 12\nmap\n" + "\n".join(rows) + "\n")
+    (folder / "split.scen").write_text("version 1\n0\tsplit.map\t12\t12\t1\t5\t10\t5\t9.0\n")
+    return path
+
+
+def test_an_unreachable_scen_row_is_an_error_like_start_and_goal(tmp_path, capsys):
+    split = str(_split_map(tmp_path))
+    scen = str(tmp_path / "split.scen")
+    assert main(["run", split, "--scen", scen, "--row", "0"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot be reached" in err and "the .scen row gives an octile length of 9" in err
+    assert main(["run", split, "--start", "1,5", "--goal", "10,5"]) == 2
+    assert "cannot be reached" in capsys.readouterr().err
+
+
+def test_negative_coordinates_reach_start_and_goal(tmp_path, capsys):
+    """A ROS map whose origin is negative: ``--start -0.5,-1.5`` is a point, not an option."""
+    image = bytes([254]) * (40 * 60)
+    (tmp_path / "lab.pgm").write_bytes(b"P5\n60 40\n255\n" + image)
+    (tmp_path / "lab.yaml").write_text(
+        "image: lab.pgm\nresolution: 0.1\norigin: [-1.0, -2.0, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    code = main(
+        ["run", str(tmp_path / "lab.yaml"), "--start", "-0.5,-1.5", "--goal", "-0.5", "--json"]
+    )
+    assert code == 2 and "--goal expects X,Y" in capsys.readouterr().err
+    code = main(
+        ["run", str(tmp_path / "lab.yaml"), "--start", "-0.5,-1.5", "--goal", "1.5,-1.0", "--json"]
+    )
+    assert code == 0
+    assert json.loads(capsys.readouterr().out)["status"] == "reached"

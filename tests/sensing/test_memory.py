@@ -86,3 +86,36 @@ def test_changes_are_reported_once():
 def test_bad_parameters_raise(cell, inflation):
     with pytest.raises(ParameterError):
         OccupancyMemory(BOUNDS, cell, inflation)
+
+
+@pytest.mark.parametrize("jit", [True, False])
+def test_a_range_beyond_the_grid_folds_as_if_sampled_in_full(monkeypatch, jit):
+    """A sensor range far beyond the grid's diagonal: the samples are cut to the scan's
+    longest beam, which gives the memory of the full sampling (and no allocation of
+    range / cell samples per beam)."""
+    from wolfnav.sensing import memory as memory_module
+
+    if not jit:
+        monkeypatch.setattr(memory_module, "FOLD_SCAN", None)
+    box = np.array([[0, 0, 20, 0], [20, 0, 20, 10], [20, 10, 0, 10], [0, 10, 0, 0]], float)
+    walls = np.vstack([box, wall_segments(8.0, 2.0, 6.0)])
+    cut = OccupancyMemory(BOUNDS, 0.25, 0.5)
+    full = OccupancyMemory(BOUNDS, 0.25, 0.5)
+    full._diagonal = math.inf  # sample every beam out to its full range
+    for pose in ([5, 5, 0], [12, 3, 1.0], [3, 8, -2.0]):
+        scan = scan_of(pose, segments=walls, rng=500.0)
+        cut.update(scan)
+        full.update(scan)
+    assert cut._step_cache.size < 200 < full._step_cache.size
+    for name in ("evidence", "points", "seen_free", "appeared", "_blocked"):
+        assert np.array_equal(getattr(cut, name), getattr(full, name))
+    huge = scan_of([5, 5, 0], segments=walls, rng=1e9)
+    cut.update(huge)  # 4e9 samples per beam unless cut
+    assert cut._step_cache.size < 200
+
+
+def test_a_memory_too_large_is_a_clear_error():
+    with pytest.raises(ParameterError, match=r"more than the 4194304 allowed.*cell_size"):
+        OccupancyMemory((0.0, 0.0, 30.0, 20.0), 1e-3, 0.5)
+    with pytest.raises(ParameterError, match="smaller world bounds"):
+        OccupancyMemory((0.0, 0.0, 1e300, 1e300), 1e-300, 0.5)

@@ -122,3 +122,18 @@ def test_random_static_maps_never_collide_and_always_end(boxes, seed):
     assert a.metrics.steps <= 500
     b = simulate(scenario, "mgwo", seed=seed)
     assert np.array_equal(a.trajectory, b.trajectory)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [
+        ({"planner": None}, "planner must be a name"),
+        ({"planner": 3}, "planner must be a name"),
+        ({"max_steps": float("nan")}, "max_steps: expected an integer in 1..10000000"),
+        ({"max_steps": 10**30}, "max_steps: expected an integer in 1..10000000"),
+        ({"max_steps": 0}, "max_steps"),
+    ],
+)
+def test_bad_arguments_raise_our_error(kwargs, fragment):
+    with pytest.raises(ParameterError, match=fragment):
+        simulate("paper-map1-free", **kwargs)

@@ -320,6 +320,36 @@ CASES: list[tuple[str, Callable[[dict[str, Any]], Any], str]] = [
         "sensor: expected a mapping, got a list",
     ),
     ("name-not-text", lambda d: d.update(name=12), "name: expected text, got a number 12"),
+    (
+        "too-many-beams",
+        section("sensor", beams=10**11),
+        "sensor.beams: expected an integer in 1..100000, got 100000000000",
+    ),
+    (
+        "too-many-steps",
+        section("sim", max_steps=10**8),
+        "sim.max_steps: expected an integer in 1..10000000",
+    ),
+    (
+        "radius-below-the-tolerances",
+        section("robot", radius=1e-9),
+        "robot.radius: expected at least 1e-06 m",
+    ),
+    (
+        "bounds-astronomical",
+        section("world", bounds=[0, 0, 1e300, 1e300]),
+        "world.bounds: expected coordinates within ±1e+07 m",
+    ),
+    (
+        "goal-drives-off-the-map",
+        section("goal", motion={"type": "linear", "velocity": [2.0, 0.0]}),
+        "goal.motion: the goal leaves world.bounds [0, 0, 20, 20] during the episode",
+    ),
+    (
+        "goal-waypoint-off-the-map",
+        section("goal", motion={"type": "waypoints", "points": [[18, 18], [25, 18]], "speed": 0.5}),
+        "goal.motion: the goal leaves world.bounds",
+    ),
 ]
 
 
@@ -429,3 +459,39 @@ def test_dict_source_is_labelled() -> None:
         scenario_from_dict(data, source="mine")
     with pytest.raises(ScenarioError, match=r"^<dict>: robot.radius"):
         load_scenario(data)
+
+
+def test_a_key_given_twice_is_an_error(tmp_path):
+    path = tmp_path / "cup.yaml"
+    path.write_text(
+        "world: {bounds: [0, 0, 20, 20]}\nrobot: {start: [1, 1]}\n"
+        "goal: {position: [15, 15]}\nrobot: {start: [2, 2]}\n"
+    )
+    with pytest.raises(ScenarioError, match=r"line 4.*'robot' twice \(first on line 2\)"):
+        load_scenario(path)
+
+
+def test_a_goal_that_bounces_stays_inside_and_loads():
+    data = edit(section("goal", motion={"type": "linear", "velocity": [2.0, 0.0], "bounce": True}))
+    assert scenario_from_dict(data).goal.motion.bounce
+
+
+@pytest.mark.parametrize(
+    ("name", "fragment"),
+    [
+        ("problems.scen", "a MovingAI .scen file lists problems of a map"),
+        ("map.pgm", "an image; pass the ROS map.yaml that names it"),
+    ],
+)
+def test_map_side_files_are_named_for_what_they_are(tmp_path, name, fragment):
+    path = tmp_path / name
+    path.write_bytes(b"version 1\n")
+    with pytest.raises(ScenarioError, match=fragment):
+        load_scenario(path)
+
+
+def test_a_folder_points_to_bench(tmp_path, monkeypatch):
+    (tmp_path / "sweep").mkdir()
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ScenarioError, match=r"is a directory.*bench --scenarios DIR"):
+        load_scenario("sweep")

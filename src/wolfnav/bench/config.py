@@ -19,8 +19,11 @@ from typing import Any
 
 from wolfnav.errors import ParameterError, ScenarioError
 from wolfnav.world import Scenario, list_scenarios, load_scenario
+from wolfnav.world._util import as_count
+from wolfnav.world.scenario import MAX_STEPS
 
 PAPER_PREFIX = "paper-"
+MAX_SEEDS = 100_000
 SCENARIO_SUFFIXES = (".yaml", ".yml")
 
 ScenarioSpec = str | os.PathLike[str] | Scenario | Mapping[str, Any]
@@ -128,7 +131,7 @@ def resolve_planners(spec: str | Sequence[str]) -> list[str]:
             hint = difflib.get_close_matches(token, valid, n=1)
             suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
             raise ParameterError(
-                f"unknown planner {token!r}{suggestion} Valid planners: all, {', '.join(valid)}"
+                f"unknown planner {token!r}{suggestion}; valid planners: all, {', '.join(valid)}"
             )
         names.append(token)
     return list(dict.fromkeys(names))
@@ -146,14 +149,23 @@ def _seed(text: str, spec: str) -> int:
     return value
 
 
+def _too_many(count: int, spec: Any) -> None:
+    if count > MAX_SEEDS:
+        raise ParameterError(
+            f"seeds: at most {MAX_SEEDS} seeds per sweep, got {count} from {spec!r}"
+        )
+
+
 def parse_seeds(spec: int | str | Iterable[int]) -> list[int]:
-    """Seeds from ``N`` (0..N-1), ``"A-B"`` (inclusive), ``"1,4,9"`` or an iterable; sorted."""
+    """Seeds from ``N`` (0..N-1), ``"A-B"`` (inclusive), ``"1,4,9"`` or an iterable; sorted;
+    at most :data:`MAX_SEEDS` of them."""
     seeds: list[int] = []
     if isinstance(spec, bool):
         raise ParameterError(f"seeds: expected a count, a range or a list, got {spec!r}")
     if isinstance(spec, numbers.Integral):
         if spec < 1:
             raise ParameterError(f"seeds: the count must be at least 1, got {spec}")
+        _too_many(int(spec), spec)
         return list(range(int(spec)))
     if isinstance(spec, str):
         parts = _split(spec)
@@ -165,6 +177,7 @@ def parse_seeds(spec: int | str | Iterable[int]) -> list[int]:
                 a, b = _seed(low, spec), _seed(high, spec)
                 if b < a:
                     raise ParameterError(f"seeds: empty range {part!r}")
+                _too_many(len(seeds) + b - a + 1, spec)
                 seeds.extend(range(a, b + 1))
             else:
                 seeds.append(_seed(part, spec))
@@ -173,6 +186,7 @@ def parse_seeds(spec: int | str | Iterable[int]) -> list[int]:
             if isinstance(item, bool) or not isinstance(item, numbers.Integral) or item < 0:
                 raise ParameterError(f"seeds must be non-negative integers, got {item!r}")
             seeds.append(int(item))
+            _too_many(len(seeds), "the list")
     if not seeds:
         raise ParameterError(f"seeds: no seeds in {spec!r}")
     return sorted(set(seeds))
@@ -189,12 +203,12 @@ def normalize_params(params: Mapping[str, Any] | None) -> dict[str, Any]:
 
 
 def check_max_steps(max_steps: Any) -> int | None:
-    """``max_steps`` as a positive int or None."""
+    """``max_steps`` as an int in 1..MAX_STEPS, or None."""
     if max_steps is None:
         return None
-    if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral) or max_steps < 1:
+    if isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral):
         raise ParameterError(f"max_steps must be a positive integer, got {max_steps!r}")
-    return int(max_steps)
+    return as_count(max_steps, "max_steps", MAX_STEPS)
 
 
 def episode_key(

@@ -357,7 +357,7 @@ def sweep(
         print(
             f"wolfnav bench: {len(tasks)} episodes ({len(scenario_list)} scenario(s) x "
             f"{len(planner_list)} planner(s) x {len(seed_list)} seed(s)): {already} already done "
-            f"in {results_path(folder)}, {len(todo)} to run on {backend.name}",
+            f"in {results_path(folder)}, {len(todo)} to run ({backend.name})",
             file=sys.stderr,
             flush=True,
         )
@@ -369,40 +369,46 @@ def sweep(
     ran = 0
     interrupted = True
     try:
-        with ResultsLog(folder) as log:
-            if todo:
-                backend.start()
-            with (
-                progress_bar(len(todo), progress, "episodes") as bar,
-                closing(backend.run(todo)) as stream,
-            ):
-                for task, outcome, exc in stream:
-                    if outcome is None:
-                        failed.append((task, f"{type(exc).__name__}: {exc}"))
-                    else:
-                        record, result = outcome
-                        log.append(record)
-                        done[task.key] = record
-                        ran += 1
-                        if record["status"] == "error":
-                            errors += 1
-                        if result is not None:
-                            kept[task.key] = result
-                    bar.update(1)
-                    bar.set_postfix(errors=errors, refresh=False)
-        if ran:
-            log_run(
-                folder,
-                {
-                    "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-                    "wolfnav_version": __version__,
-                    "backend": backend.name,
-                    "compiled_kernels": jit_enabled(),
-                    "episodes_run": ran,
-                    "already_done": already,
-                    "episodes_wall_s": round(time.perf_counter() - loop_started, 3),
-                },
-            )
+        complete = False
+        try:
+            with ResultsLog(folder) as log:
+                if todo:
+                    backend.start()
+                with (
+                    progress_bar(len(todo), progress, "episodes") as bar,
+                    closing(backend.run(todo)) as stream,
+                ):
+                    for task, outcome, exc in stream:
+                        if outcome is None:
+                            failed.append((task, f"{type(exc).__name__}: {exc}"))
+                        else:
+                            record, result = outcome
+                            log.append(record)
+                            done[task.key] = record
+                            ran += 1
+                            if record["status"] == "error":
+                                errors += 1
+                            if result is not None:
+                                kept[task.key] = result
+                        bar.update(1)
+                        bar.set_postfix(errors=errors, refresh=False)
+            complete = True
+        finally:
+            # Logged also when interrupted: its episodes are in the results file.
+            if ran:
+                log_run(
+                    folder,
+                    {
+                        "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+                        "wolfnav_version": __version__,
+                        "backend": backend.name,
+                        "compiled_kernels": jit_enabled(),
+                        "episodes_run": ran,
+                        "already_done": already,
+                        "episodes_wall_s": round(time.perf_counter() - loop_started, 3),
+                        "interrupted": not complete,
+                    },
+                )
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
         if figures:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 DEFAULT_OUT = "bench-results"
 
@@ -108,7 +109,8 @@ def _summary_only(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``wolfnav bench``; exit 0 when every episode ran (errors are recorded data)."""
+    """Execute ``wolfnav bench``; exit 0 when every episode ran, 1 when some raised (they are
+    recorded with status ``error`` and the sweep went on)."""
     if args.summarize_only:
         return _summary_only(args)
     from wolfnav.bench import sweep
@@ -145,4 +147,11 @@ def run(args: argparse.Namespace) -> int:
     print(f"  summary  {outcome.out / 'summary.md'}, summary.csv, enhancement.csv")
     if outcome.figures:
         print(f"  figures  {len(outcome.figures)} in {outcome.out / 'figures'}")
+    if outcome.errors:
+        print(
+            f"wolfnav bench: {outcome.errors} episodes raised an error; their messages are in "
+            "results.jsonl (status 'error'), and --retry-errors runs them again",
+            file=sys.stderr,
+        )
+        return 1
     return 0

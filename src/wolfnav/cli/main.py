@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import re
 import sys
 from collections.abc import Sequence
 
@@ -16,6 +18,26 @@ from wolfnav import __version__
 from wolfnav.errors import WolfnavError
 
 SUBCOMMANDS = ("run", "scenarios", "optimize", "bench")
+# Options whose value may start with a minus sign (a point such as -0.5,-1.5, which argparse
+# would otherwise take for an option).
+POINT_OPTIONS = ("--start", "--goal")
+_NEGATIVE = re.compile(r"-[\d.]")
+
+
+def join_negative_points(argv: Sequence[str]) -> list[str]:
+    """``--start -0.5,2`` as ``--start=-0.5,2``: a negative coordinate reaches its option."""
+    out: list[str] = []
+    tokens = list(argv)
+    i = 0
+    while i < len(tokens):
+        token = tokens[i]
+        if token in POINT_OPTIONS and i + 1 < len(tokens) and _NEGATIVE.match(tokens[i + 1]):
+            out.append(f"{token}={tokens[i + 1]}")
+            i += 2
+            continue
+        out.append(token)
+        i += 1
+    return out
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -36,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the process exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_points(sys.argv[1:] if argv is None else argv))
     if args.command is None:
         parser.print_help()
         return 2
@@ -48,6 +70,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("wolfnav: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of our output went away (``wolfnav ... | head``): stop quietly, and
+        # keep Python from complaining again when it flushes stdout at exit.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":

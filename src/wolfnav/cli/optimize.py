@@ -25,6 +25,7 @@ import numpy as np
 from wolfnav.errors import ParameterError
 from wolfnav.optim import available, make
 from wolfnav.optim.functions import BenchmarkFunction, get_function
+from wolfnav.viz._common import output_path
 
 __all__ = ["add_parser", "run", "run_benchmark"]
 
@@ -159,6 +160,8 @@ def run(args: argparse.Namespace) -> int:
     agents = _positive("agents", args.agents, 1)
     iterations = _positive("iterations", args.iterations, 1)
     seeds = _positive("seeds", args.seeds, 1)
+    if args.plot:
+        output_path(args.plot, {".png", ".svg", ".pdf"})
     for name in algorithms:
         need = make(name).min_agents
         if agents < need:

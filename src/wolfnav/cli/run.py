@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from typing import Any
 
 import yaml
@@ -50,7 +51,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     maps.add_argument(
         "--start",
         metavar="X,Y",
-        help="start: metres for a map.yaml, MovingAI cell x,y (first map line y = 0) for a .map",
+        help="start: metres for a map.yaml, MovingAI cell x,y (first map line y = 0) for a .map; "
+        "negative values work (--start -1.5,2)",
     )
     maps.add_argument("--goal", metavar="X,Y", help="goal, in the same units as --start")
     maps.add_argument("--scen", metavar="FILE.scen", help="MovingAI problem list (with --row)")
@@ -108,18 +110,20 @@ def summary(result: Any) -> str:
     """A short human-readable report of an episode."""
     m = result.metrics
 
-    def num(value: float, fmt: str) -> str:
-        return "n/a" if value is None or not math.isfinite(value) else format(value, fmt)
+    def num(value: float, fmt: str, unit: str = "") -> str:
+        if value is None or not math.isfinite(value):
+            return "n/a"
+        return format(value, fmt) + unit
 
     scen = "" if m.scen_optimal_length is None else f"   .scen octile {m.scen_optimal_length:.2f} m"
     lines = [
         f"{result.scenario.name}   planner {result.planner}   seed {result.seed}",
         f"  status       {m.status} after {m.steps} steps ({m.sim_time:.1f} s simulated)",
-        f"  path length  {m.path_length:.2f} m   optimal {num(m.optimal_length, '.2f')} m"
+        f"  path length  {m.path_length:.2f} m   optimal {num(m.optimal_length, '.2f', ' m')}"
         f"   ratio {num(m.length_ratio, '.3f')}{scen}",
         f"  safety       collisions {m.collisions}   min clearance {m.min_clearance:.3f} m",
-        f"  planning     median {num(m.plan_ms_median, '.3f')} ms"
-        f"   p99 {num(m.plan_ms_p99, '.3f')} ms per step",
+        f"  planning     median {num(m.plan_ms_median, '.3f', ' ms')}"
+        f"   p99 {num(m.plan_ms_p99, '.3f', ' ms')} per step",
     ]
     return "\n".join(lines)
 
@@ -157,6 +161,13 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(result.to_dict()))
     else:
         print(summary(result))
+    if result.oracle is not None and not result.oracle.reachable:
+        print(
+            f"wolfnav run: note: the goal cannot be reached from the start even knowing the "
+            f"whole map: no collision-free path for a robot of radius {scenario.robot.radius:g} m "
+            "among the static obstacles",
+            file=sys.stderr,
+        )
     if args.plot:
         from wolfnav.viz import plot_episode
 

@@ -229,6 +229,12 @@ def get_function(
     if isinstance(dim, bool) or not isinstance(dim, int | np.integer) or dim < 2:
         raise ParameterError(f"dim must be an integer >= 2, got {dim!r}")
     dim = int(dim)
+    if (
+        isinstance(shift_seed, bool)
+        or not isinstance(shift_seed, int | np.integer)
+        or shift_seed < 0
+    ):
+        raise ParameterError(f"shift_seed must be a non-negative integer, got {shift_seed!r}")
     if spec.noisy:
         if not isinstance(noise_rng, np.random.Generator):
             raise ParameterError(

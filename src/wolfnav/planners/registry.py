@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import difflib
+import inspect
 from collections.abc import Callable
 from typing import Any
 
@@ -21,6 +22,10 @@ def _swarm(optimizer: str, **fixed: Any) -> Callable[..., Planner]:
     def build(**params: Any) -> Planner:
         return SwarmPlanner(optimizer, **{**fixed, **params})
 
+    sig = inspect.signature(SwarmPlanner)
+    build.__signature__ = sig.replace(  # type: ignore[attr-defined]
+        parameters=[p for n, p in sig.parameters.items() if n != "optimizer"]
+    )
     return build
 
 
@@ -49,6 +54,18 @@ DESCRIPTIONS = {
 }
 
 
+def _parameters(factory: Any) -> set[str] | None:
+    """The keyword parameters a planner factory takes (None when it takes any)."""
+    try:
+        sig = inspect.signature(factory)
+    except (TypeError, ValueError):
+        return None
+    kinds = (inspect.Parameter.KEYWORD_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in sig.parameters.values()):
+        return None
+    return {n for n, p in sig.parameters.items() if p.kind in kinds}
+
+
 def available() -> tuple[str, ...]:
     """Names accepted by :func:`make`."""
     return tuple(_FACTORIES)
@@ -61,7 +78,16 @@ def make(name: str, **params: Any) -> Planner:
         hint = difflib.get_close_matches(str(name), _FACTORIES, n=1)
         suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
         raise ParameterError(
-            f"unknown planner {name!r}{suggestion} Valid planners: {', '.join(_FACTORIES)}"
+            f"unknown planner {name!r}{suggestion}; valid planners: {', '.join(_FACTORIES)}"
+        )
+    accepted = _parameters(factory)
+    unknown = [key for key in params if accepted is not None and key not in accepted]
+    if unknown:
+        hint = difflib.get_close_matches(unknown[0], accepted or (), n=1)
+        suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise ParameterError(
+            f"planner {name!r} has no parameter {unknown[0]!r}{suggestion}; its parameters: "
+            f"{', '.join(sorted(accepted or ()))}"
         )
     try:
         planner = factory(**params)

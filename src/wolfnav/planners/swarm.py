@@ -33,7 +33,7 @@ otherwise stops: it never drives into a sensed obstacle.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -112,6 +112,11 @@ class SwarmPlanner(Planner):
                 f"goal_metric must be one of {', '.join(GOAL_METRICS)}, got {goal_metric!r}"
             )
         if isinstance(optimizer, str):
+            if optimizer_params is not None and not isinstance(optimizer_params, Mapping):
+                raise ParameterError(
+                    "optimizer_params must be a mapping of the optimizer's keyword arguments "
+                    f"(e.g. {{k: 3}}), got {optimizer_params!r}"
+                )
             self.optimizer = optim.make(optimizer, **(optimizer_params or {}))
             self.optimizer_name = optimizer
         else:
@@ -119,9 +124,13 @@ class SwarmPlanner(Planner):
                 raise ParameterError("optimizer must be a name or have a minimize() method")
             self.optimizer = optimizer
             self.optimizer_name = type(optimizer).__name__
-        for name, value in (("n_agents", n_agents), ("n_iter", n_iter)):
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-                raise ParameterError(f"{name} must be a positive integer, got {value!r}")
+        # The optimizer's own lower bound (GWO's pack needs alpha, beta and delta), checked
+        # here so that a bad value fails when the planner is made, not in every episode.
+        least = max(1, int(getattr(self.optimizer, "min_agents", 1)))
+        for name, value, low in (("n_agents", n_agents, least), ("n_iter", n_iter, 1)):
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
+                why = getattr(self.optimizer, "_min_agents_why", "") if name == "n_agents" else ""
+                raise ParameterError(f"{name} must be an integer >= {low}{why}, got {value!r}")
         self.goal_metric = goal_metric
         self.n_agents = int(n_agents)
         self.n_iter = int(n_iter)

@@ -29,6 +29,9 @@ from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory_kernel import FOLD_SCAN
 from wolfnav.sensing.segment_kernel import FIRST_BLOCKED, FIRST_BLOCKED_SAMPLED
 
+# The largest memory grid (2048 x 2048 cells): with the cost-to-go's arrays a planner needs
+# a few hundred bytes per cell, so this bounds it to about a gigabyte.
+MAX_GRID_CELLS = 1 << 22
 HIT_GAIN = 3
 MISS_LOSS = 1
 EVIDENCE_CAP = 6
@@ -62,6 +65,19 @@ class OccupancyMemory:
             raise ParameterError(f"memory cell size must be a positive number, got {cell}")
         if not (math.isfinite(inflation) and inflation >= 0):
             raise ParameterError(f"inflation must be a non-negative number, got {inflation}")
+        cells = ((xmax - xmin) / cell) * ((ymax - ymin) / cell)
+        if not cells <= MAX_GRID_CELLS:
+            coarser = cell * math.sqrt(cells / MAX_GRID_CELLS)
+            fix = (
+                f"use cells of at least {coarser:.3g} m (the planners' cell_size parameter) or "
+                if math.isfinite(coarser)
+                else "use "
+            )
+            raise ParameterError(
+                f"a memory of {cell:.3g} m cells over {xmax - xmin:.3g} x {ymax - ymin:.3g} m "
+                f"would have {cells:.3g} cells, more than the {MAX_GRID_CELLS} allowed: "
+                f"{fix}smaller world bounds"
+            )
         self.origin = np.array([xmin, ymin])
         self.cell = float(cell)
         self.width = max(1, math.ceil((xmax - xmin) / cell))
@@ -90,6 +106,7 @@ class OccupancyMemory:
         self._blocked = np.zeros((self.height + 2 * self._pad, padded_width), dtype=np.int32)
         self.newly_blocked: list[np.ndarray] = []
         self._step_cache = np.empty(0)
+        self._diagonal = math.hypot(self.width * self.cell, self.height * self.cell)
         self.newly_freed = 0
         self.stamps = 0  # how many times the blocked grid changed (cells stamped in or out)
         self._last_scan: Scan | None = None
@@ -107,9 +124,17 @@ class OccupancyMemory:
         blocked when > 0) and ``pad``: what the compiled kernels read."""
         return self._blocked, self._pad
 
-    def _steps(self, max_range: float) -> np.ndarray:
-        """Sample distances 1, 2, ... cells along a beam of ``max_range``, cached."""
-        n = max(1, math.ceil(max_range / self.cell))
+    def _steps(self, scan: Scan) -> np.ndarray:
+        """Sample distances 1, 2, ... cells along a beam of the scan's ``max_range``, cached.
+
+        A range longer than the grid's diagonal is cut to the scan's longest beam plus a
+        cell: no beam is sampled beyond its own range, so this drops only samples that no
+        beam uses, and keeps a huge sensor range from allocating that many samples.
+        """
+        reach = scan.max_range
+        if reach > self._diagonal:
+            reach = min(reach, float(scan.ranges.max(initial=0.0)) + self.cell)
+        n = max(1, math.ceil(reach / self.cell))
         if self._step_cache.size != n:
             self._step_cache = np.arange(1, n + 1, dtype=float)
         return self._step_cache
@@ -196,7 +221,7 @@ class OccupancyMemory:
         hits = scan.hits
         cos, sin = scan.directions
         ox, oy = float(scan.origin[0]), float(scan.origin[1])
-        steps = self._steps(scan.max_range)
+        steps = self._steps(scan)
         spacing = (
             abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
             if ranges.size > 1

@@ -24,6 +24,8 @@ from wolfnav.robot.kinematics import Unicycle
 from wolfnav.sensing.lidar import Lidar
 from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, total_turn
 from wolfnav.world import Scenario, load_scenario
+from wolfnav.world._util import as_count
+from wolfnav.world.scenario import MAX_STEPS
 
 
 @dataclass(frozen=True)
@@ -139,15 +141,20 @@ def simulate(
     if isinstance(planner, str):
         name = planner
         agent = make(planner, **params)
+    elif not (
+        callable(getattr(planner, "reset", None)) and callable(getattr(planner, "act", None))
+    ):
+        raise ParameterError(
+            f"planner must be a name from wolfnav.planners.available() or a Planner, "
+            f"got {type(planner).__name__}"
+        )
     else:
         if params:
             raise ParameterError("planner parameters go to make(); pass a name to use them")
         agent = planner
         name = getattr(planner, "name", type(planner).__name__)
     sim = scenario.sim
-    steps_cap = sim.max_steps if max_steps is None else int(max_steps)
-    if steps_cap < 1:
-        raise ParameterError(f"max_steps must be a positive integer, got {max_steps!r}")
+    steps_cap = sim.max_steps if max_steps is None else as_count(max_steps, "max_steps", MAX_STEPS)
 
     noise_seq, planner_seq = np.random.SeedSequence(int(seed)).spawn(2)
     noise_rng = np.random.default_rng(noise_seq)

@@ -12,6 +12,7 @@ import math
 from typing import Any
 
 import numpy as np
+import yaml
 
 from wolfnav.errors import ParameterError
 
@@ -80,6 +81,11 @@ def as_points(value: Any, name: str, min_count: int) -> np.ndarray:
     return readonly(arr)
 
 
+# Bounds beyond this many metres from the origin leave too few significant digits for the
+# geometry's tolerances (and no planner memory fits them).
+MAX_COORDINATE = 1e7
+
+
 def as_bounds(value: Any, name: str) -> tuple[float, float, float, float]:
     """A finite ``(xmin, ymin, xmax, ymax)`` with xmin < xmax and ymin < ymax."""
     try:
@@ -90,6 +96,10 @@ def as_bounds(value: Any, name: str) -> tuple[float, float, float, float]:
         raise ParameterError(f"{name}: expected [xmin, ymin, xmax, ymax], got {fmt(value)}")
     if not np.all(np.isfinite(arr)):
         raise ParameterError(f"{name}: expected finite numbers, got {fmt(arr)}")
+    if np.abs(arr).max() > MAX_COORDINATE:
+        raise ParameterError(
+            f"{name}: expected coordinates within ±{MAX_COORDINATE:g} m, got {fmt(arr)}"
+        )
     xmin, ymin, xmax, ymax = (float(v) for v in arr)
     if not (xmin < xmax and ymin < ymax):
         raise ParameterError(
@@ -112,13 +122,17 @@ def as_real(value: Any, name: str, *, positive: bool = False, nonnegative: bool 
     return number
 
 
-def as_count(value: Any, name: str) -> int:
-    """A positive integer (an integral float such as 3000.0 is accepted)."""
+def as_count(value: Any, name: str, maximum: int | None = None) -> int:
+    """A positive integer, at most ``maximum`` (an integral float such as 3000.0 is
+    accepted)."""
+    expected = "a positive integer" if maximum is None else f"an integer in 1..{maximum}"
     if isinstance(value, bool | np.bool_) or not isinstance(value, int | float | np.number):
-        raise ParameterError(f"{name}: expected a positive integer, got {fmt(value)}")
+        raise ParameterError(f"{name}: expected {expected}, got {fmt(value)}")
     number = float(value)
     if not math.isfinite(number) or number != int(number) or number < 1:
-        raise ParameterError(f"{name}: expected a positive integer, got {fmt(value)}")
+        raise ParameterError(f"{name}: expected {expected}, got {fmt(value)}")
+    if maximum is not None and number > maximum:
+        raise ParameterError(f"{name}: expected {expected}, got {fmt(value)}")
     return int(number)
 
 
@@ -161,3 +175,28 @@ class ArrayEq:
             if f.compare
         )
         return hash((type(self).__name__, *keys))
+
+
+class StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses a mapping with a repeated key: plain YAML keeps the
+    last one silently, so a second ``robot:`` block would replace the first unnoticed."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        """The mapping of ``node``; ConstructorError naming a key given twice."""
+        first: dict[Any, int] = {}
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=True)
+            try:
+                line = first.setdefault(key, key_node.start_mark.line)
+            except TypeError:  # an unhashable key: the base class reports it
+                continue
+            if line != key_node.start_mark.line:
+                raise yaml.constructor.ConstructorError(
+                    "while constructing a mapping",
+                    node.start_mark,
+                    f"found the key {key!r} twice (first on line {line + 1})",
+                    key_node.start_mark,
+                )
+        return super().construct_mapping(node, deep)

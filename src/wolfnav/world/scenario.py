@@ -14,7 +14,7 @@ occupied cells count in the clearances and the ray caster reads it separately.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
 from importlib.resources.abc import Traversable
@@ -28,6 +28,7 @@ import yaml
 from wolfnav.errors import ParameterError, ScenarioError
 from wolfnav.world._util import (
     ArrayEq,
+    StrictLoader,
     as_bounds,
     as_count,
     as_point,
@@ -124,6 +125,11 @@ def _stack_signed_distance(
         out = np.minimum(out, np.where(parity.any(axis=1), -dist, dist))
     return out
 
+
+# Bounds on a scenario's sizes that keep an episode's arrays to a few hundred megabytes.
+MAX_BEAMS = 100_000
+MIN_RADIUS = 1e-6
+MAX_STEPS = 10_000_000
 
 _ORIGIN = np.zeros(2)  # the unused wall box of a shape-only signed distance
 
@@ -405,6 +411,11 @@ class RobotSpec(ArrayEq):
         object.__setattr__(self, "heading", as_real(self.heading, "heading"))
         for name in ("radius", "max_speed", "max_turn_rate"):
             object.__setattr__(self, name, as_real(getattr(self, name), name, positive=True))
+        if self.radius < MIN_RADIUS:
+            raise ParameterError(
+                f"radius: expected at least {MIN_RADIUS:g} m (the geometry's tolerances are "
+                f"about 1e-9 of a map cell), got {fmt(self.radius)}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario-file form."""
@@ -434,7 +445,7 @@ class SensorSpec(ArrayEq):
         if not 0.0 < fov <= TWO_PI:
             raise ParameterError(f"fov: expected an angle in (0, 2π] radians, got {fmt(fov)}")
         object.__setattr__(self, "fov", fov)
-        object.__setattr__(self, "beams", as_count(self.beams, "beams"))
+        object.__setattr__(self, "beams", as_count(self.beams, "beams", MAX_BEAMS))
         noise = as_real(self.noise_std, "noise_std", nonnegative=True)
         object.__setattr__(self, "noise_std", noise)
 
@@ -495,7 +506,7 @@ class SimSpec(ArrayEq):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dt", as_real(self.dt, "dt", positive=True))
-        object.__setattr__(self, "max_steps", as_count(self.max_steps, "max_steps"))
+        object.__setattr__(self, "max_steps", as_count(self.max_steps, "max_steps", MAX_STEPS))
         window = as_real(self.stuck_window, "stuck_window", positive=True)
         object.__setattr__(self, "stuck_window", window)
         progress = as_real(self.stuck_progress, "stuck_progress", nonnegative=True)
@@ -671,7 +682,29 @@ def _check_feasible(s: Scenario) -> None:
                 f"expected a point outside every static obstacle, got {fmt(goal)} inside "
                 f"obstacles[{i}] ({obstacle.shape.kind})",
             )
+    _check_goal_path(s, fail)
     _check_grid(s, fail)
+
+
+def _check_goal_path(s: Scenario, fail: Callable[[str, str], None]) -> None:
+    """A moving goal must stay inside the bounds for the whole episode (a goal that drives
+    off the map can never be reached). A straight motion is checked at its two ends, a
+    waypoint path at its corners (the bounds are convex), anything else at 257 times."""
+    motion = s.goal.motion
+    if isinstance(motion, StaticMotion):
+        return
+    horizon = s.sim.dt * s.sim.max_steps
+    times = [0.0, horizon] if isinstance(motion, LinearMotion) else np.linspace(0.0, horizon, 257)
+    points = [s.goal.position_at(float(t)) for t in times]
+    if isinstance(motion, WaypointMotion):
+        points.extend(s.goal.position + (motion.points - motion.points[0]))
+    outside = [p for p in points if float(s.world.wall_clearance(p)) <= 0]
+    if outside:
+        fail(
+            "goal.motion",
+            f"the goal leaves world.bounds {fmt(list(s.world.bounds))} during the episode "
+            f"(at {fmt(outside[0])}); keep its path inside them (a linear motion can bounce: true)",
+        )
 
 
 _TOP_KEYS = ("name", "description", "world", "robot", "sensor", "goal", "obstacles", "sim", "scen")
@@ -896,7 +929,7 @@ def _builtin_files() -> dict[str, Traversable]:
 
 def _read_yaml(text: str, label: str) -> Any:
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=StrictLoader)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
@@ -930,7 +963,10 @@ def _not_found(source: str, as_path: bool) -> ScenarioError:
 def _read_text(path: Path) -> str:
     label = str(path)
     if path.is_dir():
-        raise ScenarioError(f"{label}: is a directory; expected a scenario .yaml file")
+        raise ScenarioError(
+            f"{label}: is a directory; expected a scenario .yaml file (wolfnav bench "
+            "--scenarios DIR runs every scenario of a folder)"
+        )
     if not path.exists():
         raise _not_found(label, as_path=True)
     try:
@@ -944,14 +980,31 @@ def _read_text(path: Path) -> str:
 
 
 def _is_ros_map(data: Any) -> bool:
-    """A ROS map_server ``map.yaml`` (an ``image`` key), not a scenario file."""
-    return isinstance(data, dict) and "image" in data and "world" not in data
+    """A ROS map_server ``map.yaml`` (an ``image`` key, or the ``resolution`` and ``origin``
+    of one whose image line is missing), not a scenario file."""
+    if not isinstance(data, dict) or "world" in data:
+        return False
+    return "image" in data or {"resolution", "origin"} <= data.keys()
+
+
+_IMAGE_SUFFIXES = (".pgm", ".png", ".bmp", ".jpg", ".jpeg", ".tif", ".tiff", ".gif")
 
 
 def _load_path(path: Path, map_options: dict[str, Any]) -> Scenario:
     label = str(path)
-    if path.suffix.lower() == ".map":
+    suffix = path.suffix.lower()
+    if suffix == ".map":
         return _load_map(path, "movingai", map_options)
+    if suffix == ".scen":
+        raise ScenarioError(
+            f"{label}: a MovingAI .scen file lists problems of a map; run its map with one of "
+            f"them: wolfnav run MAP.map --scen {label} --row K"
+        )
+    if suffix in _IMAGE_SUFFIXES:
+        raise ScenarioError(
+            f"{label}: an image; pass the ROS map.yaml that names it (image: {path.name}, "
+            "resolution, origin, thresholds)"
+        )
     text = _read_text(path)
     data = _read_yaml(text, label)
     if _is_ros_map(data):
@@ -1026,7 +1079,7 @@ def load_scenario(
             entry = builtins[source]
             scenario = _load_text(entry.read_text(encoding="utf-8"), entry.name, source)
             return _no_map_options(scenario, options)
-        if Path(source).is_file():
+        if Path(source).exists():
             return _load_path(Path(source), options)
         raise _not_found(source, as_path=False)
     return _load_path(Path(source), options)

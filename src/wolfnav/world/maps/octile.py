@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 from scipy.sparse import csr_array
-from scipy.sparse.csgraph import dijkstra
+from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
 from wolfnav.world.maps.grid import OccupancyGrid
@@ -117,6 +117,11 @@ class OctileGraph:
             pick = (inverse >= lo) & (inverse < hi)
             out[pick] = dist[inverse[pick] - lo, b[pick]]
         return out
+
+    def connected(self, a: int, b: int) -> bool:
+        """Whether nodes ``a`` and ``b`` (row-major cell indices) are joined by a path."""
+        _, labels = connected_components(self.graph, directed=False)
+        return bool(labels[a] == labels[b])
 
     def length(self, start_cell: Sequence[int], goal_cell: Sequence[int]) -> float:
         """Octile length of one pair (``inf`` if the goal cannot be reached)."""

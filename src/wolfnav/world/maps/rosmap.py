@@ -29,7 +29,7 @@ import numpy as np
 import yaml
 
 from wolfnav.errors import MapError, ParameterError
-from wolfnav.world._util import fmt
+from wolfnav.world._util import StrictLoader, fmt
 from wolfnav.world.maps._io import read_bytes
 from wolfnav.world.maps.grid import OccupancyGrid
 from wolfnav.world.maps.image import RasterImage, decode_image
@@ -50,7 +50,7 @@ def _load_yaml(data: bytes, label: str) -> tuple[dict[str, Any], dict[str, int]]
         raise MapError(f"{label}: {len(data)} bytes is too large for a map.yaml")
     loader = None
     try:
-        loader = yaml.SafeLoader(data)
+        loader = StrictLoader(data)
         node = loader.get_single_node()
         doc = None if node is None else loader.construct_document(node)
     except yaml.MarkedYAMLError as err:

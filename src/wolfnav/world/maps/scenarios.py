@@ -133,19 +133,24 @@ def scenario_from_grid(
         source=label,
         scen=scen,
     )
+    rows, cols = grid.cell_of(np.stack((s, g)))
+    graph = OctileGraph(grid)
+    cells = rows * grid.width + cols
     if scen is not None:
+        # The row's own octile length sets the step limit; the map must still join the two
+        # cells (a hand-made .scen file may claim a path its map does not have).
         octile = scen.optimal_length
+        joined = graph.connected(int(cells[0]), int(cells[1]))
     else:
-        rows, cols = grid.cell_of(np.stack((s, g)))
-        octile = OctileGraph(grid).length(
-            (int(rows[0]), int(cols[0])), (int(rows[1]), int(cols[1]))
+        octile = graph.length((int(rows[0]), int(cols[0])), (int(rows[1]), int(cols[1])))
+        joined = math.isfinite(octile)
+    if not joined:
+        claim = "" if scen is None else f" (the .scen row gives an octile length of {octile:g})"
+        raise ScenarioError(
+            f"{label}: goal {fmt(g)} cannot be reached from start {fmt(s)}: no 8-connected "
+            f"path of free cells (without corner cutting) joins cell (row {rows[0]}, col "
+            f"{cols[0]}) to cell (row {rows[1]}, col {cols[1]}){claim}"
         )
-        if not math.isfinite(octile):
-            raise ScenarioError(
-                f"{label}: goal {fmt(g)} cannot be reached from start {fmt(s)}: no 8-connected "
-                f"path of free cells (without corner cutting) joins cell (row {rows[0]}, col "
-                f"{cols[0]}) to cell (row {rows[1]}, col {cols[1]})"
-            )
     steps = default_max_steps(octile, speed, DT, res)
     return dataclasses.replace(scenario, sim=dataclasses.replace(sim, max_steps=steps))
 
