@@ -73,6 +73,7 @@ def test_a_repeated_run_does_nothing_and_says_so(tmp_path, tiny, capsys):
     (run,) = read_runs(out)
     assert (run["episodes_run"], run["already_done"]) == (3, 0)
     assert run["backend"] == "sequential" and run["episodes_wall_s"] > 0
+    assert run["interrupted"] is False
     assert run["wolfnav_version"] == __version__ and isinstance(run["compiled_kernels"], bool)
 
 
@@ -88,6 +89,24 @@ def test_an_interrupted_run_resumes_where_it_stopped(tmp_path, tiny):
     assert without_timings(load_results(out)) == without_timings(
         sorted(full, key=lambda r: r["seed"] not in (0, 1))
     )
+
+
+def test_an_interrupted_run_is_in_the_run_log(tmp_path, tiny, monkeypatch):
+    """Ctrl-C after two episodes: both are in the results and the run log says so."""
+    real = bench_runner.simulate
+
+    def interrupted_at_seed_2(scenario, planner, seed, **kwargs):
+        if seed == 2:
+            raise KeyboardInterrupt
+        return real(scenario, planner, seed, **kwargs)
+
+    monkeypatch.setattr(bench_runner, "simulate", interrupted_at_seed_2)
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        sweep(tiny, "mgwo", 4, out=out, max_steps=15, **FAST)
+    (run,) = read_runs(out)
+    assert (run["episodes_run"], run["interrupted"]) == (2, True)
+    assert len(lines(out)) == 2
 
 
 def test_params_and_step_limit_are_part_of_the_key(tmp_path, tiny):

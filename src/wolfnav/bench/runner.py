@@ -316,6 +316,22 @@ def _out_dir(out: str | os.PathLike[str]) -> Path:
     return path
 
 
+def _run_entry(
+    backend: str, ran: int, already: int, started: float, complete: bool
+) -> dict[str, Any]:
+    """The ``runs.jsonl`` line of one invocation (``docs/bench.md``)."""
+    return {
+        "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "wolfnav_version": __version__,
+        "backend": backend,
+        "compiled_kernels": jit_enabled(),
+        "episodes_run": ran,
+        "already_done": already,
+        "episodes_wall_s": round(time.perf_counter() - started, 3),
+        "interrupted": not complete,
+    }
+
+
 def sweep(
     scenarios: ScenarioSpec | Sequence[ScenarioSpec],
     planners: str | Sequence[str],
@@ -396,19 +412,7 @@ def sweep(
         finally:
             # Logged also when interrupted: its episodes are in the results file.
             if ran:
-                log_run(
-                    folder,
-                    {
-                        "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-                        "wolfnav_version": __version__,
-                        "backend": backend.name,
-                        "compiled_kernels": jit_enabled(),
-                        "episodes_run": ran,
-                        "already_done": already,
-                        "episodes_wall_s": round(time.perf_counter() - loop_started, 3),
-                        "interrupted": not complete,
-                    },
-                )
+                log_run(folder, _run_entry(backend.name, ran, already, loop_started, complete))
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
         if figures:
