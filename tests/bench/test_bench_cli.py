@@ -115,3 +115,9 @@ def test_too_many_seeds_is_refused_at_once(tiny_yaml, tmp_path, capsys):
         == 2
     )
     assert "at most 100000 seeds" in capsys.readouterr().err
+
+
+def test_too_many_episodes_is_refused_at_once(tmp_path, capsys):
+    argv = ["bench", "--planners", "all", "--seeds", "20000", "--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    assert "more than the 1000000 allowed" in capsys.readouterr().err

@@ -47,6 +47,8 @@ Outcome = tuple[dict[str, Any], EpisodeResult | None]
 
 _SCENARIOS: dict[str, Scenario] = {}
 _SCENARIO_CACHE_SIZE = 64
+# One folder's results file is read whole at every resume: keep it to a few hundred MB.
+MAX_EPISODES = 1_000_000
 
 
 def _scenario(task: EpisodeTask) -> Scenario:
@@ -354,6 +356,13 @@ def sweep(
     scenario_list = resolve_scenarios(scenarios)
     planner_list = resolve_planners(planners)
     seed_list = parse_seeds(seeds)
+    count = len(scenario_list) * len(planner_list) * len(seed_list)
+    if count > MAX_EPISODES:
+        raise ParameterError(
+            f"a sweep of {len(scenario_list)} scenario(s) x {len(planner_list)} planner(s) x "
+            f"{len(seed_list)} seed(s) is {count} episodes, more than the {MAX_EPISODES} "
+            "allowed in one folder; split it"
+        )
     plain_params = normalize_params(params)
     steps = check_max_steps(max_steps)
     backend = make_backend(workers, scheduler)
