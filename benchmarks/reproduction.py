@@ -58,6 +58,12 @@ def main(argv: list[str] | None = None) -> int:
         kernels = {run.get("compiled_kernels") for run in runs}
         how = {True: ", with the compiled kernels of the `fast` extra", False: ", with NumPy alone"}
         how = how.get(kernels.pop(), "") if len(kernels) == 1 else ""
+        adds = [ns for run in runs for ns in run.get("numpy_add_ns", [])]
+        if adds and len(adds) == 2 * len(runs):
+            how += (
+                f"; a 10-number NumPy add took {min(adds) / 1000:.2f}-{max(adds) / 1000:.2f} us "
+                "at the start and end of the episodes, the machine's speed for this code"
+            )
         speed = (
             f"Speed: the sweep's {ran} episodes took {minutes:.1f} min of wall time "
             f"({len(runs)} run(s) of `wolfnav bench`, on {backends}{how}; "

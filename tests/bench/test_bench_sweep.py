@@ -74,6 +74,8 @@ def test_a_repeated_run_does_nothing_and_says_so(tmp_path, tiny, capsys):
     assert (run["episodes_run"], run["already_done"]) == (3, 0)
     assert run["backend"] == "sequential" and run["episodes_wall_s"] > 0
     assert run["interrupted"] is False
+    before, after = run["numpy_add_ns"]
+    assert 0 < before < 1e6 and 0 < after < 1e6
     assert run["wolfnav_version"] == __version__ and isinstance(run["compiled_kernels"], bool)
 
 

@@ -7,6 +7,7 @@ Episodes whose key is already in the file are not run again.
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 import signal
@@ -18,6 +19,8 @@ from contextlib import closing
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from wolfnav import __version__
 from wolfnav._jit import enabled as jit_enabled
@@ -318,8 +321,24 @@ def _out_dir(out: str | os.PathLike[str]) -> Path:
     return path
 
 
+def numpy_call_ns() -> float:
+    """The time (ns) of one small NumPy call, adding two 10-element arrays (best of 5 x 2000).
+
+    A control step is mostly such calls, so this is the machine's speed for it; logged with
+    every run, it lets the wall times of runs on a machine whose speed drifts be compared.
+    """
+    a = np.ones(10)
+    best = math.inf
+    for _ in range(5):
+        started = time.perf_counter()
+        for _ in range(2000):
+            a + a
+        best = min(best, time.perf_counter() - started)
+    return round(best / 2000 * 1e9, 1)
+
+
 def _run_entry(
-    backend: str, ran: int, already: int, started: float, complete: bool
+    backend: str, ran: int, already: int, started: float, complete: bool, speed: list[float]
 ) -> dict[str, Any]:
     """The ``runs.jsonl`` line of one invocation (``docs/bench.md``)."""
     return {
@@ -331,6 +350,7 @@ def _run_entry(
         "already_done": already,
         "episodes_wall_s": round(time.perf_counter() - started, 3),
         "interrupted": not complete,
+        "numpy_add_ns": [*speed, numpy_call_ns()],
     }
 
 
@@ -388,6 +408,7 @@ def sweep(
         )
 
     kept: dict[tuple, EpisodeResult] = {}
+    speed = [numpy_call_ns()] if todo else []
     loop_started = time.perf_counter()
     failed: list[tuple[EpisodeTask, str]] = []
     errors = 0
@@ -421,7 +442,8 @@ def sweep(
         finally:
             # Logged also when interrupted: its episodes are in the results file.
             if ran:
-                log_run(folder, _run_entry(backend.name, ran, already, loop_started, complete))
+                entry = _run_entry(backend.name, ran, already, loop_started, complete, speed)
+                log_run(folder, entry)
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
         if figures:
