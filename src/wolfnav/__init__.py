@@ -24,6 +24,8 @@ _LAZY = {
     "simulate": "wolfnav.sim",
     "EpisodeResult": "wolfnav.sim",
 }
+# Subpackages reachable as attributes (``wn.planners.available()``), imported on first use.
+_SUBPACKAGES = ("bench", "optim", "planners", "robot", "sensing", "sim", "viz", "world")
 
 __all__ = [
     "EpisodeResult",
@@ -40,6 +42,8 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
+    if name in _SUBPACKAGES:
+        return importlib.import_module(f"wolfnav.{name}")
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'wolfnav' has no attribute {name!r}")
