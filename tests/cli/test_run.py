@@ -49,6 +49,7 @@ def test_run_with_plot(tmp_path, capsys):
         (["run", "paper-map1-free", "--param", "n_agent=5"], "did you mean 'n_agents'"),
         (["run", "paper-map1-free", "--param", "n_agents=2"], "n_agents must be an integer >= 3"),
         (["run", "paper-map1-free", "--param", "optimizer_params=3"], "must be a mapping"),
+        (["run", "paper-map1-free", "--param", "decide_speed=maybe"], "true or false"),
         (["run", "paper-map1-free", "--param", "cell_size=0.0001"], "cell_size"),
         (["run", "paper-map1-free", "--max-steps", "10" * 12], "max_steps"),
         (["optimize", "--function", "sphere", "--shifted", "--shift-seed", "-1"], "shift_seed"),

@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
+from wolfnav.errors import ParameterError
 from wolfnav.planners.geodesic import CostToGo, GridGraph
 from wolfnav.sensing.lidar import Lidar
 from wolfnav.sensing.memory import OccupancyMemory
@@ -70,3 +72,15 @@ def test_field_is_not_recomputed_when_nothing_changes():
     for y in np.linspace(8.0, 9.0, 5):
         field.carrot(np.array([7.0, y]), goal)
     assert field.recomputes == 1
+
+
+def test_a_field_too_large_for_memory_is_refused_at_the_start(monkeypatch):
+    """Refused when the planner is reset, with a cell size that fits, which then works."""
+    from wolfnav.planners import geodesic as geodesic_module
+
+    monkeypatch.setattr(geodesic_module, "FIELD_BUDGET_BYTES", 1 << 20)
+    mem = OccupancyMemory((0.0, 0.0, 100.0, 100.0), 0.1, 0.5)  # 10^6 cells
+    with pytest.raises(ParameterError, match=r"1000 x 1000 memory grid .* at least") as err:
+        CostToGo(mem, lookahead=5.0)
+    suggested = float(str(err.value).split("at least ")[1].split(" m")[0])
+    CostToGo(OccupancyMemory((0.0, 0.0, 100.0, 100.0), suggested, 0.5), lookahead=5.0)

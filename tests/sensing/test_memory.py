@@ -115,7 +115,7 @@ def test_a_range_beyond_the_grid_folds_as_if_sampled_in_full(monkeypatch, jit):
 
 
 def test_a_memory_too_large_is_a_clear_error():
-    with pytest.raises(ParameterError, match=r"more than the 4194304 allowed.*cell_size"):
+    with pytest.raises(ParameterError, match=r"more than the 33554432 allowed.*cell_size"):
         OccupancyMemory((0.0, 0.0, 30.0, 20.0), 1e-3, 0.5)
     with pytest.raises(ParameterError, match="smaller world bounds"):
         OccupancyMemory((0.0, 0.0, 1e300, 1e300), 1e-300, 0.5)

@@ -137,3 +137,16 @@ def test_random_static_maps_never_collide_and_always_end(boxes, seed):
 def test_bad_arguments_raise_our_error(kwargs, fragment):
     with pytest.raises(ParameterError, match=fragment):
         simulate("paper-map1-free", **kwargs)
+
+
+def test_a_shorter_or_longer_step_limit_rechecks_the_moving_goal():
+    data = {
+        "world": {"bounds": [0, 0, 20, 20]},
+        "robot": {"start": [1, 1]},
+        "goal": {"position": [15, 15], "motion": {"type": "linear", "velocity": [0.5, 0.0]}},
+        "sim": {"max_steps": 50},
+    }
+    scenario = scenario_from_dict(data)
+    assert simulate(scenario, "apf", max_steps=60).status == "timeout"
+    with pytest.raises(ScenarioError, match=r"goal leaves world\.bounds"):
+        simulate(scenario, "apf", max_steps=3000)

@@ -343,7 +343,12 @@ CASES: list[tuple[str, Callable[[dict[str, Any]], Any], str]] = [
     (
         "goal-drives-off-the-map",
         section("goal", motion={"type": "linear", "velocity": [2.0, 0.0]}),
-        "goal.motion: the goal leaves world.bounds [0, 0, 20, 20] during the episode",
+        "goal.motion: the goal leaves world.bounds [0, 0, 20, 20] at t = ",
+    ),
+    (
+        "sensor-range-beyond-the-tolerances",
+        section("sensor", range=1e9),
+        "sensor.range: expected at most 1e+06 m",
     ),
     (
         "goal-waypoint-off-the-map",
@@ -468,6 +473,18 @@ def test_a_key_given_twice_is_an_error(tmp_path):
         "goal: {position: [15, 15]}\nrobot: {start: [2, 2]}\n"
     )
     with pytest.raises(ScenarioError, match=r"line 4.*'robot' twice \(first on line 2\)"):
+        load_scenario(path)
+    path.write_text(
+        "world: {bounds: [0, 0, 20, 20]}\nrobot: {start: [1, 1], start: [2, 2]}\n"
+        "goal: {position: [15, 15]}\n"
+    )
+    with pytest.raises(ScenarioError, match=r"'start' twice \(first on line 2\)"):
+        load_scenario(path)
+    path.write_text(
+        "base: &b {start: [1, 1]}\nworld: {bounds: [0, 0, 20, 20]}\n"
+        "robot: {<<: *b, start: [2, 2]}\ngoal: {position: [15, 15]}\n"
+    )
+    with pytest.raises(ScenarioError, match="base: unknown key"):  # a merge key is no repeat
         load_scenario(path)
 
 

@@ -243,7 +243,9 @@ def _markdown(
     for setting in groups:
         cells = by_setting[tuple(_setting_fields(setting).values())]
         optimal = cells[0]["optimal_length"] if cells else None
-        lines += [f"## {labels[setting]}", "", f"Optimal length {_num(optimal, 2)} m.", ""]
+        known = isinstance(optimal, int | float) and math.isfinite(optimal)
+        unit = " m" if known else ""
+        lines += [f"## {labels[setting]}", "", f"Optimal length {_num(optimal, 2)}{unit}.", ""]
         table = []
         for r in cells:
             length = _num(r["path_length_mean"], 2)

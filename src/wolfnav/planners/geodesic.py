@@ -35,8 +35,9 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
+from wolfnav.errors import ParameterError
 from wolfnav.planners.field_kernel import CHAIN_BROKEN, OPEN_EDGES
-from wolfnav.sensing.memory import OccupancyMemory
+from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
 _NEIGHBOURS = (
     (0, 1, 1.0),
@@ -56,6 +57,32 @@ _WEIGHTS = np.array([n[2] for n in _NEIGHBOURS])
 # A repair walks the subtrees below its cut edges down at most this many levels before it
 # labels the whole forest instead (see CostToGo._subtrees).
 WALK_LEVELS = 64
+
+
+# Peak memory of a whole-grid Dijkstra per cell, measured: about 170 bytes with the
+# compiled graph build, 540 with NumPy's (its edge list holds every move of the grid).
+FIELD_BYTES_PER_CELL = {True: 170, False: 540}
+FIELD_BUDGET_BYTES = 4 << 30
+
+
+def _check_field_size(memory: OccupancyMemory) -> None:
+    """ParameterError when a cost-to-go over the whole memory grid would need more than
+    :data:`FIELD_BUDGET_BYTES`: better at the start than killed for memory mid-episode."""
+    cells = memory.height * memory.width
+    compiled = OPEN_EDGES is not None
+    need = cells * FIELD_BYTES_PER_CELL[compiled]
+    if need <= FIELD_BUDGET_BYTES:
+        return
+    fits = FIELD_BUDGET_BYTES // FIELD_BYTES_PER_CELL[compiled]
+    width, height = memory.width * memory.cell, memory.height * memory.cell
+    hint = "" if compiled else "; the fast extra (Numba) needs a third of that"
+    coarser = cell_for(width, height, fits)
+    raise ParameterError(
+        f"the cost-to-go over the planner's {memory.width} x {memory.height} memory grid would "
+        f"need about {need / 2**30:.1f} GiB (at most {FIELD_BUDGET_BYTES / 2**30:.0f} GiB): use "
+        f"cells of at least {coarser:.3g} m (the planners' cell_size parameter) or smaller "
+        f"world bounds{hint}"
+    )
 
 
 class GridGraph:
@@ -124,6 +151,7 @@ class CostToGo:
         self, memory: OccupancyMemory, lookahead: float, repair_after_freed: int = 50
     ) -> None:
         self.memory = memory
+        _check_field_size(memory)
         self.graph = GridGraph(memory.height, memory.width)
         self.lookahead_cells = max(2, math.ceil(lookahead / memory.cell))
         self.repair_after_freed = repair_after_freed

@@ -142,6 +142,8 @@ class SwarmPlanner(Planner):
             None if safety_margin is None else non_negative("safety_margin", safety_margin)
         )
         self.horizon = None if horizon is None else positive("horizon", horizon)
+        if not isinstance(decide_speed, bool | np.bool_):
+            raise ParameterError(f"decide_speed must be true or false, got {decide_speed!r}")
         self.decide_speed = bool(decide_speed)
         self.cell_size = None if cell_size is None else positive("cell_size", cell_size)
         self.name = f"swarm-{self.optimizer_name}"
@@ -164,7 +166,12 @@ class SwarmPlanner(Planner):
             0.05 * unit**2 if self.alpha_obstacle is None else self.alpha_obstacle
         )
         self._alpha_turn = 0.05 * unit if self.alpha_turn is None else self.alpha_turn
-        self.field = CostToGo(self.memory, lookahead=spec.sensor_range)
+        # The cost-to-go is the geodesic goal term's; the Euclidean one needs none.
+        self.field = (
+            CostToGo(self.memory, lookahead=spec.sensor_range)
+            if self.goal_metric == "geodesic"
+            else None
+        )
         self._best: np.ndarray | None = None
         reach = self._lookahead + spec.radius + self._margin
         self._reach = reach

@@ -29,9 +29,28 @@ from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory_kernel import FOLD_SCAN
 from wolfnav.sensing.segment_kernel import FIRST_BLOCKED, FIRST_BLOCKED_SAMPLED
 
-# The largest memory grid (2048 x 2048 cells): with the cost-to-go's arrays a planner needs
-# a few hundred bytes per cell, so this bounds it to about a gigabyte.
-MAX_GRID_CELLS = 1 << 22
+# The largest memory grid, as large as the largest map the readers accept (2^25 cells, e.g.
+# 5792 x 5792). The grids start as zeros, which cost no memory until written; a planner that
+# computes a cost-to-go over the whole grid has its own, lower bound (planners/geodesic.py).
+MAX_GRID_CELLS = 1 << 25
+
+
+def cell_for(width: float, height: float, cells: int) -> float:
+    """The smallest cell size of three significant digits whose grid over ``width`` x
+    ``height`` metres has at most ``cells`` cells (a grid has whole cells per side)."""
+    cell = math.sqrt(width * height / cells)
+    if not (math.isfinite(cell) and cell > 0):
+        return cell
+    step = 10.0 ** (math.floor(math.log10(cell)) - 2)  # one unit of the third digit
+    digits = math.ceil(cell / step)
+    for _ in range(1000):
+        rounded = float(f"{digits * step:.3g}")
+        if math.ceil(width / rounded) * math.ceil(height / rounded) <= cells:
+            return rounded
+        digits += 1
+    return rounded
+
+
 HIT_GAIN = 3
 MISS_LOSS = 1
 EVIDENCE_CAP = 6
@@ -67,7 +86,7 @@ class OccupancyMemory:
             raise ParameterError(f"inflation must be a non-negative number, got {inflation}")
         cells = ((xmax - xmin) / cell) * ((ymax - ymin) / cell)
         if not cells <= MAX_GRID_CELLS:
-            coarser = cell * math.sqrt(cells / MAX_GRID_CELLS)
+            coarser = cell_for(xmax - xmin, ymax - ymin, MAX_GRID_CELLS)
             fix = (
                 f"use cells of at least {coarser:.3g} m (the planners' cell_size parameter) or "
                 if math.isfinite(coarser)

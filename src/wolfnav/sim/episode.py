@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from wolfnav.errors import ParameterError, WolfnavError
+from wolfnav.errors import ParameterError, ScenarioError, WolfnavError
 from wolfnav.planners import Observation, Planner, PlannerSpec, make
 from wolfnav.planners.grid_oracle import grid_shortest_path
 from wolfnav.planners.oracle import OraclePath, shortest_path
@@ -25,7 +25,7 @@ from wolfnav.sensing.lidar import Lidar
 from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, total_turn
 from wolfnav.world import Scenario, load_scenario
 from wolfnav.world._util import as_count
-from wolfnav.world.scenario import MAX_STEPS
+from wolfnav.world.scenario import MAX_STEPS, goal_leaves_bounds
 
 
 @dataclass(frozen=True)
@@ -155,6 +155,10 @@ def simulate(
         name = getattr(planner, "name", type(planner).__name__)
     sim = scenario.sim
     steps_cap = sim.max_steps if max_steps is None else as_count(max_steps, "max_steps", MAX_STEPS)
+    if steps_cap != sim.max_steps:
+        why = goal_leaves_bounds(scenario, steps_cap)
+        if why is not None:
+            raise ScenarioError(f"{scenario.source or scenario.name}: goal.motion: {why}")
 
     noise_seq, planner_seq = np.random.SeedSequence(int(seed)).spawn(2)
     noise_rng = np.random.default_rng(noise_seq)

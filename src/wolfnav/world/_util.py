@@ -189,14 +189,15 @@ class StrictLoader(yaml.SafeLoader):
                 continue
             key = self.construct_object(key_node, deep=True)
             try:
-                line = first.setdefault(key, key_node.start_mark.line)
+                seen = key in first
             except TypeError:  # an unhashable key: the base class reports it
                 continue
-            if line != key_node.start_mark.line:
+            if seen:
                 raise yaml.constructor.ConstructorError(
                     "while constructing a mapping",
                     node.start_mark,
-                    f"found the key {key!r} twice (first on line {line + 1})",
+                    f"found the key {key!r} twice (first on line {first[key] + 1})",
                     key_node.start_mark,
                 )
+            first[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep)

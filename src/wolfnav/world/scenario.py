@@ -129,6 +129,7 @@ def _stack_signed_distance(
 # Bounds on a scenario's sizes that keep an episode's arrays to a few hundred megabytes.
 MAX_BEAMS = 100_000
 MIN_RADIUS = 1e-6
+MAX_SENSOR_RANGE = 1e6
 MAX_STEPS = 10_000_000
 
 _ORIGIN = np.zeros(2)  # the unused wall box of a shape-only signed distance
@@ -439,6 +440,11 @@ class SensorSpec(ArrayEq):
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "range", as_real(self.range, "range", positive=True))
+        if self.range > MAX_SENSOR_RANGE:
+            raise ParameterError(
+                f"range: expected at most {MAX_SENSOR_RANGE:g} m (the ray caster's tolerances "
+                f"grow with the range), got {fmt(self.range)}"
+            )
         fov = as_real(self.fov, "fov")
         if TWO_PI < fov <= TWO_PI + _FOV_SLACK:
             fov = TWO_PI
@@ -686,25 +692,31 @@ def _check_feasible(s: Scenario) -> None:
     _check_grid(s, fail)
 
 
+def goal_leaves_bounds(s: Scenario, steps: int) -> str | None:
+    """Why a moving goal leaves the bounds within ``steps`` control steps (a goal that drives
+    off the map can never be reached), or None. Checked at 257 evenly spaced times, which
+    include both ends (exact for a straight motion)."""
+    if isinstance(s.goal.motion, StaticMotion):
+        return None
+    horizon = s.sim.dt * steps
+    xmin, ymin, xmax, ymax = s.world.bounds
+    slack = 1e-9 * max(xmax - xmin, ymax - ymin)  # a bouncing goal touches the walls
+    for t in np.linspace(0.0, horizon, 257):
+        point = s.goal.position_at(float(t))
+        if float(s.world.wall_clearance(point)) < -slack:
+            return (
+                f"the goal leaves world.bounds {fmt(list(s.world.bounds))} at t = {fmt(t)} s "
+                f"(at {fmt(point)}), within the episode's {steps} steps; keep its path inside "
+                "them (a linear motion can bounce: true)"
+            )
+    return None
+
+
 def _check_goal_path(s: Scenario, fail: Callable[[str, str], None]) -> None:
-    """A moving goal must stay inside the bounds for the whole episode (a goal that drives
-    off the map can never be reached). A straight motion is checked at its two ends, a
-    waypoint path at its corners (the bounds are convex), anything else at 257 times."""
-    motion = s.goal.motion
-    if isinstance(motion, StaticMotion):
-        return
-    horizon = s.sim.dt * s.sim.max_steps
-    times = [0.0, horizon] if isinstance(motion, LinearMotion) else np.linspace(0.0, horizon, 257)
-    points = [s.goal.position_at(float(t)) for t in times]
-    if isinstance(motion, WaypointMotion):
-        points.extend(s.goal.position + (motion.points - motion.points[0]))
-    outside = [p for p in points if float(s.world.wall_clearance(p)) <= 0]
-    if outside:
-        fail(
-            "goal.motion",
-            f"the goal leaves world.bounds {fmt(list(s.world.bounds))} during the episode "
-            f"(at {fmt(outside[0])}); keep its path inside them (a linear motion can bounce: true)",
-        )
+    """A moving goal stays inside the bounds for the scenario's ``max_steps``."""
+    why = goal_leaves_bounds(s, s.sim.max_steps)
+    if why is not None:
+        fail("goal.motion", why)
 
 
 _TOP_KEYS = ("name", "description", "world", "robot", "sensor", "goal", "obstacles", "sim", "scen")

@@ -121,7 +121,10 @@ class Reader:
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             extra = ""
             if isinstance(value, str) and _looks_finite(value):
-                extra = " (text, not a number: YAML 1.1 needs a dot in floats, e.g. 1.0e+3)"
+                extra = (
+                    " (text, not a number: YAML 1.1 reads an exponent as a number only with a "
+                    "dot and a sign, e.g. 1.0e+3)"
+                )
             self.fail(path, f"expected a number, got {kind_of(value)} {fmt(value)}{extra}")
         try:
             number = float(value)
