@@ -95,7 +95,7 @@ def test_an_unreachable_scen_row_is_an_error_like_start_and_goal(tmp_path, capsy
     scen = str(tmp_path / "split.scen")
     assert main(["run", split, "--scen", scen, "--row", "0"]) == 2
     err = capsys.readouterr().err
-    assert "cannot be reached" in err and "the .scen row gives an octile length of 9" in err
+    assert "cannot be reached" in err and "split.scen row 0 gives an octile length of 9" in err
     assert main(["run", split, "--start", "1,5", "--goal", "10,5"]) == 2
     assert "cannot be reached" in capsys.readouterr().err
 

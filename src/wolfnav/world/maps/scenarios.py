@@ -145,7 +145,11 @@ def scenario_from_grid(
         octile = graph.length((int(rows[0]), int(cols[0])), (int(rows[1]), int(cols[1])))
         joined = math.isfinite(octile)
     if not joined:
-        claim = "" if scen is None else f" (the .scen row gives an octile length of {octile:g})"
+        claim = (
+            ""
+            if scen is None
+            else f" ({Path(scen.file).name} row {scen.row} gives an octile length of {octile:g})"
+        )
         raise ScenarioError(
             f"{label}: goal {fmt(g)} cannot be reached from start {fmt(s)}: no 8-connected "
             f"path of free cells (without corner cutting) joins cell (row {rows[0]}, col "
