@@ -338,7 +338,7 @@ def numpy_call_ns() -> float:
 
 
 def _run_entry(
-    backend: str, ran: int, already: int, started: float, complete: bool, speed: list[float]
+    backend: str, ran: int, already: int, started: float, complete: bool, speed_before: float
 ) -> dict[str, Any]:
     """The ``runs.jsonl`` line of one invocation (``docs/bench.md``)."""
     return {
@@ -350,7 +350,7 @@ def _run_entry(
         "already_done": already,
         "episodes_wall_s": round(time.perf_counter() - started, 3),
         "interrupted": not complete,
-        "numpy_add_ns": [*speed, numpy_call_ns()],
+        "numpy_add_ns": [speed_before, numpy_call_ns()],
     }
 
 
@@ -408,42 +408,37 @@ def sweep(
         )
 
     kept: dict[tuple, EpisodeResult] = {}
-    speed = [numpy_call_ns()] if todo else []
+    speed_before = numpy_call_ns() if todo else math.nan
     loop_started = time.perf_counter()
     failed: list[tuple[EpisodeTask, str]] = []
     errors = 0
     ran = 0
     interrupted = True
+    entry: dict[str, Any] | None = None
     try:
-        complete = False
-        try:
-            with ResultsLog(folder) as log:
-                if todo:
-                    backend.start()
-                with (
-                    progress_bar(len(todo), progress, "episodes") as bar,
-                    closing(backend.run(todo)) as stream,
-                ):
-                    for task, outcome, exc in stream:
-                        if outcome is None:
-                            failed.append((task, f"{type(exc).__name__}: {exc}"))
-                        else:
-                            record, result = outcome
-                            log.append(record)
-                            done[task.key] = record
-                            ran += 1
-                            if record["status"] == "error":
-                                errors += 1
-                            if result is not None:
-                                kept[task.key] = result
-                        bar.update(1)
-                        bar.set_postfix(errors=errors, refresh=False)
-            complete = True
-        finally:
-            # Logged also when interrupted: its episodes are in the results file.
-            if ran:
-                entry = _run_entry(backend.name, ran, already, loop_started, complete, speed)
-                log_run(folder, entry)
+        with ResultsLog(folder) as log:
+            if todo:
+                backend.start()
+            with (
+                progress_bar(len(todo), progress, "episodes") as bar,
+                closing(backend.run(todo)) as stream,
+            ):
+                for task, outcome, exc in stream:
+                    if outcome is None:
+                        failed.append((task, f"{type(exc).__name__}: {exc}"))
+                    else:
+                        record, result = outcome
+                        log.append(record)
+                        done[task.key] = record
+                        ran += 1
+                        if record["status"] == "error":
+                            errors += 1
+                        if result is not None:
+                            kept[task.key] = result
+                    bar.update(1)
+                    bar.set_postfix(errors=errors, refresh=False)
+        if ran:
+            entry = _run_entry(backend.name, ran, already, loop_started, True, speed_before)
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
         if figures:
@@ -452,6 +447,11 @@ def sweep(
             )
         interrupted = False
     finally:
+        # Logged also when interrupted: its episodes are in the results file.
+        if ran:
+            if entry is None:
+                entry = _run_entry(backend.name, ran, already, loop_started, False, speed_before)
+            log_run(folder, entry)
         backend.close(interrupted=interrupted)
 
     records = [done[t.key] for t in tasks if t.key in done]

@@ -135,6 +135,21 @@ MAX_STEPS = 10_000_000
 _ORIGIN = np.zeros(2)  # the unused wall box of a shape-only signed distance
 
 
+def _compiled_distance(
+    pts: np.ndarray,
+    circles: np.ndarray,
+    segments: np.ndarray,
+    ring_starts: np.ndarray,
+    box: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
+    """:func:`_stack_signed_distance` by the compiled kernel; with ``box`` (centre and half
+    sizes of the bounds) also the minimum with the walls of :meth:`World.wall_clearance`."""
+    out = np.empty(pts.shape[0])
+    center, half = (_ORIGIN, _ORIGIN) if box is None else box
+    SIGNED_DISTANCE(pts, circles, segments, ring_starts, center, half, box is not None, out)
+    return out
+
+
 class _ShapeSet:
     """Shapes stacked for vectorised distance: circle rows and ring edges, with owners."""
 
@@ -178,9 +193,7 @@ class _ShapeSet:
         if self.width == 0:
             return np.full(pts.shape[0], np.inf)
         if SIGNED_DISTANCE is not None:
-            out = np.empty(pts.shape[0])
-            SIGNED_DISTANCE(pts, circles, segments, self.ring_starts, _ORIGIN, _ORIGIN, False, out)
-            return out
+            return _compiled_distance(pts, circles, segments, self.ring_starts)
         return chunked(
             lambda p: _stack_signed_distance(p, circles, segments, self.ring_starts),
             pts,
@@ -336,17 +349,8 @@ class World:
     def _static_flat(self, pts: np.ndarray) -> np.ndarray:
         if SIGNED_DISTANCE is not None:
             shapes = self._static_set
-            out = np.empty(pts.shape[0])
-            SIGNED_DISTANCE(
-                pts,
-                shapes.circles,
-                shapes.segments,
-                shapes.ring_starts,
-                self._center,
-                self._half,
-                True,
-                out,
-            )
+            box = (self._center, self._half)
+            out = _compiled_distance(pts, shapes.circles, shapes.segments, shapes.ring_starts, box)
         else:
             out = np.minimum(self._walls_flat(pts), self._static_set.signed_distance(pts))
         if self._grid is not None:

@@ -135,11 +135,11 @@ def scenario_from_grid(
     )
     rows, cols = grid.cell_of(np.stack((s, g)))
     graph = OctileGraph(grid)
-    cells = rows * grid.width + cols
     if scen is not None:
         # The row's own octile length sets the step limit; the map must still join the two
         # cells (a hand-made .scen file may claim a path its map does not have).
         octile = scen.optimal_length
+        cells = rows * grid.width + cols
         joined = graph.connected(int(cells[0]), int(cells[1]))
     else:
         octile = graph.length((int(rows[0]), int(cols[0])), (int(rows[1]), int(cols[1])))
