@@ -49,7 +49,7 @@ KERNELS = [
     (tracking, "TRACK"),
     (sensed, "SEGMENT_MIN"),
     (geodesic, "CHAIN_BROKEN"),
-    (geodesic, "OPEN_EDGES"),
+    (geodesic, "GRID_DIJKSTRA"),
     (world_scenario, "SIGNED_DISTANCE"),
     (gwo, "PACK_MOVES"),
     (gwo, "CLIP"),

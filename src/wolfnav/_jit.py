@@ -57,6 +57,14 @@ def fmin(a: float, b: float) -> float:
     return a if (a < b or a != a) else b
 
 
-if enabled():  # the helpers inline into the kernels that call them
-    fmax = numba.njit(inline="always")(fmax)
-    fmin = numba.njit(inline="always")(fmin)
+def helper(fn: Callable[..., Any], inline: bool = True) -> Callable[..., Any]:
+    """``fn`` compiled for the kernels that call it (inlined into them, or as a function of
+    its own when ``inline`` is false), or ``fn`` itself when kernels are off (the
+    plain-Python kernels then call it as it is)."""
+    if not enabled():
+        return fn
+    return numba.njit(inline="always" if inline else "never", error_model="numpy")(fn)
+
+
+fmax = helper(fmax)
+fmin = helper(fmin)

@@ -51,7 +51,6 @@ def test_run_with_plot(tmp_path, capsys):
         (["run", "paper-map1-free", "--param", "optimizer_params=3"], "must be a mapping"),
         (["run", "paper-map1-free", "--param", "decide_speed=maybe"], "true or false"),
         (["run", "paper-map1-free", "--param", "cell_size=0.0001"], "cell_size"),
-        (["run", "paper-map1-free", "--max-steps", "10" * 12], "max_steps"),
         (["optimize", "--function", "sphere", "--shifted", "--shift-seed", "-1"], "shift_seed"),
         (["optimize", "--function", "sphere", "--plot", "conv.jpg"], ".png"),
     ],
@@ -61,6 +60,17 @@ def test_errors_are_one_line_with_status_2(argv, fragment, capsys):
     err = capsys.readouterr().err
     assert fragment in err
     assert "Traceback" not in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("command", [["run", "paper-map1-free"], ["bench", "--scenarios", "paper"]])
+@pytest.mark.parametrize("value", ["0", "-3", "10" * 12, "nan", "1e9"])
+def test_bad_max_steps_names_the_flag(command, value, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main([*command, "--max-steps", value])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --max-steps: expected an integer in 1..10000000" in err
+    assert "Traceback" not in err
 
 
 def test_bad_scenario_file_is_a_clear_error(tmp_path, capsys):

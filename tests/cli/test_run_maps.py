@@ -96,8 +96,10 @@ def test_an_unreachable_scen_row_is_an_error_like_start_and_goal(tmp_path, capsy
     assert main(["run", split, "--scen", scen, "--row", "0"]) == 2
     err = capsys.readouterr().err
     assert "cannot be reached" in err and "split.scen row 0 gives an octile length of 9" in err
-    assert main(["run", split, "--start", "1,5", "--goal", "10,5"]) == 2
-    assert "cannot be reached" in capsys.readouterr().err
+    assert "MovingAI cell (x, y) = (1, 5) to MovingAI cell (x, y) = (10, 5)" in err
+    assert main(["run", split, "--start", "1,4", "--goal", "10,7"]) == 2
+    err = capsys.readouterr().err
+    assert "cannot be reached" in err and "(x, y) = (1, 4) to MovingAI cell (x, y) = (10, 7)" in err
 
 
 def test_negative_coordinates_reach_start_and_goal(tmp_path, capsys):

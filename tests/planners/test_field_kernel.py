@@ -40,25 +40,63 @@ def test_chain_broken_equals_numpy(monkeypatch, kernel, aligned):
     assert 0 < sum(answers) < len(answers)
 
 
-EDGES = [pytest.param(field_kernel.open_edges_loops, id="python-loops")]
-if field_kernel.OPEN_EDGES is not None:
-    EDGES.append(pytest.param(field_kernel.OPEN_EDGES, id="compiled"))
+DIJKSTRA = [pytest.param(field_kernel.grid_dijkstra_loops, id="python-loops")]
+if field_kernel.GRID_DIJKSTRA is not None:
+    DIJKSTRA.append(pytest.param(field_kernel.GRID_DIJKSTRA, id="compiled"))
 
 
-@pytest.mark.parametrize("kernel", EDGES)
-@pytest.mark.parametrize(("height", "width"), [(1, 1), (1, 6), (5, 1), (7, 9), (31, 23)])
-def test_open_edges_equal_numpy(monkeypatch, kernel, height, width):
-    """The CSR arrays (hence SciPy's distances and predecessors) equal the NumPy build's."""
+def test_grid_weights_are_straight_then_diagonal():
+    """The kernel's two FIFO queues assume moves 0-3 cost one weight and 4-7 another."""
+    assert np.all(geodesic._WEIGHTS[:4] == geodesic._WEIGHTS[0])
+    assert np.all(geodesic._WEIGHTS[4:] == geodesic._WEIGHTS[4])
+    assert geodesic._WEIGHTS[4] > geodesic._WEIGHTS[0] > 0
+
+
+@pytest.mark.parametrize("kernel", DIJKSTRA)
+@pytest.mark.parametrize(("height", "width"), [(1, 1), (1, 6), (5, 1), (7, 9), (31, 23), (64, 80)])
+def test_grid_dijkstra_equals_scipy(monkeypatch, kernel, height, width):
+    """Distances and predecessors equal SciPy's Dijkstra over the NumPy-built graph, ties
+    included (open grids are full of them), from sources anywhere."""
     rng = np.random.default_rng(height * 100 + width)
-    for density in (0.0, 0.15, 0.5, 1.0):
+    graph = geodesic.GridGraph(height, width)
+    reached = 0
+    for density in (0.0, 0.05, 0.15, 0.5, 1.0):
         free = rng.random((height, width)) >= density
-        graph = geodesic.GridGraph(height, width)
-        monkeypatch.setattr(geodesic, "OPEN_EDGES", None)
-        want = graph.open_edges(free)
-        want_dist, want_pred = graph.distances(free, 0)
-        monkeypatch.setattr(geodesic, "OPEN_EDGES", kernel)
-        got = graph.open_edges(free)
-        for a, b in zip(got, want, strict=True):
-            assert a.dtype == b.dtype and np.array_equal(a, b)
-        dist, pred = graph.distances(free, 0)
+        source = int(rng.integers(height * width))
+        free.ravel()[source] = True
+        monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", None)
+        want_dist, want_pred = graph.distances(free, source)
+        got_dist, got_pred = kernel(free.ravel(), height, width, source, *_moves())
+        assert got_dist.dtype == want_dist.dtype and got_pred.dtype == want_pred.dtype
+        assert np.array_equal(got_dist, want_dist) and np.array_equal(got_pred, want_pred)
+        monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", kernel)
+        dist, pred = graph.distances(free, source)
         assert np.array_equal(dist, want_dist) and np.array_equal(pred, want_pred)
+        reached += int(np.isfinite(want_dist).sum())
+    assert reached > height * width  # not only isolated sources
+
+
+def _moves():
+    return geodesic._DR, geodesic._DC, geodesic._WEIGHTS
+
+
+def test_queue_room_compacts_then_grows():
+    keys, cells = np.arange(8.0), np.arange(8, dtype=np.int64)
+    k2, c2, head, tail = field_kernel._room(keys.copy(), cells.copy(), 5, 8, 4)
+    assert (head, tail, k2.shape[0]) == (0, 3, 8) and list(c2[:3]) == [5, 6, 7]
+    k3, c3, head, tail = field_kernel._room(keys.copy(), cells.copy(), 2, 8, 4)
+    assert (head, tail, k3.shape[0]) == (0, 6, 16) and list(k3[:6]) == [2, 3, 4, 5, 6, 7]
+    k4, _, head, tail = field_kernel._room(keys.copy(), cells.copy(), 0, 8, 40)
+    assert (head, tail, k4.shape[0]) == (0, 8, 64) and c3.dtype == np.int64
+
+
+@pytest.mark.skipif(field_kernel.GRID_DIJKSTRA is None, reason="needs the fast extra")
+def test_grid_dijkstra_large_open_grid(monkeypatch):
+    """A frontier far larger than the queues' first size (they grow and compact)."""
+    graph = geodesic.GridGraph(300, 260)
+    free = np.random.default_rng(3).random((300, 260)) >= 0.01
+    free[150, 130] = True
+    monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", None)
+    want = graph.distances(free, 150 * 260 + 130)
+    got = field_kernel.GRID_DIJKSTRA(free.ravel(), 300, 260, 150 * 260 + 130, *_moves())
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])

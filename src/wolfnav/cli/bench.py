@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from wolfnav.cli.arguments import step_limit
+
 DEFAULT_OUT = "bench-results"
 
 
@@ -80,7 +82,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="KEY=VALUE",
         help="parameter for every planner, repeatable (e.g. --param n_agents=20)",
     )
-    p.add_argument("--max-steps", type=int, default=None, help="override every step limit")
+    p.add_argument("--max-steps", type=step_limit, default=None, help="override every step limit")
     p.add_argument(
         "--out", default=DEFAULT_OUT, metavar="DIR", help=f"results folder (default: {DEFAULT_OUT})"
     )

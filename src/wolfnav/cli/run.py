@@ -16,6 +16,7 @@ from typing import Any
 
 import yaml
 
+from wolfnav.cli.arguments import step_limit
 from wolfnav.errors import ParameterError
 from wolfnav.planners import available
 
@@ -46,7 +47,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="KEY=VALUE",
         help="planner parameter, repeatable (e.g. --param n_agents=20)",
     )
-    p.add_argument("--max-steps", type=int, default=None, help="override the step limit")
+    p.add_argument("--max-steps", type=step_limit, default=None, help="override the step limit")
     maps = p.add_argument_group("real maps (a ROS map.yaml or a MovingAI .map as SCENARIO)")
     maps.add_argument(
         "--start",

@@ -1,17 +1,18 @@
 """The cost-to-go's grid work as compiled loops (see :mod:`wolfnav._jit`).
 
 :func:`chain_broken_loops` is the test of :meth:`wolfnav.planners.geodesic.CostToGo._broken`;
-:func:`open_edges_loops` builds the CSR arrays of the open moves that
-:meth:`wolfnav.planners.geodesic.GridGraph.distances` hands to SciPy's Dijkstra. Both do
-integer work and copies only, so any loop gives the NumPy answer. :data:`CHAIN_BROKEN` and
-:data:`OPEN_EDGES` are them compiled, or ``None`` without Numba.
+:func:`grid_dijkstra_loops` is the whole-grid Dijkstra of
+:meth:`wolfnav.planners.geodesic.GridGraph.distances`, popping in SciPy's order so that its
+sums are SciPy's. The first does integer work only, the second additions in SciPy's order,
+so both give the NumPy/SciPy answer bit for bit. :data:`CHAIN_BROKEN` and
+:data:`GRID_DIJKSTRA` are them compiled, or ``None`` without Numba.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from wolfnav._jit import kernel
+from wolfnav._jit import helper, kernel
 
 
 def chain_broken_loops(
@@ -41,41 +42,153 @@ def chain_broken_loops(
 CHAIN_BROKEN = kernel(chain_broken_loops)
 
 
-def open_edges_loops(
+def _room(
+    keys: np.ndarray, cells: np.ndarray, head: int, tail: int, need: int
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """The FIFO queue ``keys[head:tail]``, ``cells[head:tail]`` with room for ``need`` more
+    entries at its tail: moved to the front when that makes the room, else grown."""
+    live = tail - head
+    if live + need <= keys.shape[0] and head >= live:
+        keys[:live] = keys[head:tail]
+        cells[:live] = cells[head:tail]
+        return keys, cells, 0, live
+    size = 2 * keys.shape[0]
+    while size < live + need:
+        size *= 2
+    grown_keys = np.empty(size)
+    grown_cells = np.empty(size, dtype=np.int64)
+    grown_keys[:live] = keys[head:tail]
+    grown_cells[:live] = cells[head:tail]
+    return grown_keys, grown_cells, 0, live
+
+
+_room = helper(_room)
+
+
+def _settle(
     free: np.ndarray,
     height: int,
     width: int,
     drow: np.ndarray,
     dcol: np.ndarray,
     weights: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """CSR ``(data, indices, indptr)`` of the open 8-connected moves over ``free`` (flat,
-    row-major): both cells free and, for a diagonal, both cells beside it free.
+    dist: np.ndarray,
+    pred: np.ndarray,
+    keys0: np.ndarray,
+    cells0: np.ndarray,
+    keys1: np.ndarray,
+    cells1: np.ndarray,
+    tie: np.ndarray,
+    at: np.ndarray,
+) -> bool:
+    """Run :func:`grid_dijkstra_loops`' search from the queue state ``at`` (head and tail of
+    each queue) until the queues are empty (False) or the next group of tied entries may
+    not fit the arrays (True; ``at[4]`` is its size, and each of its vertices pushes at most
+    four entries into each queue). The arrays are arguments, never rebound here, which
+    keeps the compiled loop free of reference counting."""
+    head0, tail0, head1, tail1 = at[0], at[1], at[2], at[3]
+    while head0 < tail0 or head1 < tail1:
+        key = np.inf
+        if head0 < tail0:
+            key = keys0[head0]
+        if head1 < tail1 and keys1[head1] < key:
+            key = keys1[head1]
+        end0 = head0
+        while end0 < tail0 and keys0[end0] == key:
+            end0 += 1
+        end1 = head1
+        while end1 < tail1 and keys1[end1] == key:
+            end1 += 1
+        m = end0 - head0 + end1 - head1
+        if m > tie.shape[0] or tail0 + 4 * m > keys0.shape[0] or tail1 + 4 * m > keys1.shape[0]:
+            at[0], at[1], at[2], at[3], at[4] = head0, tail0, head1, tail1, m
+            return True
+        for j in range(m):  # the group, larger index first (insertion sort: ties are few)
+            v = cells0[head0 + j] if j < end0 - head0 else cells1[head1 + j - (end0 - head0)]
+            i = j
+            while i > 0 and tie[i - 1] < v:
+                tie[i] = tie[i - 1]
+                i -= 1
+            tie[i] = v
+        head0, head1 = end0, end1
+        for j in range(m):
+            v = tie[j]
+            if dist[v] < key:  # a stale entry: v was reached by a shorter path since
+                continue
+            r = v // width
+            c = v - r * width
+            for k in range(8):
+                r2 = r + drow[k]
+                c2 = c + dcol[k]
+                if r2 < 0 or r2 >= height or c2 < 0 or c2 >= width:
+                    continue
+                b = r2 * width + c2
+                if not (free[b] and free[r * width + c2] and free[r2 * width + c]):
+                    continue
+                step = key + weights[k]
+                if dist[b] > step:
+                    dist[b] = step
+                    pred[b] = v
+                    if k < 4:
+                        keys0[tail0] = step
+                        cells0[tail0] = b
+                        tail0 += 1
+                    else:
+                        keys1[tail1] = step
+                        cells1[tail1] = b
+                        tail1 += 1
+    return False
 
-    Rows are source cells; within a row the moves follow the neighbour order given by
-    ``drow``, ``dcol`` and ``weights`` (those of :data:`wolfnav.planners.geodesic._NEIGHBOURS`),
-    so the arrays equal those :class:`~wolfnav.planners.geodesic.GridGraph` builds with NumPy.
+
+_settle = helper(_settle, inline=False)
+
+
+def grid_dijkstra_loops(
+    free: np.ndarray,
+    height: int,
+    width: int,
+    source: int,
+    drow: np.ndarray,
+    dcol: np.ndarray,
+    weights: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Shortest path lengths from ``source`` over the open 8-connected moves of ``free``
+    (flat, row-major; both cells free and, for a diagonal, both cells beside it free), and
+    the predecessors (``int32``, -9999 where none): what SciPy's ``dijkstra`` returns for
+    the graph :meth:`~wolfnav.planners.geodesic.GridGraph.open_edges` builds, bit for bit.
+
+    SciPy (1.14 on) pops its queue in the order of (distance, then the *larger* vertex
+    index), and relaxes a vertex's moves with ``dist + weight`` and a strict ``>``. Any
+    queue that pops in that order gives its distances and predecessors, so this one uses
+    the grid's two weights (moves ``0-3`` cost ``weights[0]``, moves ``4-7``
+    ``weights[4]``): a vertex pushes ``dist + weight``, and vertices are popped in order of
+    distance, so each weight's queue is a FIFO already sorted by key. The entries that tie
+    on the smallest key are taken from both queues at once (no later push can tie them:
+    it adds a positive weight) and popped larger index first. The work is that of a
+    breadth-first search, with no heap and no edge list.
     """
     n = height * width
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    indices = np.empty(8 * n, dtype=np.int64)
-    data = np.empty(8 * n)
-    m = 0
-    for r in range(height):
-        for c in range(width):
-            a = r * width + c
-            if free[a]:
-                for k in range(8):
-                    r2, c2 = r + drow[k], c + dcol[k]
-                    if r2 < 0 or r2 >= height or c2 < 0 or c2 >= width:
-                        continue
-                    b = r2 * width + c2
-                    if free[b] and free[r * width + c2] and free[r2 * width + c]:
-                        indices[m] = b
-                        data[m] = weights[k]
-                        m += 1
-            indptr[a + 1] = m
-    return data[:m], indices[:m], indptr
+    dist = np.full(n, np.inf)
+    pred = np.full(n, -9999, dtype=np.int32)
+    keys0 = np.empty(1024)
+    cells0 = np.empty(1024, dtype=np.int64)
+    keys1 = np.empty(1024)
+    cells1 = np.empty(1024, dtype=np.int64)
+    tie = np.empty(64, dtype=np.int64)
+    at = np.zeros(5, dtype=np.int64)
+    dist[source] = 0.0
+    keys0[0] = 0.0
+    cells0[0] = source
+    at[1] = 1
+    while _settle(
+        free, height, width, drow, dcol, weights, dist, pred, keys0, cells0, keys1, cells1, tie, at
+    ):
+        m = at[4]
+        if m > tie.shape[0]:
+            tie = np.empty(2 * m, dtype=np.int64)
+        keys0, cells0, at[0], at[1] = _room(keys0, cells0, at[0], at[1], 4 * m)
+        keys1, cells1, at[2], at[3] = _room(keys1, cells1, at[2], at[3], 4 * m)
+    return dist, pred
 
 
-OPEN_EDGES = kernel(open_edges_loops)
+GRID_DIJKSTRA = kernel(grid_dijkstra_loops)

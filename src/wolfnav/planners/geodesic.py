@@ -2,7 +2,8 @@
 
 The field holds, for every memory cell, the length of the shortest 8-connected path (no
 corner cutting) to the goal cell through unblocked cells, unseen space assumed free. It is
-computed with Dijkstra (SciPy) over a grid graph whose edge list is built once, and it is
+computed with Dijkstra (SciPy's over the grid graph's edge list, or a compiled loop that
+returns SciPy's answer bit for bit, :mod:`wolfnav.planners.field_kernel`), and it is
 *repaired lazily*: it is recomputed only when the memory change invalidates the path the
 robot is following (a newly blocked cell on it), when the goal moves to another cell, or
 when freed cells have accumulated. Obstacles that appear off the path cannot shorten it
@@ -36,7 +37,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
-from wolfnav.planners.field_kernel import CHAIN_BROKEN, OPEN_EDGES
+from wolfnav.planners.field_kernel import CHAIN_BROKEN, GRID_DIJKSTRA
 from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
 _NEIGHBOURS = (
@@ -59,9 +60,11 @@ _WEIGHTS = np.array([n[2] for n in _NEIGHBOURS])
 WALK_LEVELS = 64
 
 
-# Peak memory of a whole-grid Dijkstra per cell, measured: about 170 bytes with the
-# compiled graph build, 540 with NumPy's (its edge list holds every move of the grid).
-FIELD_BYTES_PER_CELL = {True: 170, False: 540}
+# Peak memory of a whole-grid Dijkstra per cell, measured on open 1000 x 1000 and
+# 3000 x 3000 grids: 12 bytes with the compiled search (the distances and predecessors; its
+# queues hold only the frontier), about 750 with SciPy's over NumPy's edge list (which holds
+# every move of the grid).
+FIELD_BYTES_PER_CELL = {True: 16, False: 750}
 FIELD_BUDGET_BYTES = 4 << 30
 
 
@@ -69,13 +72,13 @@ def _check_field_size(memory: OccupancyMemory) -> None:
     """ParameterError when a cost-to-go over the whole memory grid would need more than
     :data:`FIELD_BUDGET_BYTES`: better at the start than killed for memory mid-episode."""
     cells = memory.height * memory.width
-    compiled = OPEN_EDGES is not None
+    compiled = GRID_DIJKSTRA is not None
     need = cells * FIELD_BYTES_PER_CELL[compiled]
     if need <= FIELD_BUDGET_BYTES:
         return
     fits = FIELD_BUDGET_BYTES // FIELD_BYTES_PER_CELL[compiled]
     width, height = memory.width * memory.cell, memory.height * memory.cell
-    hint = "" if compiled else "; the fast extra (Numba) needs a third of that"
+    hint = "" if compiled else "; with the fast extra (Numba) it needs 16 bytes a cell"
     coarser = cell_for(width, height, fits)
     raise ParameterError(
         f"the cost-to-go over the planner's {memory.width} x {memory.height} memory grid would "
@@ -88,8 +91,8 @@ def _check_field_size(memory: OccupancyMemory) -> None:
 class GridGraph:
     """The 8-connected grid graph of a ``height`` x ``width`` grid, edges in CSR order.
 
-    The edge list is built on first use: with the compiled :data:`OPEN_EDGES` the open
-    moves are found without it.
+    The edge list is built on first use: the compiled :data:`GRID_DIJKSTRA` walks the grid
+    without it.
     """
 
     def __init__(self, height: int, width: int) -> None:
@@ -121,8 +124,6 @@ class GridGraph:
         """CSR ``(data, indices, indptr)`` of the moves open over ``free`` cells: both cells
         and, for a diagonal, both cells beside it free."""
         flat = free.ravel()
-        if OPEN_EDGES is not None:
-            return OPEN_EDGES(flat, self.height, self.width, _DR, _DC, _WEIGHTS)
         src, dst, weight, side_a, side_b = self._edges
         ok = flat[src] & flat[dst] & flat[side_a] & flat[side_b]
         n = self.height * self.width
@@ -131,7 +132,13 @@ class GridGraph:
         return weight[ok], dst[ok], indptr
 
     def distances(self, free: np.ndarray, source: int) -> tuple[np.ndarray, np.ndarray]:
-        """Shortest path lengths from ``source`` over ``free`` cells and the predecessors."""
+        """Shortest path lengths from ``source`` over ``free`` cells and the predecessors
+        (SciPy's Dijkstra over :meth:`open_edges`, or the compiled equal of it)."""
+        if free.shape != (self.height, self.width) or free.dtype != bool:
+            raise ValueError(f"free must be a {self.height} x {self.width} bool grid")
+        if GRID_DIJKSTRA is not None:
+            flat = np.ascontiguousarray(free).ravel()
+            return GRID_DIJKSTRA(flat, self.height, self.width, source, _DR, _DC, _WEIGHTS)
         n = self.height * self.width
         graph = csr_matrix(self.open_edges(free), shape=(n, n))
         dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)

@@ -96,13 +96,15 @@ def scenario_from_grid(
     description: str = "",
     scen: ScenRef | None = None,
     source: str | None = None,
+    movingai: bool = False,
 ) -> Scenario:
     """The scenario of ``grid`` from world point ``start`` to ``goal`` (metres).
 
     Robot, sensor and step settings are the resolution-derived defaults of the module
     docstring; ``radius`` and ``sensor_range`` (metres) override two of them. The robot
     starts facing the goal. ScenarioError if the start or goal is blocked or the goal cannot be
-    reached (no octile path between their cells).
+    reached (no octile path between their cells; ``movingai`` names those cells in MovingAI's
+    ``(x, y)`` rather than the grid's row and column).
     """
     if not isinstance(grid, OccupancyGrid):
         raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
@@ -150,10 +152,16 @@ def scenario_from_grid(
             if scen is None
             else f" ({Path(scen.file).name} row {scen.row} gives an octile length of {octile:g})"
         )
+        if movingai:  # the cells as the user gave them: x the column, y from the top line
+            ends = [
+                f"MovingAI cell (x, y) = ({c}, {grid.height - 1 - r})"
+                for r, c in zip(rows, cols, strict=True)
+            ]
+        else:
+            ends = [f"cell (row {r}, col {c})" for r, c in zip(rows, cols, strict=True)]
         raise ScenarioError(
             f"{label}: goal {fmt(g)} cannot be reached from start {fmt(s)}: no 8-connected "
-            f"path of free cells (without corner cutting) joins cell (row {rows[0]}, col "
-            f"{cols[0]}) to cell (row {rows[1]}, col {cols[1]}){claim}"
+            f"path of free cells (without corner cutting) joins {ends[0]} to {ends[1]}{claim}"
         )
     steps = default_max_steps(octile, speed, DT, res)
     return dataclasses.replace(scenario, sim=dataclasses.replace(sim, max_steps=steps))
@@ -232,7 +240,14 @@ def load_map_scenario(
         s = movingai_to_world(sx, sy, grid)
         g = movingai_to_world(gx, gy, grid)
         return scenario_from_grid(
-            grid, s, g, radius=radius, sensor_range=sensor_range, source=label, name=p.stem
+            grid,
+            s,
+            g,
+            radius=radius,
+            sensor_range=sensor_range,
+            source=label,
+            name=p.stem,
+            movingai=True,
         )
     if start is not None or goal is not None:
         raise ScenarioError(
@@ -280,6 +295,7 @@ def load_map_scenario(
         ),
         scen=ref,
         source=label,
+        movingai=True,
     )
 
 
