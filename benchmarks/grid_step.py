@@ -25,7 +25,7 @@ import numpy as np
 
 import wolfnav as wn
 from wolfnav.optim import gwo
-from wolfnav.planners import geodesic, make, sensed, swarm
+from wolfnav.planners import dstar_kernel, dwa, geodesic, make, sensed, swarm
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.sensing import memory, tracking
 from wolfnav.world import scenario as world_scenario
@@ -54,6 +54,9 @@ KERNELS = [
     (gwo, "PACK_MOVES"),
     (gwo, "CLIP"),
     (gwo, "MERGE_LEADERS"),
+    (dwa, "ARC_NEAR"),
+    (dwa, "ARC_ENTRY"),
+    (dstar_kernel, "SEARCH"),
 ]
 
 

@@ -16,8 +16,10 @@ from the goal towards the robot with the octile heuristic and the key modifier `
   Nothing is ever replanned from scratch while the goal stays in its cell.
 
 The priority queue is ``heapq`` with lazy deletion (an entry is live while it matches the
-vertex's current key). The search is restarted only when the goal moves to another cell
-(D* Lite assumes a fixed goal) and is not run at all while the goal is in plain sight.
+vertex's current key). With Numba, :class:`CompiledDStarLite` runs the same search over
+arrays (:mod:`wolfnav.planners.dstar_kernel`), step for step. The search is restarted only
+when the goal moves to another cell (D* Lite assumes a fixed goal) and is not run at all
+while the goal is in plain sight.
 
 **The robot** (:class:`DStarLitePlanner`) walks the grid path from its cell for up to one
 sensor range, steers at the farthest path point it can see in a straight line through
@@ -35,6 +37,7 @@ import math
 
 import numpy as np
 
+from wolfnav.planners import dstar_kernel as dk
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import optional_non_negative, optional_positive
 from wolfnav.planners.sensed import SensedObstacles, default_margin
@@ -72,29 +75,33 @@ class DStarLite:
         self.height, self.width = blocked.shape
         wide = self.width + 2
         self._wide = wide
-        padded = np.ones((self.height + 2, wide), dtype=np.uint8)
-        padded[1:-1, 1:-1] = np.asarray(blocked, dtype=bool)
-        self._blocked = bytearray(padded.tobytes())
         self._goal = self._pad(int(goal))
-        self._blocked[self._goal] = 0
         self._start = self._pad(int(start))
         self._last = self._start
         self._start_rc = divmod(self._start, wide)
         self.km = 0
-        n = len(self._blocked)
-        self._g = [INF] * n
-        self._rhs = [INF] * n
-        self._rhs[self._goal] = 0
         # (offset, cost, side a, side b): a move is allowed when both ends and, for a
         # diagonal, both cells beside it are free.
         self._moves = tuple(
             (dr * wide + dc, cost, dc if dr and dc else 0, dr * wide if dr and dc else 0)
             for dr, dc, cost in _OFFSETS
         )
+        self.expansions = 0
+        padded = np.ones((self.height + 2, wide), dtype=np.uint8)
+        padded[1:-1, 1:-1] = np.asarray(blocked, dtype=bool)
+        padded.ravel()[self._goal] = 0
+        self._init_state(padded.ravel())
+
+    def _init_state(self, padded: np.ndarray) -> None:
+        """The search's state over the padded grid: lists, a dict of queued keys, a heap."""
+        self._blocked = bytearray(padded.tobytes())
+        n = len(self._blocked)
+        self._g = [INF] * n
+        self._rhs = [INF] * n
+        self._rhs[self._goal] = 0
         self._heap: list[tuple[float, float, int]] = []
         self._keys: dict[int, tuple[float, float]] = {}
         self._insert(self._goal, (self._h(self._goal), 0))
-        self.expansions = 0
 
     def _pad(self, cell: int) -> int:
         r, c = divmod(cell, self.width)
@@ -284,6 +291,118 @@ class DStarLite:
         return self._rhs[self._start] / UNIT
 
 
+class CompiledDStarLite(DStarLite):
+    """:class:`DStarLite` with its state in arrays and its loops compiled
+    (:mod:`wolfnav.planners.dstar_kernel`): the same expansions, costs and paths, bit for
+    bit. Made by :func:`dstar_search` when Numba is installed."""
+
+    def _init_state(self, padded: np.ndarray) -> None:
+        n = padded.shape[0]
+        self._blocked = padded
+        self._g = np.full(n, INF)
+        self._rhs = np.full(n, INF)
+        self._rhs[self._goal] = 0.0
+        self._key1 = np.zeros(n)
+        self._key2 = np.zeros(n)
+        self._queued = np.zeros(n, dtype=np.uint8)
+        self._hk1, self._hk2 = np.empty(1024), np.empty(1024)
+        self._hu = np.empty(1024, dtype=np.int64)
+        self._state = np.zeros(8, dtype=np.int64)
+        self._state[dk.GOAL] = self._goal
+        self._state[dk.WIDE] = self._wide
+        self._sync_start()
+        self._move_table = np.array([(off, sa, sb) for off, _, sa, sb in self._moves], np.int64)
+        self._costs = np.array([cost for _, cost, _, _ in self._moves], dtype=float)
+        self._room(1)
+        h = float(self._h(self._goal))
+        self._key1[self._goal] = h
+        self._queued[self._goal] = 1
+        self._state[dk.QUEUED] = 1
+        self._hk1[0], self._hk2[0], self._hu[0] = h, 0.0, self._goal
+        self._state[dk.SIZE] = 1
+
+    def _sync_start(self) -> None:
+        self._state[dk.START] = self._start
+        self._state[dk.START_ROW], self._state[dk.START_COL] = self._start_rc
+
+    def _room(self, pushes: int) -> None:
+        """Heap arrays with room for ``pushes`` more entries."""
+        size = int(self._state[dk.SIZE])
+        if size + pushes <= self._hu.shape[0]:
+            return
+        grown = max(2 * self._hu.shape[0], size + pushes)
+        for name in ("_hk1", "_hk2", "_hu"):
+            old = getattr(self, name)
+            new = np.empty(grown, dtype=old.dtype)
+            new[:size] = old[:size]
+            setattr(self, name, new)
+
+    def _args(self) -> tuple:
+        return (
+            self._g,
+            self._rhs,
+            self._key1,
+            self._key2,
+            self._queued,
+            self._hk1,
+            self._hk2,
+            self._hu,
+            self._state,
+            float(self.km),
+            float(DIAGONAL),
+            float(UNIT),
+        )
+
+    def move_start(self, start: int) -> None:
+        super().move_start(start)
+        self._sync_start()
+
+    def compute_shortest_path(self) -> None:
+        while dk.SEARCH(self._blocked, self._move_table, self._costs, *self._args()):
+            self._room(dk.PUSHES_PER_EXPANSION)
+        self.expansions = int(self._state[dk.EXPANSIONS])
+        queued = int(self._state[dk.QUEUED])
+        if self._state[dk.SIZE] > 4 * queued + 1024:  # drop the stale entries
+            cells = np.flatnonzero(self._queued)
+            k1, k2 = self._key1[cells], self._key2[cells]
+            order = np.lexsort((cells, k2, k1))  # a sorted array is a heap
+            self._hk1[:queued], self._hk2[:queued] = k1[order], k2[order]
+            self._hu[:queued] = cells[order]
+            self._state[dk.SIZE] = queued
+
+    def update_cells(self, cells: np.ndarray, blocked: np.ndarray) -> int:
+        rows, cols = np.divmod(np.asarray(cells, dtype=np.int64), self.width)
+        padded = (rows + 1) * self._wide + cols + 1
+        self._room(72 * padded.shape[0])
+        return int(
+            dk.UPDATE_CELLS(
+                self._blocked,
+                padded,
+                np.asarray(blocked, dtype=bool),
+                self.height,
+                self.width,
+                self._move_table,
+                self._costs,
+                *self._args(),
+            )
+        )
+
+    def path(self, limit: int) -> list[int]:
+        chain = dk.PATH(self._blocked, self._move_table, self._costs, self._g, self._state, limit)
+        rows, cols = np.divmod(chain, self._wide)
+        return ((rows - 1) * self.width + cols - 1).tolist()
+
+    def cost_to_goal(self) -> float:
+        return float(self._rhs[self._start]) / UNIT
+
+
+def dstar_search(blocked: np.ndarray, start: int, goal: int) -> DStarLite:
+    """A D* Lite search: compiled when Numba is installed, else the Python one."""
+    if dk.SEARCH is None:
+        return DStarLite(blocked, start, goal)
+    return CompiledDStarLite(blocked, start, goal)
+
+
 class DStarLitePlanner(Planner):
     """D* Lite on the memory grid with path following (module docstring).
 
@@ -365,7 +484,7 @@ class DStarLitePlanner(Planner):
         search = self.search
         if search is None or search.goal != goal_cell:
             blocked = mem.blocked
-            search = DStarLite(blocked, start, goal_cell)
+            search = dstar_search(blocked, start, goal_cell)
             self.search = search
             self.searches += 1
             self._known = blocked.ravel()

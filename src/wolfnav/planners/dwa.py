@@ -43,6 +43,7 @@ import math
 import numpy as np
 
 from wolfnav.errors import ParameterError
+from wolfnav.planners.arc_kernel import ARC_ENTRY, ARC_NEAR
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import (
     non_negative,
@@ -128,7 +129,11 @@ def arc_clearance(
         hit = (perp2 < need2) & (enter <= np.abs(length)) & (ahead >= -np.sqrt(need2))
         entry[straight] = np.where(hit, np.maximum(enter, 0.0), np.inf).min(axis=1)
     curved = ~straight
-    if curved.any():
+    if curved.any() and ARC_NEAR is not None:
+        min_dist[curved], entry[curved] = _curved_compiled(
+            x0, y0, th0, v[curved], delta[curved], dt, steps, points, need
+        )
+    elif curved.any():
         d = delta[curved]
         rho = v[curved] * dt / (2.0 * np.sin(0.5 * d))
         b0 = th0 + 0.5 * d - 0.5 * math.pi
@@ -160,6 +165,58 @@ def arc_clearance(
             rate = np.abs(v[curved])[row] / np.abs(d)[row] * dt
             hits[row[ok], col[ok]] = (rate * start)[ok]
         entry[curved] = hits.min(axis=1)
+    return min_dist, entry
+
+
+def _curved_compiled(
+    x0: float,
+    y0: float,
+    th0: float,
+    v: np.ndarray,
+    d: np.ndarray,
+    dt: float,
+    steps: int,
+    points: np.ndarray,
+    need: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The curved branch of :func:`arc_clearance` with its per-(pair, point) loops compiled
+    (:mod:`wolfnav.planners.arc_kernel`); the same values bit for bit."""
+    rho = v * dt / (2.0 * np.sin(0.5 * d))
+    b0 = th0 + 0.5 * d - 0.5 * math.pi
+    cx, cy = x0 - rho * np.cos(b0), y0 - rho * np.sin(b0)
+    r = np.abs(rho)
+    b0 = b0 + np.where(rho < 0, math.pi, 0.0)
+    sign = np.sign(d)
+    qx = points[:, 0] - cx[:, None]
+    qy = points[:, 1] - cy[:, None]
+    sweep = np.abs(d) * steps
+    b_end = b0 + sign * sweep
+    trig = np.stack((np.cos(b0), np.sin(b0), np.cos(b_end), np.sin(b_end)), axis=1)
+    n = v.shape[0]
+    min_dist = np.empty(n)
+    size = qx.size
+    rows, cols = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
+    kappa, gamma = np.empty(size), np.empty(size)
+    m = ARC_NEAR(
+        qx,
+        qy,
+        np.arctan2(qy, qx),
+        r,
+        b0,
+        sign,
+        sweep,
+        trig,
+        need,
+        min_dist,
+        rows,
+        cols,
+        kappa,
+        gamma,
+    )
+    entry = np.full(n, np.inf)
+    if m:
+        rate = np.abs(v) / np.abs(d) * dt
+        ARC_ENTRY(rows[:m], np.arccos(kappa[:m]), gamma[:m], sweep, rate, entry)
     return min_dist, entry
 
 
