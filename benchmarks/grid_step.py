@@ -27,7 +27,7 @@ import wolfnav as wn
 from wolfnav.optim import gwo
 from wolfnav.planners import dstar_kernel, dwa, geodesic, make, sensed, swarm
 from wolfnav.planners.geodesic import CostToGo
-from wolfnav.sensing import memory, tracking
+from wolfnav.sensing import lidar, memory, tracking
 from wolfnav.world import scenario as world_scenario
 from wolfnav.world.maps.scenarios import scen_scenarios
 
@@ -57,6 +57,8 @@ KERNELS = [
     (dwa, "ARC_NEAR"),
     (dwa, "ARC_ENTRY"),
     (dstar_kernel, "SEARCH"),
+    (lidar, "SEGMENTS_INVERSE"),
+    (lidar, "CIRCLES_INVERSE"),
 ]
 
 

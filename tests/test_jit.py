@@ -35,3 +35,31 @@ def test_environment_switch_turns_kernels_off():
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
     )
     assert out.stdout.split() == ["False", "None"]
+
+
+def test_fma_rounds_once():
+    rng = np.random.default_rng(2)
+    for a, b, c in rng.normal(size=(200, 3)) * 10.0 ** rng.integers(-8, 8, (200, 3)):
+        assert _jit.fma(a, b, c) == _jit._fma_python(a, b, c)
+    # 0.1 * 10 is 1 + 2^-54 before rounding: only a fused multiply-add keeps the 2^-54.
+    assert _jit._fma_python(0.1, 10.0, -1.0) == 2.0**-54
+
+
+def _openblas() -> bool:
+    blas = np.__config__.CONFIG.get("Build Dependencies", {}).get("blas", {})
+    return "openblas" in str(blas.get("name", ""))
+
+
+@pytest.mark.skipif(not (_jit.enabled() and _openblas()), reason="needs Numba and OpenBLAS")
+def test_blas_probe_turns_the_ray_kernels_off_without_fma():
+    """OpenBLAS's Sandybridge kernels do not fuse: the probe sees it and the lidar keeps
+    NumPy's products; with this CPU's own kernels the probe passes."""
+    code = (
+        "from wolfnav import _jit; from wolfnav.sensing import ray_kernel as r; "
+        "print(_jit.blas_is_fma_chain(), r.SEGMENTS_INVERSE is None)"
+    )
+    env = {**os.environ, "OPENBLAS_CORETYPE": "Sandybridge"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
+    assert out.stdout.split() == ["False", "True"]

@@ -13,8 +13,13 @@ both, but its sign bit may differ: NumPy's reductions return the positive NaN, a
 whichever NaN arose; every consumer treats any NaN alike): trajectories do not depend on
 whether Numba is installed (each kernel's test compares it with the NumPy code, and
 ``benchmarks/trajectory_hashes.py`` compares whole episodes). What a kernel cannot
-reproduce exactly, it leaves to NumPy: BLAS products (whose summation order and fused
-multiply-adds depend on the CPU), the pack's ``cos``/``sin`` and ``math.dist``.
+reproduce exactly, it leaves to NumPy: the pack's ``cos``/``sin``, ``math.dist``, and BLAS
+products, whose summation order and fused multiply-adds depend on the CPU, with one
+exception: a product of two matrices (both with at least two rows and columns) is, with the
+OpenBLAS kernels of every CPU with FMA (Haswell, SkylakeX, Zen), a chain of fused
+multiply-adds ``fma(a_k, b_k, ... fma(a_1, b_1, a_0·b_0))`` per entry; :func:`fma` and
+:func:`blas_is_fma_chain` let a kernel reproduce such products, and only where the running
+BLAS is checked to compute them that way.
 
 Set the environment variable ``WOLFNAV_JIT=0`` to use the NumPy code alone.
 """
@@ -23,7 +28,10 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable
+from fractions import Fraction
 from typing import Any
+
+import numpy as np
 
 try:  # pragma: no cover - depends on the installed extras
     import numba
@@ -68,3 +76,67 @@ def helper(fn: Callable[..., Any], inline: bool = True) -> Callable[..., Any]:
 
 fmax = helper(fmax)
 fmin = helper(fmin)
+
+
+def _fma_python(a: float, b: float, c: float) -> float:
+    """``a·b + c`` rounded once (exact rational arithmetic; finite inputs)."""
+    return float(Fraction(a) * Fraction(b) + Fraction(c))
+
+
+if enabled():
+    from llvmlite import ir
+    from numba import types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def _fma_intrinsic(typingctx: Any, a: Any, b: Any, c: Any) -> Any:
+        sig = types.float64(types.float64, types.float64, types.float64)
+
+        def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+            d = ir.DoubleType()
+            fn = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+            return builder.call(fn, args)
+
+        return sig, codegen
+
+    def fma(a: float, b: float, c: float) -> float:
+        """``a·b + c`` rounded once (the hardware's fused multiply-add)."""
+        return _fma_intrinsic(a, b, c)
+
+    fma = numba.njit(inline="always")(fma)
+else:
+    fma = _fma_python
+
+
+def chain_product_loops(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """``out = a @ b`` as OpenBLAS computes it with FMA: per entry, ``a[i, 0]·b[0, j]`` then
+    one fused multiply-add per further term, in order."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[1]):
+            acc = a[i, 0] * b[0, j]
+            for k in range(1, a.shape[1]):
+                acc = fma(a[i, k], b[k, j], acc)
+            out[i, j] = acc
+
+
+_BLAS_PROBE: list[bool] = []
+
+
+def blas_is_fma_chain() -> bool:
+    """Whether NumPy's matrix products are the FMA chains of :func:`chain_product_loops`
+    here, checked once on random matrices of the shapes the kernels reproduce (inner sizes
+    2 to 6, strided and contiguous). False without Numba or with another BLAS or CPU."""
+    if not _BLAS_PROBE:
+        product = kernel(chain_product_loops)
+        ok = product is not None
+        if ok:
+            rng = np.random.default_rng(20261214)
+            for n, k, m in ((6, 4, 5), (15, 3, 4), (3, 2, 9), (7, 6, 2), (2, 5, 3), (40, 2, 61)):
+                a = rng.normal(size=(n, k)) * 10.0 ** rng.integers(-3, 4, (n, k))
+                for left in (a, np.asfortranarray(a)):
+                    b = rng.normal(size=(k, m))
+                    out = np.empty((n, m))
+                    product(np.ascontiguousarray(left), b, out)
+                    ok = ok and np.array_equal(out, left @ b)
+        _BLAS_PROBE.append(ok)
+    return _BLAS_PROBE[0]
