@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 import wolfnav as wn
-from wolfnav.optim import gwo
+from wolfnav.optim import gwo, pso, wdo
 from wolfnav.planners import dstar_kernel, dwa, geodesic, make, sensed, swarm
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.sensing import lidar, memory, tracking
@@ -59,6 +59,9 @@ KERNELS = [
     (dstar_kernel, "SEARCH"),
     (lidar, "SEGMENTS_INVERSE"),
     (lidar, "CIRCLES_INVERSE"),
+    (pso, "SWARM_MOVE"),
+    (pso, "PERSONAL_BEST"),
+    (wdo, "WIND_MOVE"),
 ]
 
 

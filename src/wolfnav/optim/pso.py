@@ -34,6 +34,7 @@ from wolfnav.optim.base import (
     random_blocks,
     tile,
 )
+from wolfnav.optim.pso_kernel import PERSONAL_BEST, SWARM_MOVE
 
 __all__ = [
     "APSO",
@@ -131,28 +132,33 @@ class PSO(Optimizer):
         t2 = np.empty((n, d))
         mul, sub, add = np.multiply, np.subtract, np.add
         maximum, minimum, copyto, less = np.maximum, np.minimum, np.copyto, np.less
+        move, best = SWARM_MOVE, PERSONAL_BEST
         for t0, mc, R in blocks:
             R = R.reshape(mc, 2, n, d)
             R[:, 0] *= self.c1
             R[:, 1] *= self.c2
             for R1, R2, wt in zip(R[:, 0], R[:, 1], w[t0 : t0 + mc], strict=True):
-                sub(P, X, t1)
-                mul(t1, R1, t1)
-                sub(GG, X, t2)
-                mul(t2, R2, t2)
-                mul(V, wt, V)
-                add(V, t1, V)
-                add(V, t2, V)
-                maximum(V, VMIN, out=V)
-                minimum(V, VMAX, out=V)
-                add(X, V, X)
-                maximum(X, LO, out=X)
-                minimum(X, HI, out=X)
-                c = evaluate(f, X, n, copy=False)
-                better = less(c, pc)
-                copyto(P, X, where=better[:, None])
-                copyto(pc, c, where=better)
-                g = int(pc.argmin())
+                if move is not None:  # the same steps, compiled (pso_kernel)
+                    move(X, V, P, GG, R1, R2, 1.0, 1.0, wt, VMIN, VMAX, LO, HI)
+                    g = best(evaluate(f, X, n, copy=False), pc, P, X)
+                else:
+                    sub(P, X, t1)
+                    mul(t1, R1, t1)
+                    sub(GG, X, t2)
+                    mul(t2, R2, t2)
+                    mul(V, wt, V)
+                    add(V, t1, V)
+                    add(V, t2, V)
+                    maximum(V, VMIN, out=V)
+                    minimum(V, VMAX, out=V)
+                    add(X, V, X)
+                    maximum(X, LO, out=X)
+                    minimum(X, HI, out=X)
+                    c = evaluate(f, X, n, copy=False)
+                    better = less(c, pc)
+                    copyto(P, X, where=better[:, None])
+                    copyto(pc, c, where=better)
+                    g = int(pc.argmin())
                 if pc[g] < gf:
                     gf = float(pc[g])
                     G = P[g].copy()
@@ -337,6 +343,7 @@ class APSO(Optimizer):
         t2 = np.empty((n, d))
         mul, sub, add = np.multiply, np.subtract, np.add
         maximum, minimum, copyto, less = np.maximum, np.minimum, np.copyto, np.less
+        move, best = SWARM_MOVE, PERSONAL_BEST
         for t0, mc, R in blocks:
             R = R.reshape(mc, per_iter)
             R1 = R[:, :nd].reshape(mc, n, d)
@@ -367,20 +374,23 @@ class APSO(Optimizer):
                     scale = 4.0 / (c1 + c2)
                     c1 *= scale
                     c2 *= scale
-                sub(P, X, t1)
-                mul(t1, R1[j], t1)
-                mul(t1, c1, t1)
-                sub(GG, X, t2)
-                mul(t2, R2[j], t2)
-                mul(t2, c2, t2)
-                mul(V, w, V)
-                add(V, t1, V)
-                add(V, t2, V)
-                maximum(V, VMIN, out=V)
-                minimum(V, VMAX, out=V)
-                add(X, V, X)
-                maximum(X, LO, out=X)
-                minimum(X, HI, out=X)
+                if move is not None:  # the same steps, compiled (pso_kernel)
+                    move(X, V, P, GG, R1[j], R2[j], c1, c2, w, VMIN, VMAX, LO, HI)
+                else:
+                    sub(P, X, t1)
+                    mul(t1, R1[j], t1)
+                    mul(t1, c1, t1)
+                    sub(GG, X, t2)
+                    mul(t2, R2[j], t2)
+                    mul(t2, c2, t2)
+                    mul(V, w, V)
+                    add(V, t1, V)
+                    add(V, t2, V)
+                    maximum(V, VMIN, out=V)
+                    minimum(V, VMAX, out=V)
+                    add(X, V, X)
+                    maximum(X, LO, out=X)
+                    minimum(X, HI, out=X)
                 if state == CONVERGENCE:  # elitist learning, in the worst particle's slot
                     k = min(int(u_k * d), d - 1)
                     z = math.sqrt(-2.0 * math.log(1.0 - u_b1)) * math.cos(2.0 * math.pi * u_b2)
@@ -389,10 +399,13 @@ class APSO(Optimizer):
                     xk = G[k] + span[k] * sigma[t0 + j] * z
                     X[worst, k] = min(max(xk, los[k]), his[k])
                 c = evaluate(f, X, n)
-                better = less(c, pc)
-                copyto(P, X, where=better[:, None])
-                copyto(pc, c, where=better)
-                g = int(pc.argmin())
+                if best is not None:
+                    g = best(c, pc, P, X)
+                else:
+                    better = less(c, pc)
+                    copyto(P, X, where=better[:, None])
+                    copyto(pc, c, where=better)
+                    g = int(pc.argmin())
                 if pc[g] < gf:
                     gf = float(pc[g])
                     G = P[g].copy()

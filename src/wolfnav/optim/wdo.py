@@ -36,6 +36,7 @@ from wolfnav.optim.base import (
     random_blocks,
     tile,
 )
+from wolfnav.optim.pso_kernel import WIND_MOVE
 
 __all__ = ["WDO"]
 
@@ -104,30 +105,35 @@ class WDO(Optimizer):
         t2 = np.empty((n, d))
         mul, sub, add = np.multiply, np.subtract, np.add
         maximum, minimum = np.maximum, np.minimum
+        move = WIND_MOVE
         for _, mc, R in blocks:
             perms = R.reshape(mc, n, d).argsort(axis=2)
             for j in range(mc):
-                order = p.argsort(kind="stable")
-                k_pull[order, 0] = K_pull
-                k_cor[order, 0] = K_cor
-                V_other = V[rows, perms[j]]  # the parcel's velocity, dimensions permuted
-                mul(U, g, t1)
-                sub(UB, U, t2)
-                mul(t2, k_pull, t2)
-                mul(V_other, k_cor, V_other)
-                mul(V, keep, V)
-                sub(V, t1, V)
-                add(V, t2, V)
-                add(V, V_other, V)
-                maximum(V, -vm, out=V)
-                minimum(V, vm, out=V)
-                add(U, V, U)
-                maximum(U, -1.0, out=U)
-                minimum(U, 1.0, out=U)
-                X = mul(U, half)
-                add(X, mid, X)
-                maximum(X, LO, out=X)
-                minimum(X, HI, out=X)
+                if move is not None:  # the same steps, compiled (pso_kernel)
+                    X = np.empty((n, d))
+                    move(U, V, UB, p, perms[j], K_pull, K_cor, keep, g, vm, half, mid, LO, HI, X)
+                else:
+                    order = p.argsort(kind="stable")
+                    k_pull[order, 0] = K_pull
+                    k_cor[order, 0] = K_cor
+                    V_other = V[rows, perms[j]]  # the parcel's velocity, dimensions permuted
+                    mul(U, g, t1)
+                    sub(UB, U, t2)
+                    mul(t2, k_pull, t2)
+                    mul(V_other, k_cor, V_other)
+                    mul(V, keep, V)
+                    sub(V, t1, V)
+                    add(V, t2, V)
+                    add(V, V_other, V)
+                    maximum(V, -vm, out=V)
+                    minimum(V, vm, out=V)
+                    add(U, V, U)
+                    maximum(U, -1.0, out=U)
+                    minimum(U, 1.0, out=U)
+                    X = mul(U, half)
+                    add(X, mid, X)
+                    maximum(X, LO, out=X)
+                    minimum(X, HI, out=X)
                 p = evaluate(f, X, n, copy=False)
                 b = int(p.argmin())
                 if p[b] < fb:

@@ -1,0 +1,53 @@
+"""The compiled PSO and WDO bookkeeping (``pso_kernel``) gives the NumPy runs bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wolfnav import optim
+from wolfnav.optim import pso, pso_kernel, wdo
+
+LOOPS = (pso_kernel.swarm_move_loops, pso_kernel.personal_best_loops, pso_kernel.wind_move_loops)
+VARIANTS = [pytest.param(LOOPS, id="python-loops")]
+if pso_kernel.SWARM_MOVE is not None:
+    COMPILED = (pso_kernel.SWARM_MOVE, pso_kernel.PERSONAL_BEST, pso_kernel.WIND_MOVE)
+    VARIANTS.append(pytest.param(COMPILED, id="compiled"))
+
+
+def _sphere(x):
+    return (x * x).sum(axis=1)
+
+
+def _plateau(x):  # many ties: rounding to a coarse grid
+    return np.round(np.abs(x).sum(axis=1))
+
+
+def _holes(x):  # NaN and -inf in parts of the box
+    c = (x * x).sum(axis=1)
+    c[x[:, 0] > 2.0] = np.nan
+    c[x[:, 0] < -4.5] = -np.inf
+    return c
+
+
+def _run(kernels, name, f, d, seed):
+    saved = pso.SWARM_MOVE, pso.PERSONAL_BEST, wdo.WIND_MOVE
+    pso.SWARM_MOVE, pso.PERSONAL_BEST, wdo.WIND_MOVE = kernels
+    try:
+        return optim.make(name).minimize(
+            f, [-5.0] * d, [5.0] * d, n_agents=8, n_iter=40, rng=np.random.default_rng(seed)
+        )
+    finally:
+        pso.SWARM_MOVE, pso.PERSONAL_BEST, wdo.WIND_MOVE = saved
+
+
+@pytest.mark.parametrize("kernels", VARIANTS)
+@pytest.mark.parametrize("name", ["pso", "apso", "wdo"])
+@pytest.mark.parametrize("f", [_sphere, _plateau, _holes])
+@pytest.mark.parametrize("d", [1, 3])
+def test_kernel_run_equals_numpy_run(kernels, name, f, d):
+    for seed in range(3):
+        got = _run(kernels, name, f, d, seed)
+        want = _run((None, None, None), name, f, d, seed)
+        assert got.x.tobytes() == want.x.tobytes() and got.fun == want.fun
+        assert got.history.tobytes() == want.history.tobytes()
