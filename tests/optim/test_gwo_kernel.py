@@ -15,21 +15,6 @@ if gwo_kernel.MERGE_LEADERS is not None:
     VARIANTS.append(pytest.param(COMPILED, id="compiled"))
 
 
-def _sphere(x):
-    return (x * x).sum(axis=1)
-
-
-def _plateau(x):  # many ties: rounding to a coarse grid
-    return np.round(np.abs(x).sum(axis=1))
-
-
-def _holes(x):  # NaN and -inf in parts of the box
-    c = (x * x).sum(axis=1)
-    c[x[:, 0] > 2.0] = np.nan
-    c[x[:, 0] < -4.5] = -np.inf
-    return c
-
-
 def _run(kernels, name, f, d, seed):
     saved = gwo.PACK_MOVES, gwo.CLIP, gwo.MERGE_LEADERS
     gwo.PACK_MOVES, gwo.CLIP, gwo.MERGE_LEADERS = kernels
@@ -43,11 +28,10 @@ def _run(kernels, name, f, d, seed):
 
 @pytest.mark.parametrize("kernels", VARIANTS)
 @pytest.mark.parametrize("name", ["gwo", "mgwo-a", "mgwo-w", "mgwo"])
-@pytest.mark.parametrize("f", [_sphere, _plateau, _holes])
 @pytest.mark.parametrize("d", [1, 3])
-def test_kernel_run_equals_numpy_run(kernels, name, f, d):
+def test_kernel_run_equals_numpy_run(kernels, name, cost, d):
     for seed in range(3):
-        got = _run(kernels, name, f, d, seed)
-        want = _run((None, None, None), name, f, d, seed)
+        got = _run(kernels, name, cost, d, seed)
+        want = _run((None, None, None), name, cost, d, seed)
         assert got.x.tobytes() == want.x.tobytes() and got.fun == want.fun
         assert got.history.tobytes() == want.history.tobytes()
