@@ -43,6 +43,7 @@ MAPS = {
 # Where each compiled kernel is looked up at call time: (module, attribute).
 KERNELS = [
     (swarm, "EQ5"),
+    (swarm, "EQ5_FUSED"),
     (memory, "FIRST_BLOCKED"),
     (memory, "FIRST_BLOCKED_SAMPLED"),
     (memory, "FOLD_SCAN"),

@@ -17,9 +17,10 @@ reproduce exactly, it leaves to NumPy: the pack's ``cos``/``sin``, ``math.dist``
 products, whose summation order and fused multiply-adds depend on the CPU, with one
 exception: a product of two matrices (both with at least two rows and columns) is, with the
 OpenBLAS kernels of every CPU with FMA (Haswell, SkylakeX, Zen), a chain of fused
-multiply-adds ``fma(a_k, b_k, ... fma(a_1, b_1, a_0·b_0))`` per entry; :func:`fma` and
-:func:`blas_is_fma_chain` let a kernel reproduce such products, and only where the running
-BLAS is checked to compute them that way.
+multiply-adds ``fma(a_k, b_k, ... fma(a_0, b_0, +0))`` per entry; :func:`fma` and
+:func:`blas_is_fma_chain` let a kernel reproduce such products where a probe of the running
+BLAS (shapes and memory layouts like the kernels', signed zeros) finds it computes them that
+way.
 
 Set the environment variable ``WOLFNAV_JIT=0`` to use the NumPy code alone.
 """
@@ -109,12 +110,13 @@ else:
 
 
 def chain_product_loops(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
-    """``out = a @ b`` as OpenBLAS computes it with FMA: per entry, ``a[i, 0]·b[0, j]`` then
-    one fused multiply-add per further term, in order."""
+    """``out = a @ b`` as OpenBLAS computes it with FMA: per entry, from a zero accumulator,
+    one fused multiply-add per term, in order (so an entry whose products are all -0 is
+    +0)."""
     for i in range(a.shape[0]):
         for j in range(b.shape[1]):
-            acc = a[i, 0] * b[0, j]
-            for k in range(1, a.shape[1]):
+            acc = 0.0
+            for k in range(a.shape[1]):
                 acc = fma(a[i, k], b[k, j], acc)
             out[i, j] = acc
 
@@ -122,21 +124,37 @@ def chain_product_loops(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 _BLAS_PROBE: list[bool] = []
 
 
+def _probe_operands(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Operand pairs shaped and laid out like the kernels' products (C and Fortran order,
+    transposed slices of stacked arrays), at the sizes where they are used."""
+    pairs = []
+    for n, k, m in ((6, 4, 2), (6, 4, 5), (6, 4, 64), (6, 4, 4096), (15, 3, 2), (15, 3, 17)):
+        pairs += [(rng.normal(size=(n, k)), rng.normal(size=(k, m)))]
+        pairs += [(pairs[-1][0], np.asfortranarray(rng.normal(size=(k, m))))]
+    pairs += [(rng.normal(size=(15, 3)), np.asfortranarray(rng.normal(size=(3, 64))))]
+    for k, inner, b in ((2, 2, 2), (64, 2, 360), (4096, 2, 120), (3, 3, 4096), (64, 3, 120)):
+        stacked = rng.normal(size=(3, inner, k)).transpose(0, 2, 1)
+        pairs += [(stacked[1], rng.normal(size=(inner + 1, b))[:inner])]
+    for n, k in ((2, 2), (10, 3), (10, 3000)):
+        pairs += [(rng.normal(size=(n, 2)), rng.normal(size=(2, k)))]
+    a, b = -np.abs(rng.normal(size=(3, 2))), rng.normal(size=(2, 3))
+    b[:, 0] = 0.0  # an entry whose products are all -0: +0 from a zero accumulator
+    return [*pairs, (a, b)]
+
+
 def blas_is_fma_chain() -> bool:
     """Whether NumPy's matrix products are the FMA chains of :func:`chain_product_loops`
-    here, checked once on random matrices of the shapes the kernels reproduce (inner sizes
-    2 to 6, strided and contiguous). False without Numba or with another BLAS or CPU."""
+    here, checked once on random operands like the kernels' (:func:`_probe_operands`):
+    False without Numba or with another BLAS or CPU."""
     if not _BLAS_PROBE:
         product = kernel(chain_product_loops)
         ok = product is not None
         if ok:
-            rng = np.random.default_rng(20261214)
-            for n, k, m in ((6, 4, 5), (15, 3, 4), (3, 2, 9), (7, 6, 2), (2, 5, 3), (40, 2, 61)):
-                a = rng.normal(size=(n, k)) * 10.0 ** rng.integers(-3, 4, (n, k))
-                for left in (a, np.asfortranarray(a)):
-                    b = rng.normal(size=(k, m))
-                    out = np.empty((n, m))
-                    product(np.ascontiguousarray(left), b, out)
-                    ok = ok and np.array_equal(out, left @ b)
+            for left, right in _probe_operands(np.random.default_rng(20261214)):
+                out = np.empty((left.shape[0], right.shape[1]))
+                product(np.ascontiguousarray(left), np.ascontiguousarray(right), out)
+                got = left @ right
+                ok = ok and np.array_equal(out, got)
+                ok = ok and np.array_equal(np.signbit(out), np.signbit(got))
         _BLAS_PROBE.append(ok)
     return _BLAS_PROBE[0]

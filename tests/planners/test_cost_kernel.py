@@ -11,18 +11,22 @@ import wolfnav as wn
 from wolfnav.planners import cost_kernel, swarm
 from wolfnav.planners.swarm import SwarmPlanner
 
-KERNELS = [pytest.param(cost_kernel.eq5_loops, id="python-loops")]
+# (EQ5, EQ5_FUSED) pairs: the loops alone, compiled, and fused with the trig and products.
+KERNELS = [pytest.param((cost_kernel.eq5_loops, None), id="python-loops")]
 if cost_kernel.EQ5 is not None:
-    KERNELS.append(pytest.param(cost_kernel.EQ5, id="compiled"))
+    KERNELS.append(pytest.param((cost_kernel.EQ5, None), id="compiled"))
+if cost_kernel.EQ5_FUSED is not None:
+    KERNELS.append(pytest.param((cost_kernel.EQ5, cost_kernel.eq5_fused_loops), id="fused-python"))
+    KERNELS.append(pytest.param((cost_kernel.EQ5, cost_kernel.EQ5_FUSED), id="fused"))
 
 
 def _costs(planner, kernel, pose, carrot, carrot_cost, static, moving, velocity, x):
-    saved = swarm.EQ5
-    swarm.EQ5 = kernel
+    saved = swarm.EQ5, swarm.EQ5_FUSED
+    swarm.EQ5, swarm.EQ5_FUSED = (None, None) if kernel is None else kernel
     try:
         return planner._cost_function(pose, carrot, carrot_cost, static, moving, velocity)(x)
     finally:
-        swarm.EQ5 = saved
+        swarm.EQ5, swarm.EQ5_FUSED = saved
 
 
 def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
@@ -38,17 +42,17 @@ def test_kernel_equals_numpy(spec, kernel, decide_speed, points):
     planner.reset(spec, np.random.default_rng(0))
     for _ in range(25):
         pose = np.array([*rng.uniform(5, 15, 2), rng.uniform(-math.pi, math.pi)])
-        k = int(rng.integers(1, 90))
+        k = int(rng.choice([1, 2, int(rng.integers(3, 90))]))
         # Points from touching the robot (violations) to beyond the look-ahead.
         static = pose[:2] + rng.normal(0, 1.2, (k if points in ("static", "both") else 0, 2))
-        n_moving = int(rng.integers(1, 12)) if points in ("moving", "both") else 0
+        n_moving = int(rng.choice([1, 2, 11])) if points in ("moving", "both") else 0
         moving = pose[:2] + rng.normal(0, 1.5, (n_moving, 2))
         velocity = rng.normal(0, 0.8, (n_moving, 2))
         carrot = pose[:2] + rng.normal(0, 4, 2)
-        x = rng.uniform(pose[2] - math.pi, pose[2] + math.pi, (10, 1))
+        x = rng.uniform(pose[2] - math.pi, pose[2] + math.pi, (int(rng.choice([1, 2, 10])), 1))
         if decide_speed:
-            speed = rng.uniform(-1, 1, (10, 1))
-            speed[:2] = [[0.0], [-0.0]]
+            speed = rng.uniform(-1, 1, x.shape)
+            speed[:2] = [[0.0], [-0.0]][: x.shape[0]]
             x = np.hstack([x, speed])
         args = (pose, carrot, float(rng.uniform(0, 30)), static, moving, velocity, x)
         expected = _costs(planner, None, *args)
@@ -81,13 +85,18 @@ def test_kernel_propagates_nan_like_numpy(spec, kernel):
 def test_episode_is_the_same_with_and_without_the_kernel(name, params):
     scenario = wn.load_scenario(name)
     runs = []
-    for kernel in (cost_kernel.EQ5, None):
-        saved = swarm.EQ5
-        swarm.EQ5 = kernel
+    for kernels in (
+        (cost_kernel.EQ5, cost_kernel.EQ5_FUSED),
+        (cost_kernel.EQ5, None),
+        (None, None),
+    ):
+        saved = swarm.EQ5, swarm.EQ5_FUSED
+        swarm.EQ5, swarm.EQ5_FUSED = kernels
         try:
             planner = SwarmPlanner("mgwo", **params)
             runs.append(wn.simulate(scenario, planner=planner, seed=3, max_steps=300, oracle=False))
         finally:
-            swarm.EQ5 = saved
-    assert runs[0].status == runs[1].status
-    assert _same_bits(runs[0].trajectory, runs[1].trajectory)
+            swarm.EQ5, swarm.EQ5_FUSED = saved
+    for run in runs[1:]:
+        assert run.status == runs[0].status
+        assert _same_bits(run.trajectory, runs[0].trajectory)

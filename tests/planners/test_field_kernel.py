@@ -88,6 +88,23 @@ def test_queue_room_compacts_then_grows():
     assert (head, tail, k3.shape[0]) == (0, 6, 16) and list(k3[:6]) == [2, 3, 4, 5, 6, 7]
     k4, _, head, tail = field_kernel._room(keys.copy(), cells.copy(), 0, 8, 40)
     assert (head, tail, k4.shape[0]) == (0, 8, 64) and c3.dtype == np.int64
+    k5, _, head, tail = field_kernel._room(keys, cells, 1, 3, 5)  # room enough: untouched
+    assert (head, tail) == (1, 3) and k5 is keys
+
+
+@pytest.mark.parametrize("kernel", DIJKSTRA)
+def test_blocked_source_reaches_nothing_as_in_scipy(monkeypatch, kernel):
+    free = np.ones((6, 7), dtype=bool)
+    free[2, 3] = False
+    graph = geodesic.GridGraph(6, 7)
+    monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", None)
+    want = graph.distances(free, 2 * 7 + 3)
+    got = kernel(free.ravel(), 6, 7, 2 * 7 + 3, *_moves())
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    assert np.isfinite(want[0]).sum() == 1
+    for source in (-1, 42):
+        with pytest.raises(ValueError, match="source"):
+            graph.distances(free, source)
 
 
 @pytest.mark.skipif(field_kernel.GRID_DIJKSTRA is None, reason="needs the fast extra")

@@ -62,3 +62,18 @@ def test_chain_product_equals_matmul():
         out = np.empty((n, m))
         _jit.chain_product_loops(a, b, out)
         assert np.array_equal(out, a @ b)
+
+
+def test_beyond_the_checked_sizes_numpy_answers(monkeypatch):
+    """More circles than MAX_CIRCLES: the kernel declines and NumPy's products are used."""
+    rng = np.random.default_rng(9)
+    circ = np.column_stack((rng.uniform(-30, 30, (300, 2)), rng.uniform(0.05, 0.3, 300)))
+    circ = circ[np.hypot(circ[:, 0], circ[:, 1]) > 1.0]
+    rel = np.ascontiguousarray(circ.T)
+    kappa = rel[0] ** 2 + rel[1] ** 2 - rel[2] ** 2
+    dirs3 = np.vstack((np.cos(np.arange(8.0)), np.sin(np.arange(8.0)), np.ones(8)))
+    assert not ray_kernel.circles_inverse_loops(rel, kappa, lidar._CIRC_MAP_T, dirs3, np.empty(8))
+    angles = np.linspace(-np.pi, np.pi, 90, endpoint=False)
+    got = lidar.cast_rays((0.0, 0.0), angles, 40.0, circ, np.empty((0, 4)))
+    monkeypatch.setattr(lidar, "CIRCLES_INVERSE", None)
+    assert np.array_equal(got, lidar.cast_rays((0.0, 0.0), angles, 40.0, circ, np.empty((0, 4))))

@@ -3,8 +3,10 @@
 :func:`eq5_loops` is the arithmetic of the NumPy closure built by
 :meth:`wolfnav.planners.swarm.SwarmPlanner._cost_function`, operation for operation and in
 the same order, for one candidate at a time; :data:`EQ5` is it compiled, or ``None``
-without Numba. The closure still computes the pack's headings (``cos``, ``sin``) and the
-products of the headings with the points (``matmul``) with NumPy, and passes them in.
+without Numba. It takes the pack's headings (``cos``, ``sin``) and their products with the
+points (``matmul``) from NumPy. :data:`EQ5_FUSED` computes those too, where this machine's
+NumPy is checked to compute them as the loops do (``cos``/``sin`` as the C library's, the
+products as BLAS's FMA chains: :func:`wolfnav._jit.blas_is_fma_chain`), else it is ``None``.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import fmax, fmin, kernel
+from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, kernel
 
 
 def eq5_loops(
@@ -79,3 +81,64 @@ def eq5_loops(
 
 
 EQ5 = kernel(eq5_loops)
+
+
+def trig_loops(angles: np.ndarray, out: np.ndarray) -> None:
+    """``out[i] = (cos, sin)`` of ``angles[i]`` with the C library's functions."""
+    for i in range(angles.shape[0]):
+        out[i, 0] = math.cos(angles[i])
+        out[i, 1] = math.sin(angles[i])
+
+
+def _trig_matches_numpy() -> bool:
+    """Whether the compiled :func:`trig_loops` rounds as NumPy's ``cos``/``sin`` do here
+    (contiguous and strided arrays, headings and beyond): on some CPUs NumPy's SIMD
+    versions round differently from the C library."""
+    if TRIG is None:
+        return False
+    rng = np.random.default_rng(5)
+    angles = np.concatenate((rng.uniform(-7.0, 7.0, 20000), rng.uniform(-1e3, 1e3, 2000)))
+    pack = np.stack((angles, angles), axis=1)[:, 0]  # strided, as the pack's headings are
+    out = np.empty((angles.shape[0], 2))
+    TRIG(angles, out)
+    return all(
+        np.array_equal(out[:, 0], np.cos(a)) and np.array_equal(out[:, 1], np.sin(a))
+        for a in (angles, pack)
+    )
+
+
+def eq5_fused_loops(
+    x: np.ndarray,
+    rel_t: np.ndarray,
+    r2: np.ndarray,
+    mrel_t: np.ndarray,
+    m2: np.ndarray,
+    frac: np.ndarray,
+    prm: np.ndarray,
+    dirs: np.ndarray,
+    proj: np.ndarray,
+    mproj: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """:func:`eq5_loops` with the headings' ``cos``/``sin`` and their products with the
+    static (``rel_t``, (2, k)) and moving (``mrel_t``) points computed here, as NumPy's
+    ``cos``/``sin`` and BLAS compute them (only used where both are checked to agree, and
+    for products of at least two rows and two columns: BLAS's FMA chains)."""
+    trig(x[:, 0], dirs)
+    for i in range(x.shape[0]):
+        for j in range(rel_t.shape[1]):
+            proj[i, j] = fma(dirs[i, 1], rel_t[1, j], fma(dirs[i, 0], rel_t[0, j], 0.0))
+        for j in range(mrel_t.shape[1]):
+            mproj[i, j] = fma(dirs[i, 1], mrel_t[1, j], fma(dirs[i, 0], mrel_t[0, j], 0.0))
+    eq5(x, dirs, proj, r2, mproj, m2, frac, prm, out)
+
+
+# What the fused loops call: compiled when they are, plain Python in the tests' loops.
+eq5 = EQ5 if EQ5 is not None else eq5_loops
+TRIG = kernel(trig_loops)
+trig = TRIG if TRIG is not None else trig_loops
+EQ5_FUSED = (
+    kernel(eq5_fused_loops)
+    if EQ5 is not None and blas_is_fma_chain() and _trig_matches_numpy()
+    else None
+)

@@ -46,10 +46,13 @@ def _room(
     keys: np.ndarray, cells: np.ndarray, head: int, tail: int, need: int
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
     """The FIFO queue ``keys[head:tail]``, ``cells[head:tail]`` with room for ``need`` more
-    entries at its tail: moved to the front when that makes the room, else grown."""
+    entries at its tail: as it is when it has it, moved to the front when that makes it,
+    else grown (so a queue grows only when its live entries and ``need`` do not fit)."""
     live = tail - head
-    if live + need <= keys.shape[0] and head >= live:
-        keys[:live] = keys[head:tail]
+    if tail + need <= keys.shape[0]:
+        return keys, cells, head, tail
+    if live + need <= keys.shape[0]:
+        keys[:live] = keys[head:tail]  # overlapping moves to the front are safe here
         cells[:live] = cells[head:tail]
         return keys, cells, 0, live
     size = 2 * keys.shape[0]
@@ -177,6 +180,8 @@ def grid_dijkstra_loops(
     tie = np.empty(64, dtype=np.int64)
     at = np.zeros(5, dtype=np.int64)
     dist[source] = 0.0
+    if not free[source]:  # no open move from a blocked cell, as in the CSR graph
+        return dist, pred
     keys0[0] = 0.0
     cells0[0] = source
     at[1] = 1

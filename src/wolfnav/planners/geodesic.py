@@ -60,11 +60,12 @@ _WEIGHTS = np.array([n[2] for n in _NEIGHBOURS])
 WALK_LEVELS = 64
 
 
-# Peak memory of a whole-grid Dijkstra per cell, measured on open 1000 x 1000 and
-# 3000 x 3000 grids: 12 bytes with the compiled search (the distances and predecessors; its
-# queues hold only the frontier), about 750 with SciPy's over NumPy's edge list (which holds
-# every move of the grid).
-FIELD_BYTES_PER_CELL = {True: 16, False: 750}
+# Peak memory of the cost-to-go per cell, measured on open 1000 x 1000 and 3000 x 3000
+# grids: a whole-grid Dijkstra takes 12 bytes with the compiled search (the distances and
+# predecessors; its queues hold about the frontier) and about 750 with SciPy's over NumPy's
+# edge list (which holds every move of the grid); a repair that labels the whole
+# predecessor forest (aligned memories) adds about 36 (SciPy's connected components).
+FIELD_BYTES_PER_CELL = {True: 64, False: 800}
 FIELD_BUDGET_BYTES = 4 << 30
 
 
@@ -78,7 +79,7 @@ def _check_field_size(memory: OccupancyMemory) -> None:
         return
     fits = FIELD_BUDGET_BYTES // FIELD_BYTES_PER_CELL[compiled]
     width, height = memory.width * memory.cell, memory.height * memory.cell
-    hint = "" if compiled else "; with the fast extra (Numba) it needs 16 bytes a cell"
+    hint = "" if compiled else "; with the fast extra (Numba) it needs 64 bytes a cell"
     coarser = cell_for(width, height, fits)
     raise ParameterError(
         f"the cost-to-go over the planner's {memory.width} x {memory.height} memory grid would "
@@ -136,6 +137,8 @@ class GridGraph:
         (SciPy's Dijkstra over :meth:`open_edges`, or the compiled equal of it)."""
         if free.shape != (self.height, self.width) or free.dtype != bool:
             raise ValueError(f"free must be a {self.height} x {self.width} bool grid")
+        if not 0 <= source < self.height * self.width:
+            raise ValueError(f"source must be a cell index in 0..{self.height * self.width - 1}")
         if GRID_DIJKSTRA is not None:
             flat = np.ascontiguousarray(free).ravel()
             return GRID_DIJKSTRA(flat, self.height, self.width, source, _DR, _DC, _WEIGHTS)

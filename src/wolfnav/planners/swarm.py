@@ -41,7 +41,7 @@ import numpy as np
 from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
-from wolfnav.planners.cost_kernel import EQ5
+from wolfnav.planners.cost_kernel import EQ5, EQ5_FUSED
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.sensed import (
@@ -253,6 +253,22 @@ class SwarmPlanner(Planner):
             constants = (lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor)
             prm = np.array((*constants, penalty, static_limit2, moving_limit2))
             no_points = np.empty((0, 0))
+            # The fused kernel reproduces NumPy's products of two or more rows and columns.
+            m_t = np.empty((2, 0)) if mrel_t is None else mrel_t
+            fused = EQ5_FUSED if rel_t.shape[1] != 1 and m_t.shape[1] != 1 else None
+            mscratch: dict[int, np.ndarray] = {}
+
+            def fused_cost(x: np.ndarray) -> np.ndarray:
+                n = x.shape[0]
+                if n < 2:
+                    return compiled_cost(x)
+                dirs, proj = buffers(n)
+                mproj = mscratch.get(n)
+                if mproj is None:
+                    mproj = mscratch[n] = np.empty((n, m_t.shape[1]))
+                out = np.empty(n)
+                fused(x, rel_t, r2, m_t, m2, frac, prm, dirs, proj, mproj, out)
+                return out
 
             def compiled_cost(x: np.ndarray) -> np.ndarray:
                 dirs, proj = buffers(x.shape[0])
@@ -265,7 +281,7 @@ class SwarmPlanner(Planner):
                 eq5(x, dirs, proj, r2, mproj, m2, frac, prm, out)
                 return out
 
-            return compiled_cost
+            return compiled_cost if fused is None else fused_cost
 
         def cost(x: np.ndarray) -> np.ndarray:
             phi = x[:, 0]

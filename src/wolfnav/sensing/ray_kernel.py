@@ -20,6 +20,13 @@ import numpy as np
 
 from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, kernel
 
+# Where the products were checked against OpenBLAS here (every layout, random operands):
+# up to 4096 segments and beams; up to 64 circles (with 196 and more circles, OpenBLAS's
+# product of the transposed centres rounds some entries otherwise).
+MAX_SEGMENTS = 4096
+MAX_BEAMS = 4096
+MAX_CIRCLES = 64
+
 
 def segments_inverse_loops(
     seg: np.ndarray,
@@ -35,10 +42,12 @@ def segments_inverse_loops(
     """The largest inverse range per beam over the segments ``seg`` (k, 4), into ``inv_t``;
     ``smap`` is the (6, 4) segment map, ``dirs`` (2, b) the beam directions, ``x`` (6, k)
     scratch. False (nothing written to ``inv_t``) when the NumPy code must answer: a
-    segment's line passes within ``tol`` of the origin, or fewer than two segments or beams
-    are left."""
+    segment's line passes within ``tol`` of the origin, fewer than two segments or beams are
+    left, or more than :data:`MAX_SEGMENTS` segments or :data:`MAX_BEAMS` beams."""
     k = seg.shape[0]
     nb = dirs.shape[1]
+    if k > MAX_SEGMENTS or nb > MAX_BEAMS:
+        return False
     keep = np.empty(k, dtype=np.bool_)
     kept = 0
     rel = np.empty(4)
@@ -47,8 +56,8 @@ def segments_inverse_loops(
             for c in range(2):
                 rel[2 * a + c] = seg[j, 2 * a + c] - o[c]
         for r in range(6):
-            acc = smap[r, 0] * rel[0]
-            for t in range(1, 4):
+            acc = 0.0
+            for t in range(4):
                 acc = fma(smap[r, t], rel[t], acc)
             x[r, j] = acc
         w = rel[0] * x[0, j] + rel[1] * x[1, j]
@@ -73,9 +82,9 @@ def segments_inverse_loops(
         for j in range(k):
             if not keep[j]:
                 continue
-            low = fma(x[1, j], dy, x[0, j] * dx)
-            low = fmin(low, fma(x[3, j], dy, x[2, j] * dx))
-            low = fmin(low, fma(x[5, j], dy, x[4, j] * dx))
+            low = fma(x[1, j], dy, fma(x[0, j], dx, 0.0))
+            low = fmin(low, fma(x[3, j], dy, fma(x[2, j], dx, 0.0)))
+            low = fmin(low, fma(x[5, j], dy, fma(x[4, j], dx, 0.0)))
             best = low if first else fmax(best, low)
             first = False
         inv_t[b] = best
@@ -88,15 +97,16 @@ def circles_inverse_loops(
     """The largest inverse range per beam over the circles, into ``out``: ``rel`` (3, m)
     the centres relative to the origin and the radii, ``kappa`` (m,) their ``|c|² − r²``
     (all positive), ``cmap`` the (15, 3) circle map, ``dirs3`` (3, b) the directions with a
-    row of ones. False (nothing written) with fewer than two circles or beams."""
+    row of ones. False (nothing written) with fewer than two circles or beams, or more than
+    :data:`MAX_CIRCLES` circles or :data:`MAX_BEAMS` beams."""
     m = rel.shape[1]
     nb = dirs3.shape[1]
-    if m < 2 or nb < 2:
+    if m < 2 or nb < 2 or m > MAX_CIRCLES or nb > MAX_BEAMS:
         return False
     coef = np.empty((15, m))
     for r in range(15):
         for j in range(m):
-            acc = cmap[r, 0] * rel[0, j]
+            acc = fma(cmap[r, 0], rel[0, j], 0.0)
             acc = fma(cmap[r, 1], rel[1, j], acc)
             coef[r, j] = fma(cmap[r, 2], rel[2, j], acc) / kappa[j]
     form = np.empty(5)
@@ -104,7 +114,7 @@ def circles_inverse_loops(
         best = 0.0
         for j in range(m):
             for f in range(5):
-                acc = coef[3 * f, j] * dirs3[0, b]
+                acc = fma(coef[3 * f, j], dirs3[0, b], 0.0)
                 acc = fma(coef[3 * f + 1, j], dirs3[1, b], acc)
                 form[f] = fma(coef[3 * f + 2, j], dirs3[2, b], acc)
             low = math.sqrt(fmax(form[1] * form[2], 0.0)) + form[0]
