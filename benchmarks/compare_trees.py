@@ -2,6 +2,7 @@
 
     git worktree add /tmp/before <commit>
     python benchmarks/compare_trees.py /tmp/before/src src [--seeds 0]
+    python benchmarks/compare_trees.py src src --before-numpy    # NumPy alone vs compiled
 
 Runs every built-in scenario x every planner for the given seeds with the ``src`` folder of
 each tree on ``PYTHONPATH`` (one process per scenario and tree, the trees alternating, so a
@@ -44,6 +45,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("before", help="src folder of the old code")
     parser.add_argument("after", help="src folder of the new code")
     parser.add_argument("--seeds", default="0", help="comma list of seeds (default 0)")
+    parser.add_argument(
+        "--before-numpy",
+        action="store_true",
+        help="run the old tree with WOLFNAV_JIT=0 (give the same folder twice to measure "
+        "what the compiled kernels save)",
+    )
     args = parser.parse_args(argv)
 
     from wolfnav.world import list_scenarios
@@ -55,6 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     for name in names:
         for label, src in trees.items():
             env = dict(os.environ, PYTHONPATH=os.path.abspath(src))
+            if label == "before" and args.before_numpy:
+                env["WOLFNAV_JIT"] = "0"
             done = subprocess.run(
                 [sys.executable, "-c", CHUNK, name, args.seeds],
                 env=env,
