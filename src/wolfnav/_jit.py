@@ -135,7 +135,7 @@ def _probe_operands(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarr
     for k, inner, b in ((2, 2, 2), (64, 2, 360), (4096, 2, 120), (3, 3, 4096), (64, 3, 120)):
         stacked = rng.normal(size=(3, inner, k)).transpose(0, 2, 1)
         pairs += [(stacked[1], rng.normal(size=(inner + 1, b))[:inner])]
-    for n, k in ((2, 2), (10, 3), (10, 3000)):
+    for n, k in ((2, 2), (10, 3), (10, 3000), (32, 500), (128, 8192)):
         pairs += [(rng.normal(size=(n, 2)), rng.normal(size=(2, k)))]
     a, b = -np.abs(rng.normal(size=(3, 2))), rng.normal(size=(2, 3))
     b[:, 0] = 0.0  # an entry whose products are all -0: +0 from a zero accumulator

@@ -133,6 +133,11 @@ def eq5_fused_loops(
     eq5(x, dirs, proj, r2, mproj, m2, frac, prm, out)
 
 
+# The products were checked against OpenBLAS here (every size up to these, random
+# operands); beyond them the unfused kernel is used.
+FUSED_MAX_PACK = 128
+FUSED_MAX_POINTS = 8192
+
 # What the fused loops call: compiled when they are, plain Python in the tests' loops.
 eq5 = EQ5 if EQ5 is not None else eq5_loops
 TRIG = kernel(trig_loops)

@@ -41,7 +41,7 @@ import numpy as np
 from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
-from wolfnav.planners.cost_kernel import EQ5, EQ5_FUSED
+from wolfnav.planners.cost_kernel import EQ5, EQ5_FUSED, FUSED_MAX_PACK, FUSED_MAX_POINTS
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.sensed import (
@@ -253,14 +253,17 @@ class SwarmPlanner(Planner):
             constants = (lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor)
             prm = np.array((*constants, penalty, static_limit2, moving_limit2))
             no_points = np.empty((0, 0))
-            # The fused kernel reproduces NumPy's products of two or more rows and columns.
+            # The fused kernel reproduces NumPy's products of two or more rows and columns,
+            # up to the sizes checked against BLAS.
             m_t = np.empty((2, 0)) if mrel_t is None else mrel_t
-            fused = EQ5_FUSED if rel_t.shape[1] != 1 and m_t.shape[1] != 1 else None
+            sizes = (rel_t.shape[1], m_t.shape[1])
+            fits = all(k != 1 and k <= FUSED_MAX_POINTS for k in sizes)
+            fused = EQ5_FUSED if fits else None
             mscratch: dict[int, np.ndarray] = {}
 
             def fused_cost(x: np.ndarray) -> np.ndarray:
                 n = x.shape[0]
-                if n < 2:
+                if n < 2 or n > FUSED_MAX_PACK:
                     return compiled_cost(x)
                 dirs, proj = buffers(n)
                 mproj = mscratch.get(n)
