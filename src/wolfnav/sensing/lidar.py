@@ -49,7 +49,9 @@ hits where it first touches an occupied cell, and a beam through the shared corn
 diagonally touching occupied cells hits at that corner (MovingAI forbids cutting such a
 corner and so does the oracle). An origin on or inside an occupied cell gives 0 on every beam.
 
-Inputs are validated for shape and finiteness. Timing: ``benchmarks/lidar_speed.py``.
+Inputs are validated for shape and finiteness. With the ``fast`` extra the segment and circle
+kernels run compiled where that gives the same ranges bit for bit
+(:mod:`wolfnav.sensing.ray_kernel`). Timing: ``benchmarks/lidar_speed.py``.
 """
 
 from __future__ import annotations
