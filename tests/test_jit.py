@@ -63,3 +63,13 @@ def test_blas_probe_turns_the_ray_kernels_off_without_fma():
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
     )
     assert out.stdout.split() == ["False", "True"]
+
+
+def test_importing_the_planners_runs_no_probe():
+    """The probe-gated kernels are made at first use: importing wolfnav costs no probe."""
+    code = (
+        "from wolfnav import _jit; import wolfnav.planners, wolfnav.sim; "
+        "print(len(_jit._BLAS_PROBE))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["0"]

@@ -121,6 +121,38 @@ def chain_product_loops(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
             out[i, j] = acc
 
 
+class _Lazy:
+    """The placeholder :data:`LAZY`."""
+
+    def __repr__(self) -> str:
+        return "LAZY"
+
+
+# A module's name for a probe-gated kernel starts as LAZY: the kernel is looked up where it is
+# made, at its first use (:func:`resolve`), so importing wolfnav runs no probe (the probes run
+# compiled code, whose first call initialises Numba: about 0.4 s).
+LAZY = _Lazy()
+
+
+def resolve(value: Any, module: Any, name: str) -> Any:
+    """``value``, or ``module.name`` when ``value`` is :data:`LAZY`."""
+    return getattr(module, name) if value is LAZY else value
+
+
+def gated(module_globals: dict[str, Any], kernels: dict[str, Callable[[], Any]]) -> Any:
+    """A module ``__getattr__`` that makes each name of ``kernels`` on first access (its
+    builder runs the probes) and keeps it, so the probes run at first use, not at import."""
+
+    def getattr_(name: str) -> Any:
+        build = kernels.get(name)
+        if build is None:
+            raise AttributeError(f"module {module_globals['__name__']!r} has no attribute {name!r}")
+        value = module_globals[name] = build()
+        return value
+
+    return getattr_
+
+
 _BLAS_PROBE: list[bool] = []
 
 

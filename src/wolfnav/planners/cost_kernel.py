@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, kernel
+from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, gated, kernel
 
 
 def eq5_loops(
@@ -142,8 +142,14 @@ FUSED_MAX_POINTS = 8192
 eq5 = EQ5 if EQ5 is not None else eq5_loops
 TRIG = kernel(trig_loops)
 trig = TRIG if TRIG is not None else trig_loops
-EQ5_FUSED = (
-    kernel(eq5_fused_loops)
-    if EQ5 is not None and blas_is_fma_chain() and _trig_matches_numpy()
-    else None
+# EQ5_FUSED is made at its first access (the probes run then).
+__getattr__ = gated(
+    globals(),
+    {
+        "EQ5_FUSED": lambda: (
+            kernel(eq5_fused_loops)
+            if EQ5 is not None and blas_is_fma_chain() and _trig_matches_numpy()
+            else None
+        )
+    },
 )

@@ -39,9 +39,11 @@ from typing import Any
 import numpy as np
 
 from wolfnav import optim
+from wolfnav._jit import LAZY, resolve
 from wolfnav.errors import ParameterError
+from wolfnav.planners import cost_kernel
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
-from wolfnav.planners.cost_kernel import EQ5, EQ5_FUSED, FUSED_MAX_PACK, FUSED_MAX_POINTS
+from wolfnav.planners.cost_kernel import EQ5, FUSED_MAX_PACK, FUSED_MAX_POINTS
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.sensed import (
@@ -53,6 +55,8 @@ from wolfnav.planners.sensed import (
 )
 
 INFEASIBLE = 1.0e3
+# The fused eq (5) kernel, taken from cost_kernel at its first use (or set to None).
+EQ5_FUSED = LAZY
 GOAL_METRICS = ("geodesic", "euclidean")
 
 
@@ -258,7 +262,7 @@ class SwarmPlanner(Planner):
             m_t = np.empty((2, 0)) if mrel_t is None else mrel_t
             sizes = (rel_t.shape[1], m_t.shape[1])
             fits = all(k != 1 and k <= FUSED_MAX_POINTS for k in sizes)
-            fused = EQ5_FUSED if fits else None
+            fused = resolve(EQ5_FUSED, cost_kernel, "EQ5_FUSED") if fits else None
             mscratch: dict[int, np.ndarray] = {}
 
             def fused_cost(x: np.ndarray) -> np.ndarray:

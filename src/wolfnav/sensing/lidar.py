@@ -63,12 +63,17 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from wolfnav._jit import LAZY, resolve
 from wolfnav.errors import ParameterError
 from wolfnav.robot.kinematics import wrap_angle
-from wolfnav.sensing.ray_kernel import CIRCLES_INVERSE, SEGMENTS_INVERSE
+from wolfnav.sensing import ray_kernel
 from wolfnav.world.maps.grid import OccupancyGrid
 
 __all__ = ["Lidar", "Scan", "cast_rays", "cast_rays_grid"]
+
+# The compiled obstacle kernels, taken from ray_kernel at the first cast (or set to None).
+SEGMENTS_INVERSE = LAZY
+CIRCLES_INVERSE = LAZY
 
 _U_TOL = 1e-10
 _SHARP = 50.0 / _U_TOL
@@ -159,11 +164,12 @@ def _segments_inverse(
     o: NDArray, dirs: NDArray, max_range: float, tol: float, seg: NDArray
 ) -> NDArray | float | None:
     """Largest inverse range 1/t per beam over the segments; None when in contact."""
-    if SEGMENTS_INVERSE is not None:
+    segments_inverse = resolve(SEGMENTS_INVERSE, ray_kernel, "SEGMENTS_INVERSE")
+    if segments_inverse is not None:
         k = seg.shape[0]
         inv = np.empty(dirs.shape[1])
         x = np.empty((6, k))
-        if SEGMENTS_INVERSE(seg, o, _SEG_MAP_T, dirs, max_range, tol, k >= _CULL_MIN, x, inv):
+        if segments_inverse(seg, o, _SEG_MAP_T, dirs, max_range, tol, k >= _CULL_MIN, x, inv):
             return inv
     # Rows px, py, qx, qy relative to the origin, one column per segment.
     rel = np.subtract(seg.T.reshape(2, 2, -1), o[:, None]).reshape(4, -1)
@@ -228,9 +234,10 @@ def _circles_inverse(o: NDArray, dirs3: NDArray, circ: NDArray) -> NDArray | Non
     kappa = _CIRC_KAPPA @ np.square(rel)
     if np.minimum.reduce(kappa) <= 0.0:
         return None
-    if CIRCLES_INVERSE is not None:
+    circles_inverse = resolve(CIRCLES_INVERSE, ray_kernel, "CIRCLES_INVERSE")
+    if circles_inverse is not None:
         inv = np.empty(dirs3.shape[1])
-        if CIRCLES_INVERSE(rel, kappa, _CIRC_MAP_T, dirs3, inv):
+        if circles_inverse(rel, kappa, _CIRC_MAP_T, dirs3, inv):
             return inv
     coef = _CIRC_MAP_T @ rel
     coef /= kappa

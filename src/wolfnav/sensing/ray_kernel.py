@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, kernel
+from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, gated, kernel
 
 # Where the products were checked against OpenBLAS here (every layout, random operands):
 # up to 4096 segments and beams; up to 64 circles (with 196 and more circles, OpenBLAS's
@@ -124,5 +124,11 @@ def circles_inverse_loops(
     return True
 
 
-SEGMENTS_INVERSE = kernel(segments_inverse_loops) if blas_is_fma_chain() else None
-CIRCLES_INVERSE = kernel(circles_inverse_loops) if blas_is_fma_chain() else None
+# SEGMENTS_INVERSE and CIRCLES_INVERSE are made at their first access (the probe runs then).
+__getattr__ = gated(
+    globals(),
+    {
+        "SEGMENTS_INVERSE": lambda: kernel(segments_inverse_loops) if blas_is_fma_chain() else None,
+        "CIRCLES_INVERSE": lambda: kernel(circles_inverse_loops) if blas_is_fma_chain() else None,
+    },
+)
