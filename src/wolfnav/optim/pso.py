@@ -19,6 +19,7 @@ elitist-learning dimension and two uniforms turned into the Gaussian by Box–Mu
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
@@ -66,6 +67,54 @@ def _start(
     V = (2.0 * head[nd:].reshape(n, d) - 1.0) * vmax
     c = evaluate(f, X, n)
     return X, V, c, vmax, -vmax
+
+
+def swarm_move(
+    X: np.ndarray,
+    V: np.ndarray,
+    P: np.ndarray,
+    GG: np.ndarray,
+    R1: np.ndarray,
+    R2: np.ndarray,
+    s1: float,
+    s2: float,
+    w: float,
+    VMIN: np.ndarray,
+    VMAX: np.ndarray,
+    LO: np.ndarray,
+    HI: np.ndarray,
+) -> None:
+    """In place: ``V = clip(V·w + (P − X)·R1·s1 + (GG − X)·R2·s2)`` to ``[VMIN, VMAX]``, then
+    ``X = clip(X + V)`` to ``[LO, HI]`` (the NumPy twin of ``pso_kernel.swarm_move_loops``)."""
+    t1 = np.subtract(P, X)
+    np.multiply(t1, R1, t1)
+    np.multiply(t1, s1, t1)
+    t2 = np.subtract(GG, X)
+    np.multiply(t2, R2, t2)
+    np.multiply(t2, s2, t2)
+    np.multiply(V, w, V)
+    np.add(V, t1, V)
+    np.add(V, t2, V)
+    np.maximum(V, VMIN, out=V)
+    np.minimum(V, VMAX, out=V)
+    np.add(X, V, X)
+    np.maximum(X, LO, out=X)
+    np.minimum(X, HI, out=X)
+
+
+def personal_best(c: np.ndarray, pc: np.ndarray, P: np.ndarray, X: np.ndarray) -> int:
+    """Where ``c < pc``, copy the agent into ``P``/``pc``; the index of the best ``pc`` (the
+    NumPy twin of ``pso_kernel.personal_best_loops``)."""
+    better = np.less(c, pc)
+    np.copyto(P, X, where=better[:, None])
+    np.copyto(pc, c, where=better)
+    return int(pc.argmin())
+
+
+def _kernels() -> tuple[Callable[..., None], Callable[..., int]]:
+    """The move and personal-best steps: compiled (``pso_kernel``) or NumPy's."""
+    move = SWARM_MOVE if SWARM_MOVE is not None else swarm_move
+    return move, PERSONAL_BEST if PERSONAL_BEST is not None else personal_best
 
 
 class PSO(Optimizer):
@@ -128,37 +177,14 @@ class PSO(Optimizer):
         gf = float(pc[g])
         w = (self.w_start + (self.w_end - self.w_start) * (np.arange(T) / max(T - 1, 1))).tolist()
         hist: list[float] = []
-        t1 = np.empty((n, d))
-        t2 = np.empty((n, d))
-        mul, sub, add = np.multiply, np.subtract, np.add
-        maximum, minimum, copyto, less = np.maximum, np.minimum, np.copyto, np.less
-        move, best = SWARM_MOVE, PERSONAL_BEST
+        move, best = _kernels()
         for t0, mc, R in blocks:
             R = R.reshape(mc, 2, n, d)
             R[:, 0] *= self.c1
             R[:, 1] *= self.c2
             for R1, R2, wt in zip(R[:, 0], R[:, 1], w[t0 : t0 + mc], strict=True):
-                if move is not None:  # the same steps, compiled (pso_kernel)
-                    move(X, V, P, GG, R1, R2, 1.0, 1.0, wt, VMIN, VMAX, LO, HI)
-                    g = best(evaluate(f, X, n, copy=False), pc, P, X)
-                else:
-                    sub(P, X, t1)
-                    mul(t1, R1, t1)
-                    sub(GG, X, t2)
-                    mul(t2, R2, t2)
-                    mul(V, wt, V)
-                    add(V, t1, V)
-                    add(V, t2, V)
-                    maximum(V, VMIN, out=V)
-                    minimum(V, VMAX, out=V)
-                    add(X, V, X)
-                    maximum(X, LO, out=X)
-                    minimum(X, HI, out=X)
-                    c = evaluate(f, X, n, copy=False)
-                    better = less(c, pc)
-                    copyto(P, X, where=better[:, None])
-                    copyto(pc, c, where=better)
-                    g = int(pc.argmin())
+                move(X, V, P, GG, R1, R2, 1.0, 1.0, wt, VMIN, VMAX, LO, HI)
+                g = best(evaluate(f, X, n, copy=False), pc, P, X)
                 if pc[g] < gf:
                     gf = float(pc[g])
                     G = P[g].copy()
@@ -339,11 +365,7 @@ class APSO(Optimizer):
         dspan = self.delta_max - self.delta_min
         sigma = (self.sigma_max - (self.sigma_max - self.sigma_min) * (np.arange(T) / T)).tolist()
         hist: list[float] = []
-        t1 = np.empty((n, d))
-        t2 = np.empty((n, d))
-        mul, sub, add = np.multiply, np.subtract, np.add
-        maximum, minimum, copyto, less = np.maximum, np.minimum, np.copyto, np.less
-        move, best = SWARM_MOVE, PERSONAL_BEST
+        move, best = _kernels()
         for t0, mc, R in blocks:
             R = R.reshape(mc, per_iter)
             R1 = R[:, :nd].reshape(mc, n, d)
@@ -374,23 +396,7 @@ class APSO(Optimizer):
                     scale = 4.0 / (c1 + c2)
                     c1 *= scale
                     c2 *= scale
-                if move is not None:  # the same steps, compiled (pso_kernel)
-                    move(X, V, P, GG, R1[j], R2[j], c1, c2, w, VMIN, VMAX, LO, HI)
-                else:
-                    sub(P, X, t1)
-                    mul(t1, R1[j], t1)
-                    mul(t1, c1, t1)
-                    sub(GG, X, t2)
-                    mul(t2, R2[j], t2)
-                    mul(t2, c2, t2)
-                    mul(V, w, V)
-                    add(V, t1, V)
-                    add(V, t2, V)
-                    maximum(V, VMIN, out=V)
-                    minimum(V, VMAX, out=V)
-                    add(X, V, X)
-                    maximum(X, LO, out=X)
-                    minimum(X, HI, out=X)
+                move(X, V, P, GG, R1[j], R2[j], c1, c2, w, VMIN, VMAX, LO, HI)
                 if state == CONVERGENCE:  # elitist learning, in the worst particle's slot
                     k = min(int(u_k * d), d - 1)
                     z = math.sqrt(-2.0 * math.log(1.0 - u_b1)) * math.cos(2.0 * math.pi * u_b2)
@@ -399,13 +405,7 @@ class APSO(Optimizer):
                     xk = G[k] + span[k] * sigma[t0 + j] * z
                     X[worst, k] = min(max(xk, los[k]), his[k])
                 c = evaluate(f, X, n)
-                if best is not None:
-                    g = best(c, pc, P, X)
-                else:
-                    better = less(c, pc)
-                    copyto(P, X, where=better[:, None])
-                    copyto(pc, c, where=better)
-                    g = int(pc.argmin())
+                g = best(c, pc, P, X)
                 if pc[g] < gf:
                     gf = float(pc[g])
                     G = P[g].copy()

@@ -41,6 +41,52 @@ from wolfnav.optim.pso_kernel import WIND_MOVE
 __all__ = ["WDO"]
 
 
+def wind_move(
+    U: np.ndarray,
+    V: np.ndarray,
+    UB: np.ndarray,
+    p: np.ndarray,
+    perm: np.ndarray,
+    K_pull: np.ndarray,
+    K_cor: np.ndarray,
+    keep: float,
+    g: float,
+    vm: float,
+    half: np.ndarray,
+    mid: np.ndarray,
+    LO: np.ndarray,
+    HI: np.ndarray,
+    X: np.ndarray,
+) -> None:
+    """One WDO update in place (``U``, ``V``) and into ``X``: parcels ranked by pressure ``p``,
+    each pulled toward the best by ``K_pull[rank]`` and turned by the Coriolis term
+    ``K_cor[rank]`` on its permuted velocity (the NumPy twin of
+    ``pso_kernel.wind_move_loops``)."""
+    order = p.argsort(kind="stable")
+    k_pull = np.empty((U.shape[0], 1))
+    k_cor = np.empty((U.shape[0], 1))
+    k_pull[order, 0] = K_pull
+    k_cor[order, 0] = K_cor
+    V_other = V[np.arange(U.shape[0])[:, None], perm]  # the parcel's velocity, permuted
+    t1 = np.multiply(U, g)
+    t2 = np.subtract(UB, U)
+    np.multiply(t2, k_pull, t2)
+    np.multiply(V_other, k_cor, V_other)
+    np.multiply(V, keep, V)
+    np.subtract(V, t1, V)
+    np.add(V, t2, V)
+    np.add(V, V_other, V)
+    np.maximum(V, -vm, out=V)
+    np.minimum(V, vm, out=V)
+    np.add(U, V, U)
+    np.maximum(U, -1.0, out=U)
+    np.minimum(U, 1.0, out=U)
+    np.multiply(U, half, out=X)
+    np.add(X, mid, X)
+    np.maximum(X, LO, out=X)
+    np.minimum(X, HI, out=X)
+
+
 class WDO(Optimizer):
     """Wind driven optimization with pressure ranking (see the module docstring)."""
 
@@ -95,45 +141,15 @@ class WDO(Optimizer):
         r = np.arange(1.0, n + 1.0)  # pressure ranks
         K_pull = np.abs(1.0 - 1.0 / r) * self.rt  # coefficient of (u_best − u) per rank
         K_cor = self.c / r  # coefficient of the Coriolis term per rank
-        k_pull = np.empty((n, 1))
-        k_cor = np.empty((n, 1))
         keep = 1.0 - self.alpha
         g = self.g
         hist: list[float] = []
-        rows = np.arange(n)[:, None]
-        t1 = np.empty((n, d))
-        t2 = np.empty((n, d))
-        mul, sub, add = np.multiply, np.subtract, np.add
-        maximum, minimum = np.maximum, np.minimum
-        move = WIND_MOVE
+        move = WIND_MOVE if WIND_MOVE is not None else wind_move
         for _, mc, R in blocks:
             perms = R.reshape(mc, n, d).argsort(axis=2)
             for j in range(mc):
-                if move is not None:  # the same steps, compiled (pso_kernel)
-                    X = np.empty((n, d))
-                    move(U, V, UB, p, perms[j], K_pull, K_cor, keep, g, vm, half, mid, LO, HI, X)
-                else:
-                    order = p.argsort(kind="stable")
-                    k_pull[order, 0] = K_pull
-                    k_cor[order, 0] = K_cor
-                    V_other = V[rows, perms[j]]  # the parcel's velocity, dimensions permuted
-                    mul(U, g, t1)
-                    sub(UB, U, t2)
-                    mul(t2, k_pull, t2)
-                    mul(V_other, k_cor, V_other)
-                    mul(V, keep, V)
-                    sub(V, t1, V)
-                    add(V, t2, V)
-                    add(V, V_other, V)
-                    maximum(V, -vm, out=V)
-                    minimum(V, vm, out=V)
-                    add(U, V, U)
-                    maximum(U, -1.0, out=U)
-                    minimum(U, 1.0, out=U)
-                    X = mul(U, half)
-                    add(X, mid, X)
-                    maximum(X, LO, out=X)
-                    minimum(X, HI, out=X)
+                X = np.empty((n, d))
+                move(U, V, UB, p, perms[j], K_pull, K_cor, keep, g, vm, half, mid, LO, HI, X)
                 p = evaluate(f, X, n, copy=False)
                 b = int(p.argmin())
                 if p[b] < fb:
