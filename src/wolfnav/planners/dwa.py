@@ -129,90 +129,81 @@ def arc_clearance(
         hit = (perp2 < need2) & (enter <= np.abs(length)) & (ahead >= -np.sqrt(need2))
         entry[straight] = np.where(hit, np.maximum(enter, 0.0), np.inf).min(axis=1)
     curved = ~straight
-    if curved.any() and ARC_NEAR is not None:
-        min_dist[curved], entry[curved] = _curved_compiled(
-            x0, y0, th0, v[curved], delta[curved], dt, steps, points, need
-        )
-    elif curved.any():
-        d = delta[curved]
-        rho = v[curved] * dt / (2.0 * np.sin(0.5 * d))
+    if curved.any():
+        vc, d = v[curved], delta[curved]
+        rho = vc * dt / (2.0 * np.sin(0.5 * d))
         b0 = th0 + 0.5 * d - 0.5 * math.pi
         cx, cy = x0 - rho * np.cos(b0), y0 - rho * np.sin(b0)
-        r = np.abs(rho)[:, None]
-        b0 = (b0 + np.where(rho < 0, math.pi, 0.0))[:, None]
-        sign = np.sign(d)[:, None]
+        b0 = b0 + np.where(rho < 0, math.pi, 0.0)
         qx, qy = points[:, 0] - cx[:, None], points[:, 1] - cy[:, None]
-        dist = np.hypot(qx, qy)
-        gamma = np.remainder(sign * (np.arctan2(qy, qx) - b0), 2 * math.pi)
-        sweep = (np.abs(d) * steps)[:, None]
-        b_end = b0 + sign * sweep
-        ends = np.maximum(
-            qx * np.cos(b0) + qy * np.sin(b0), qx * np.cos(b_end) + qy * np.sin(b_end)
+        arcs = _arcs_numpy if ARC_NEAR is None else _arcs_compiled
+        min_dist[curved], entry[curved] = arcs(
+            qx, qy, np.abs(rho), b0, np.sign(d), np.abs(d) * steps, vc, d, dt, need
         )
-        closest = np.where(gamma <= sweep, dist, ends)
-        d2 = r * r + dist * dist - 2.0 * r * closest
-        min_dist[curved] = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
-        reach = np.abs(dist - r) < need
-        row, col = np.nonzero(reach)
-        hits = np.full(dist.shape, np.inf)
-        if row.size:
-            rr, dd = r[row, 0], dist[row, col]
-            kappa = (rr * rr + dd * dd - need2) / np.maximum(2.0 * rr * dd, 1e-300)
-            alpha = np.arccos(np.clip(kappa, -1.0, 1.0))
-            g = gamma[row, col]
-            start = np.where(g + alpha >= 2 * math.pi, 0.0, np.maximum(g - alpha, 0.0))
-            ok = start <= sweep[row, 0]
-            rate = np.abs(v[curved])[row] / np.abs(d)[row] * dt
-            hits[row[ok], col[ok]] = (rate * start)[ok]
-        entry[curved] = hits.min(axis=1)
     return min_dist, entry
 
 
-def _curved_compiled(
-    x0: float,
-    y0: float,
-    th0: float,
+def _arcs_numpy(
+    qx: np.ndarray,
+    qy: np.ndarray,
+    r: np.ndarray,
+    b0: np.ndarray,
+    sign: np.ndarray,
+    sweep: np.ndarray,
     v: np.ndarray,
     d: np.ndarray,
     dt: float,
-    steps: int,
-    points: np.ndarray,
     need: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The curved branch of :func:`arc_clearance` with its per-(pair, point) loops compiled
+    """Closest approach and first contact of the curved pairs (:func:`arc_clearance`): the
+    points ``qx``, ``qy`` (n, k) relative to each arc's centre, its radius ``r``, start angle
+    ``b0``, turning ``sign`` and swept angle ``sweep``, each (n,)."""
+    r, b0, sign, sweep = r[:, None], b0[:, None], sign[:, None], sweep[:, None]
+    dist = np.hypot(qx, qy)
+    gamma = np.remainder(sign * (np.arctan2(qy, qx) - b0), 2 * math.pi)
+    b_end = b0 + sign * sweep
+    ends = np.maximum(qx * np.cos(b0) + qy * np.sin(b0), qx * np.cos(b_end) + qy * np.sin(b_end))
+    closest = np.where(gamma <= sweep, dist, ends)
+    d2 = r * r + dist * dist - 2.0 * r * closest
+    min_dist = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
+    reach = np.abs(dist - r) < need
+    row, col = np.nonzero(reach)
+    hits = np.full(dist.shape, np.inf)
+    if row.size:
+        need2 = need * need
+        rr, dd = r[row, 0], dist[row, col]
+        kappa = (rr * rr + dd * dd - need2) / np.maximum(2.0 * rr * dd, 1e-300)
+        alpha = np.arccos(np.clip(kappa, -1.0, 1.0))
+        g = gamma[row, col]
+        start = np.where(g + alpha >= 2 * math.pi, 0.0, np.maximum(g - alpha, 0.0))
+        ok = start <= sweep[row, 0]
+        rate = np.abs(v)[row] / np.abs(d)[row] * dt
+        hits[row[ok], col[ok]] = (rate * start)[ok]
+    return min_dist, hits.min(axis=1)
+
+
+def _arcs_compiled(
+    qx: np.ndarray,
+    qy: np.ndarray,
+    r: np.ndarray,
+    b0: np.ndarray,
+    sign: np.ndarray,
+    sweep: np.ndarray,
+    v: np.ndarray,
+    d: np.ndarray,
+    dt: float,
+    need: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_arcs_numpy` with its per-(pair, point) loops compiled
     (:mod:`wolfnav.planners.arc_kernel`); the same values bit for bit."""
-    rho = v * dt / (2.0 * np.sin(0.5 * d))
-    b0 = th0 + 0.5 * d - 0.5 * math.pi
-    cx, cy = x0 - rho * np.cos(b0), y0 - rho * np.sin(b0)
-    r = np.abs(rho)
-    b0 = b0 + np.where(rho < 0, math.pi, 0.0)
-    sign = np.sign(d)
-    qx = points[:, 0] - cx[:, None]
-    qy = points[:, 1] - cy[:, None]
-    sweep = np.abs(d) * steps
     b_end = b0 + sign * sweep
     trig = np.stack((np.cos(b0), np.sin(b0), np.cos(b_end), np.sin(b_end)), axis=1)
-    n = v.shape[0]
+    n, size = v.shape[0], qx.size
     min_dist = np.empty(n)
-    size = qx.size
     rows, cols = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
     kappa, gamma = np.empty(size), np.empty(size)
-    m = ARC_NEAR(
-        qx,
-        qy,
-        np.arctan2(qy, qx),
-        r,
-        b0,
-        sign,
-        sweep,
-        trig,
-        need,
-        min_dist,
-        rows,
-        cols,
-        kappa,
-        gamma,
-    )
+    angle = np.arctan2(qy, qx)
+    m = ARC_NEAR(qx, qy, angle, r, b0, sign, sweep, trig, need, min_dist, rows, cols, kappa, gamma)
     entry = np.full(n, np.inf)
     if m:
         rate = np.abs(v) / np.abs(d) * dt
