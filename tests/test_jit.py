@@ -12,6 +12,19 @@ import pytest
 
 from wolfnav import _jit
 
+
+def _printed(code: str, **env: str) -> list[str]:
+    """The words a fresh interpreter prints running ``code`` with ``env`` added."""
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        env={**os.environ, **env},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return out.stdout.split()
+
+
 VALUES = [-math.inf, -1.5, -0.0, 0.0, 2.0, math.inf, math.nan]
 
 
@@ -30,11 +43,7 @@ def test_environment_switch_turns_kernels_off():
         "from wolfnav import _jit; from wolfnav.planners import cost_kernel as k; "
         "print(_jit.enabled(), k.EQ5)"
     )
-    env = {**os.environ, "WOLFNAV_JIT": "0"}
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-    )
-    assert out.stdout.split() == ["False", "None"]
+    assert _printed(code, WOLFNAV_JIT="0") == ["False", "None"]
 
 
 def test_fma_rounds_once():
@@ -58,11 +67,7 @@ def test_blas_probe_turns_the_ray_kernels_off_without_fma():
         "from wolfnav import _jit; from wolfnav.sensing import ray_kernel as r; "
         "print(_jit.blas_is_fma_chain(), r.SEGMENTS_INVERSE is None)"
     )
-    env = {**os.environ, "OPENBLAS_CORETYPE": "Sandybridge"}
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
-    )
-    assert out.stdout.split() == ["False", "True"]
+    assert _printed(code, OPENBLAS_CORETYPE="Sandybridge") == ["False", "True"]
 
 
 def test_importing_the_planners_runs_no_probe():
@@ -71,5 +76,4 @@ def test_importing_the_planners_runs_no_probe():
         "from wolfnav import _jit; import wolfnav.planners, wolfnav.sim; "
         "print(len(_jit._BLAS_PROBE))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.split() == ["0"]
+    assert _printed(code) == ["0"]
