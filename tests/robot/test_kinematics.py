@@ -198,3 +198,15 @@ def test_predict_is_step_for_each_candidate(x, y, theta, headings, speed, dt):
         rate = ROBOT.turn_rate_toward(theta, phi, dt)
         want = ROBOT.step(pose, speed, rate, dt)
         np.testing.assert_allclose(got, want[:2], rtol=0, atol=1e-12)
+
+
+def test_advance_is_step_without_the_checks():
+    body = Unicycle(0.5, 1.0, 2.0)
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        pose = np.array([*rng.normal(0, 10, 2), rng.uniform(-4, 4)])
+        speed, rate = rng.uniform(-3, 3), rng.uniform(-5, 5)
+        assert (
+            body.advance(pose, speed, rate, 0.1).tobytes()
+            == body.step(pose, speed, rate, 0.1).tobytes()
+        )

@@ -475,3 +475,16 @@ def test_a_scan_computes_its_directions_and_points_once_read_only():
         .scan(np.zeros(3), np.empty((0, 3)), np.empty((0, 4)))
         .full_circle
     )
+
+
+def test_read_is_scan_and_shares_its_directions():
+    lidar = Lidar(6.0, 2 * math.pi, 120)
+    circles = np.array([[2.0, 0.5, 0.7]])
+    segments = np.array([[-3.0, -3.0, -3.0, 3.0], [1.0, -4.0, 4.0, -1.0]])
+    pose = np.array([0.2, -0.1, 2.9])
+    a = lidar.scan(pose, circles, segments)
+    b = lidar.read(pose, circles, segments)
+    assert a.ranges.tobytes() == b.ranges.tobytes() and a.angles.tobytes() == b.angles.tobytes()
+    fresh = Scan(b.origin, b.angles, b.ranges, b.hits, b.max_range)
+    assert b.directions.tobytes() == fresh.directions.tobytes()
+    assert not b.directions.flags.writeable

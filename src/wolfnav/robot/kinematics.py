@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wolfnav.errors import ParameterError
+from wolfnav.robot.angle_kernel import WRAP
 
 _TWO_PI = 2.0 * math.pi
 
@@ -34,19 +35,27 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
     """
     arr = np.asarray(a, dtype=np.float64)
     if arr.ndim == 0:
-        v = float(arr)
-        if not math.isfinite(v):
-            return math.nan
-        v = math.fmod(v, _TWO_PI)
-        if v > math.pi:
-            v -= _TWO_PI
-        elif v <= -math.pi:
-            v += _TWO_PI
-        return v
+        return _wrap_float(float(arr))
+    if WRAP is not None and arr.ndim == 1:
+        out = np.empty(arr.shape[0])
+        WRAP(arr, out)
+        return out
     out = np.fmod(arr, _TWO_PI)
     np.subtract(out, _TWO_PI, out=out, where=out > math.pi)
     np.add(out, _TWO_PI, out=out, where=out <= -math.pi)
     return out
+
+
+def _wrap_float(v: float) -> float:
+    """The scalar branch of :func:`wrap_angle`."""
+    if not math.isfinite(v):
+        return math.nan
+    v = math.fmod(v, _TWO_PI)
+    if v > math.pi:
+        v -= _TWO_PI
+    elif v <= -math.pi:
+        v += _TWO_PI
+    return v
 
 
 def _positive(name: str, value: float, *, allow_inf: bool = False) -> float:
@@ -107,12 +116,21 @@ class Unicycle:
         """
         p = _pose(pose)
         dt = _positive("dt", dt)
-        v = min(max(_finite_scalar("speed", speed), -self.max_speed), self.max_speed)
-        w = _finite_scalar("turn_rate", turn_rate)
-        w = min(max(w, -self.max_turn_rate), self.max_turn_rate)
-        heading = float(wrap_angle(p[2] + w * dt))
+        return self.advance(
+            p, _finite_scalar("speed", speed), _finite_scalar("turn_rate", turn_rate), dt
+        )
+
+    def advance(
+        self, pose: NDArray[np.float64], speed: float, turn_rate: float, dt: float
+    ) -> NDArray:
+        """:meth:`step` without checking its inputs (the simulator's, already checked): a
+        float64 (3,) ``pose``, finite ``speed`` and ``turn_rate``, a positive ``dt``."""
+        x, y, theta = pose.tolist()
+        v = min(max(speed, -self.max_speed), self.max_speed)
+        w = min(max(turn_rate, -self.max_turn_rate), self.max_turn_rate)
+        heading = _wrap_float(theta + w * dt)
         dist = v * dt
-        return np.array([p[0] + dist * math.cos(heading), p[1] + dist * math.sin(heading), heading])
+        return np.array([x + dist * math.cos(heading), y + dist * math.sin(heading), heading])
 
     def turn_rate_toward(
         self, heading: ArrayLike, target_heading: ArrayLike, dt: float

@@ -574,18 +574,30 @@ class Lidar:
         p = np.asarray(pose, dtype=np.float64)
         if p.shape != (3,) or not _all_finite(p):
             raise ParameterError(f"pose must be a finite (x, y, heading) triple, got {pose!r}")
+        if grid is not None and not isinstance(grid, OccupancyGrid):
+            raise ParameterError(f"grid must be an OccupancyGrid, got {type(grid).__name__}")
+        return self.read(p, _circles_array(circles), _obstacles(segments, 4, "segments"), rng, grid)
+
+    def read(
+        self,
+        pose: NDArray[np.float64],
+        circles: NDArray[np.float64],
+        segments: NDArray[np.float64],
+        rng: np.random.Generator | None = None,
+        grid: OccupancyGrid | None = None,
+    ) -> Scan:
+        """:meth:`scan` of inputs already checked: a finite float64 ``pose`` (3,), float64
+        ``circles`` (n, 3) and ``segments`` (m, 4) as :meth:`scan` accepts them (a world's
+        primitives, checked when its scenario was loaded), ``grid`` an occupancy grid or None.
+        """
         noisy = self._noise_std > 0.0
         if noisy and not isinstance(rng, np.random.Generator):
             raise ParameterError("a numpy Generator rng is required when noise_std > 0")
-        angles = wrap_angle(self._relative + p[2])
-        origin = p[:2].copy()
-        circ = _circles_array(circles)
-        seg = _obstacles(segments, 4, "segments")
+        angles = wrap_angle(self._relative + pose[2])
+        origin = pose[:2].copy()
         dirs = _directions(angles)
-        ranges = _cast(origin, dirs, self._range, circ, seg)
+        ranges = _cast(origin, dirs, self._range, circles, segments)
         if grid is not None:
-            if not isinstance(grid, OccupancyGrid):
-                raise ParameterError(f"grid must be an OccupancyGrid, got {type(grid).__name__}")
             np.minimum(ranges, _cast_grid(origin, dirs[:2], self._range, grid), out=ranges)
         hits = ranges < self._range
         if noisy:
@@ -593,4 +605,9 @@ class Lidar:
             noise += ranges
             np.clip(noise, 0.0, math.nextafter(self._range, 0.0), out=noise)
             ranges = np.where(hits, noise, ranges)
-        return Scan(origin=origin, angles=angles, ranges=ranges, hits=hits, max_range=self._range)
+        scan = Scan(origin=origin, angles=angles, ranges=ranges, hits=hits, max_range=self._range)
+        # The beam directions just computed are those Scan.directions would compute again.
+        directions = dirs[:2]
+        directions.setflags(write=False)
+        scan.__dict__["directions"] = directions
+        return scan

@@ -22,6 +22,7 @@ from wolfnav.planners.grid_oracle import grid_shortest_path
 from wolfnav.planners.oracle import OraclePath, shortest_path
 from wolfnav.robot.kinematics import Unicycle
 from wolfnav.sensing.lidar import Lidar
+from wolfnav.sim.episode_kernel import stayed
 from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, total_turn
 from wolfnav.world import Scenario, load_scenario
 from wolfnav.world._util import as_count
@@ -99,6 +100,11 @@ def oracle_path(scenario: Scenario, goal: np.ndarray) -> OraclePath | None:
         _ORACLE_CACHE.clear()
     _ORACLE_CACHE[key] = (scenario, result)
     return result
+
+
+def _distance(d: np.ndarray) -> float:
+    """``np.linalg.norm`` of a 1-D vector, as it computes it (``sqrt(d.dot(d))``)."""
+    return math.sqrt(d.dot(d))
 
 
 def _planner_spec(scenario: Scenario) -> PlannerSpec:
@@ -179,6 +185,9 @@ def simulate(
     scans = np.empty((steps_cap, sensor.beams)) if record_scans else None
     trajectory[0] = pose
     goals[0] = scenario.goal.position_at(0.0)
+    # A static target's position_at is the same sum at every time: computed once.
+    fixed_goal = goals[0].copy() if scenario.goal.motion.is_static else None
+    tolerance = scenario.goal.tolerance
     clearances[0] = world.clearance(pose[None, :2], 0.0)[0] - robot.radius
     window = max(1, round(sim.stuck_window / dt))
     status = "timeout"
@@ -190,12 +199,12 @@ def simulate(
     for k in range(steps_cap):
         t = k * dt
         goal = goals[k]
-        if np.linalg.norm(pose[:2] - goal) <= scenario.goal.tolerance:
+        if _distance(pose[:2] - goal) <= tolerance:
             status = "reached"
             break
         prims = world.primitives(t)
         started = time.perf_counter()
-        scan = lidar.scan(pose, prims.circles, prims.segments, rng=noise, grid=world.grid)
+        scan = lidar.read(pose, prims.circles, prims.segments, noise, world.grid)
         sense_seconds[k] = time.perf_counter() - started
         if scans is not None:
             scans[k] = scan.ranges
@@ -206,14 +215,14 @@ def simulate(
         speed, turn_rate = float(action.speed), float(action.turn_rate)
         if not (math.isfinite(speed) and math.isfinite(turn_rate)):
             raise WolfnavError(f"planner {name!r} returned a non-finite action {action}")
-        pose = body.step(pose, speed, turn_rate, dt)
+        pose = body.advance(pose, speed, turn_rate, dt)
         steps = k + 1
         t_next = steps * dt
         trajectory[steps] = pose
-        goals[steps] = scenario.goal.position_at(t_next)
-        centre = pose[None, :2]
-        static_gap = float(world.static_clearance(centre)[0]) - robot.radius
-        moving_gap = float(world.moving_clearance(centre, t_next)[0]) - robot.radius
+        goals[steps] = scenario.goal.position_at(t_next) if fixed_goal is None else fixed_goal
+        static_gap, moving_gap = world.gaps(pose[:2], t_next)
+        static_gap -= robot.radius
+        moving_gap -= robot.radius
         clearances[steps] = min(static_gap, moving_gap)
         if moving_gap < 0:
             if not in_contact:
@@ -225,13 +234,11 @@ def simulate(
             static_collision = 1
             status = "collision"
             break
-        if steps >= window:
-            recent = trajectory[steps - window : steps + 1, :2]
-            if np.linalg.norm(recent - recent[0], axis=1).max() < sim.stuck_progress:
-                status = "stuck"
-                break
+        if steps >= window and stayed(trajectory, steps - window, steps + 1, sim.stuck_progress):
+            status = "stuck"
+            break
     else:
-        if np.linalg.norm(pose[:2] - goals[steps]) <= scenario.goal.tolerance:
+        if _distance(pose[:2] - goals[steps]) <= tolerance:
             status = "reached"
 
     trajectory = trajectory[: steps + 1]

@@ -378,6 +378,13 @@ class World:
         pts, lead = as_query(points)
         return self._moving_flat(pts, t).reshape(lead)
 
+    def gaps(self, point: np.ndarray, t: float) -> tuple[float, float]:
+        """Clearance of one point (2,) from the static obstacles (walls and grid included)
+        and from the moving ones at time t: :meth:`static_clearance` and
+        :meth:`moving_clearance` of it, without their input checks (the simulator's)."""
+        pts = point.reshape(1, 2)
+        return float(self._static_flat(pts)[0]), float(self._moving_flat(pts, t)[0])
+
     def clearance(self, points: Any, t: float = 0.0) -> np.ndarray:
         """Clearance (...,) of points (..., 2) from every obstacle at time t and the walls."""
         pts, lead = as_query(points)

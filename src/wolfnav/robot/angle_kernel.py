@@ -1,0 +1,36 @@
+"""Wrapping angles into (−π, π] as one compiled loop (see :mod:`wolfnav._jit`).
+
+:func:`wrap_loops` is the array branch of :func:`wolfnav.robot.kinematics.wrap_angle`,
+operation for operation: ``fmod`` by the float ``2π`` (exact in every implementation),
+then one correction by ±2π, so it returns NumPy's result bit for bit. :data:`WRAP` is it
+compiled, or ``None`` without Numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wolfnav._jit import kernel
+
+_TWO_PI = 2.0 * math.pi
+_PI = math.pi
+
+
+def wrap_loops(a: np.ndarray, out: np.ndarray) -> None:
+    """Write ``a`` (n,) wrapped into (−π, π] to ``out`` (n,); non-finite angles give NaN."""
+    for i in range(a.shape[0]):
+        v = a[i]
+        if not math.isfinite(v):  # fmod would give NaN, and so do we
+            out[i] = np.nan
+            continue
+        v = np.fmod(v, _TWO_PI)
+        if v > _PI:
+            v -= _TWO_PI
+        if v <= -_PI:
+            v += _TWO_PI
+        out[i] = v
+
+
+WRAP = kernel(wrap_loops)
