@@ -69,3 +69,64 @@ def test_fold_kernel_int8_evidence_as_numpy(monkeypatch, kernel, cell, value, ra
             [getattr(mem, a).tobytes() for a in STATE[:5]] + [mem.take_changes()[0].tolist()]
         )
     assert states[0] == states[1]
+
+
+def _random_memory(rng: np.random.Generator, aligned: bool) -> OccupancyMemory:
+    mem = OccupancyMemory((0.0, 0.0, 12.0, 9.0), 0.5, 0.6, aligned=aligned, map_cell=0.25)
+    occupied = rng.random(mem.evidence.shape) < 0.2
+    mem.evidence[occupied] = rng.integers(1, 7, int(occupied.sum()))
+    rows, cols = np.mgrid[0 : mem.height, 0 : mem.width]
+    mem.points[..., 0] = (cols + rng.random(cols.shape)) * mem.cell
+    mem.points[..., 1] = (rows + rng.random(rows.shape)) * mem.cell
+    return mem
+
+
+@pytest.mark.parametrize("kernel", [memory_kernel.hit_cells_loops, memory_kernel.HIT_CELLS])
+@pytest.mark.parametrize("aligned", [False, True])
+def test_hit_cells_kernel_equals_numpy(monkeypatch, kernel, aligned):
+    if kernel is None:
+        pytest.skip("no Numba")
+    rng = np.random.default_rng(11)
+    mem = _random_memory(rng, aligned)
+    # Points anywhere (outside the grid too), on lattice lines and on lattice vertices.
+    pts = rng.uniform(-1.0, 13.0, (3000, 2))
+    pts[:1000] = np.round(pts[:1000] * 4) / 4
+    pts[1000:2000, 0] = np.round(pts[1000:2000, 0] * 4) / 4 + rng.choice([0, 1e-7, -1e-9], 1000)
+    angles = rng.uniform(-np.pi, np.pi, pts.shape[0])
+    angles[::5] = rng.choice([0.0, np.pi / 2, np.pi, -np.pi / 2], angles[::5].shape[0])
+    cos, sin = np.cos(angles), np.sin(angles)
+    monkeypatch.setattr(memory, "HIT_CELLS", kernel)
+    got = mem.hit_cells(pts, cos, sin)
+    monkeypatch.setattr(memory, "HIT_CELLS", None)
+    want = mem.hit_cells(pts, cos, sin)
+    for a, b in zip(got, want, strict=True):
+        assert a.dtype == b.dtype and np.array_equal(a, b)
+    assert want[2].any() == aligned
+
+
+@pytest.mark.parametrize("kernel", [memory_kernel.near_points_loops, memory_kernel.NEAR_POINTS])
+@pytest.mark.parametrize("aligned", [False, True])
+def test_near_points_kernel_equals_numpy(monkeypatch, kernel, aligned):
+    if kernel is None:
+        pytest.skip("no Numba")
+    rng = np.random.default_rng(12)
+    mem = _random_memory(rng, aligned)
+    sizes = []
+    for _ in range(60):
+        center = rng.uniform(-1.0, 13.0, 2)
+        reach = float(rng.uniform(0.3, 4.0))
+        extra = center + rng.normal(0.0, 2.0, (int(rng.integers(0, 40)), 2))
+        take = rng.random(extra.shape[0]) < 0.7
+        d2 = ((extra - center) ** 2).sum(axis=1)
+        dense2 = float(rng.choice([np.inf, rng.uniform(0.1, 4.0), *d2[:1]]))
+        reach2 = reach * reach
+        if d2.size and d2[-1] < reach2 and rng.random() < 0.5:
+            reach2 = float(d2[-1])  # a bound met exactly: "at most" keeps the point
+        args = (center, reach, reach2, extra, take, dense2)
+        monkeypatch.setattr(memory, "NEAR_POINTS", kernel)
+        got = mem.obstacles_near(*args)
+        monkeypatch.setattr(memory, "NEAR_POINTS", None)
+        want = mem.obstacles_near(*args)
+        assert got.shape == want.shape and got.tobytes() == want.tobytes()
+        sizes.append(want.shape[0])
+    assert min(sizes) == 0 and max(sizes) > 20

@@ -146,14 +146,12 @@ class SensedObstacles:
         tracked = self.tracker.update(scan, self.memory, obs.time)
         self.memory.update(scan, tracked.static)
         self.memory.take_changes()
-        p = np.asarray(obs.pose[:2], dtype=float)
         hits = scan.points()
         self.scan_points = hits
         dense = reach if dense is None else min(dense, reach)
-        near = np.einsum("ij,ij->i", hits - p, hits - p) <= dense * dense
-        pts = np.concatenate([self.memory.points_near(p, reach), hits[near]])
-        keep = np.einsum("ij,ij->i", pts - p, pts - p) <= reach * reach
-        self.points = pts[keep]
+        self.points = self.memory.obstacles_near(
+            obs.pose, reach, reach * reach, hits, np.ones(hits.shape[0], dtype=bool), dense * dense
+        )
         return self.points
 
     def _need(self, start: np.ndarray, points: np.ndarray, limit: float) -> float:

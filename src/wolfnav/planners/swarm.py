@@ -353,10 +353,9 @@ class SwarmPlanner(Planner):
         # (where corners matter), so both are used for the clearance test.
         scan = obs.scan
         close = tracked.static & (scan.ranges <= self._reach)
-        scan_pts = scan.points()[close[scan.hits]]
-        static_pts = np.concatenate([self.memory.points_near(p, self._reach), scan_pts])
-        near = np.einsum("ij,ij->i", static_pts - p, static_pts - p) <= self._reach**2
-        static_pts = static_pts[near]
+        static_pts = self.memory.obstacles_near(
+            p, self._reach, self._reach**2, scan.points(), close[scan.hits]
+        )
         moving_pts, moving_vel = tracked.moving_points, tracked.moving_velocities
         if moving_pts.shape[0]:
             keep = np.linalg.norm(moving_pts - p, axis=1) <= (

@@ -26,7 +26,7 @@ import numpy as np
 
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan
-from wolfnav.sensing.memory_kernel import FOLD_SCAN
+from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS
 from wolfnav.sensing.segment_kernel import FIRST_BLOCKED, FIRST_BLOCKED_SAMPLED
 
 # The largest memory grid, as large as the largest map the readers accept (2^25 cells, e.g.
@@ -128,6 +128,7 @@ class OccupancyMemory:
         self._diagonal = math.hypot(self.width * self.cell, self.height * self.cell)
         self.newly_freed = 0
         self.stamps = 0  # how many times the blocked grid changed (cells stamped in or out)
+        self._hit_prm = np.array((xmin, ymin, self.cell, self.map_cell, LATTICE_TOL, HIT_NUDGE))
         self._last_scan: Scan | None = None
         self._last_cells: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
@@ -196,6 +197,24 @@ class OccupancyMemory:
         belongs to no cell (the outside is wall). Otherwise a hit is in the cell holding it
         (clipped).
         """
+        if HIT_CELLS is not None and points.ndim == 2:
+            n = points.shape[0]
+            row = np.empty(n, dtype=np.intp)
+            col = np.empty(n, dtype=np.intp)
+            void = np.empty(n, dtype=bool)
+            HIT_CELLS(
+                points,
+                cos,
+                sin,
+                self._hit_prm,
+                self.aligned,
+                self.height,
+                self.width,
+                row,
+                col,
+                void,
+            )
+            return row, col, void
         if not self.aligned:
             row, col = self.cells(points)
             return row, col, np.zeros(points.shape[0], dtype=bool)
@@ -365,13 +384,54 @@ class OccupancyMemory:
         self.newly_freed = 0
         return blocked, freed
 
-    def points_near(self, center: np.ndarray, radius: float) -> np.ndarray:
-        """Remembered obstacle points around ``center``: those of the cells within
-        ``radius`` (plus a cell), and for an aligned memory the corners of those cells, (k, 2)."""
+    def _window(self, center: np.ndarray, radius: float) -> tuple[int, int, int, int]:
+        """Rows ``r0:r1`` and columns ``c0:c1`` of the cells within ``radius`` of ``center``
+        (plus a cell), clipped to the grid."""
         reach = math.ceil(radius / self.cell) + 1
         row, col = self.cell_of(center)
         r0, r1 = max(0, row - reach), min(self.height, row + reach + 1)
         c0, c1 = max(0, col - reach), min(self.width, col + reach + 1)
+        return r0, r1, c0, c1
+
+    def obstacles_near(
+        self,
+        center: np.ndarray,
+        reach: float,
+        reach2: float,
+        extra: np.ndarray,
+        take: np.ndarray,
+        dense2: float = math.inf,
+    ) -> np.ndarray:
+        """The obstacle points within ``reach`` of ``center``, (k, 2): those of
+        :meth:`points_near`, then the points ``extra[take]`` within ``dense``, in that order.
+
+        What the planners test their moves against: the memory keeps one point per cell, and
+        the current scan's hits (``extra``) are denser near the robot, where corners matter.
+        A point is within a distance when ``dx*dx + dy*dy`` is at most its square, given as
+        ``reach2`` and ``dense2`` (squared as the caller squares them).
+        """
+        px, py = float(center[0]), float(center[1])
+        if NEAR_POINTS is not None:
+            r0, r1, c0, c1 = self._window(center, reach)
+            room = (r1 - r0) * (c1 - c0) + extra.shape[0]
+            if self.aligned:
+                room += (r1 - r0 + 1) * (c1 - c0 + 1)
+            out = np.empty((room, 2))
+            prm = np.array((px, py, reach2, dense2, *self.origin.tolist(), self.cell))
+            window = np.array((r0, r1, c0, c1), dtype=np.intp)
+            k = NEAR_POINTS(self.evidence, self.points, window, self.aligned, prm, extra, take, out)
+            return out[:k]
+        p = np.array((px, py))
+        rel = extra - p
+        near = take & (np.einsum("ij,ij->i", rel, rel) <= dense2)
+        pts = np.concatenate([self.points_near(p, reach), extra[near]])
+        keep = np.einsum("ij,ij->i", pts - p, pts - p) <= reach2
+        return pts[keep]
+
+    def points_near(self, center: np.ndarray, radius: float) -> np.ndarray:
+        """Remembered obstacle points around ``center``: those of the cells within
+        ``radius`` (plus a cell), and for an aligned memory the corners of those cells, (k, 2)."""
+        r0, r1, c0, c1 = self._window(center, radius)
         window = self.evidence[r0:r1, c0:c1] > 0
         points = self.points[r0:r1, c0:c1][window]
         if not self.aligned or points.shape[0] == 0:

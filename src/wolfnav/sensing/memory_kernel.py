@@ -1,4 +1,4 @@
-"""Folding one scan into the occupancy memory, as one compiled loop (see :mod:`wolfnav._jit`).
+"""Folding one scan into the occupancy memory, as compiled loops (see :mod:`wolfnav._jit`).
 
 :func:`fold_scan_loops` is :meth:`wolfnav.sensing.memory.OccupancyMemory.update` after the
 hit cells are known, operation for operation: the samples one cell apart along every beam,
@@ -6,6 +6,12 @@ the free evidence they add, the grazing test before a beam clears a remembered p
 occupied evidence of the hits and their exact points, and the cells that became occupied or
 free. :data:`FOLD_SCAN` is it compiled, or ``None`` without Numba. The inflation stamps of
 those cells stay in NumPy (a few steps in ten have any).
+
+:func:`hit_cells_loops` is :meth:`~wolfnav.sensing.memory.OccupancyMemory.hit_cells` (the
+cells of a scan's hits, nudged across lattice lines on an aligned memory), and
+:func:`near_points_loops` the gathering of the obstacle points around the robot that
+:meth:`~wolfnav.sensing.memory.OccupancyMemory.points_near` and the planners' filters do;
+:data:`HIT_CELLS` and :data:`NEAR_POINTS` are them compiled.
 """
 
 from __future__ import annotations
@@ -131,3 +137,108 @@ def fold_scan_loops(
 
 
 FOLD_SCAN = kernel(fold_scan_loops)
+
+
+def hit_cells_loops(
+    points: np.ndarray,
+    cos: np.ndarray,
+    sin: np.ndarray,
+    prm: np.ndarray,
+    aligned: bool,
+    height: int,
+    width: int,
+    rows: np.ndarray,
+    cols: np.ndarray,
+    void: np.ndarray,
+) -> None:
+    """Write the row and column of the cell of each hit ``points[i]`` (on a beam of
+    direction ``(cos[i], sin[i])``) and whether it says nothing of a cell, as
+    :meth:`~wolfnav.sensing.memory.OccupancyMemory.hit_cells` computes them.
+
+    ``prm`` holds the memory origin, its cell, the map cell, the lattice tolerance and the
+    nudge (both in map cells).
+    """
+    x0, y0, cell, map_cell, tol, nudge = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5]
+    scale = map_cell / cell
+    for i in range(points.shape[0]):
+        if not aligned:
+            c = int(np.floor((points[i, 0] - x0) / cell))
+            r = int(np.floor((points[i, 1] - y0) / cell))
+            cols[i] = min(max(c, 0), width - 1)
+            rows[i] = min(max(r, 0), height - 1)
+            void[i] = False
+            continue
+        lx = (points[i, 0] - x0) / map_cell
+        ly = (points[i, 1] - y0) / map_cell
+        on_x = abs(lx - np.rint(lx)) < tol
+        on_y = abs(ly - np.rint(ly)) < tol
+        lx += np.sign(cos[i]) * nudge if on_x else 0.0
+        ly += np.sign(sin[i]) * nudge if on_y else 0.0
+        c = int(np.floor(lx * scale))
+        r = int(np.floor(ly * scale))
+        cols[i] = min(max(c, 0), width - 1)
+        rows[i] = min(max(r, 0), height - 1)
+        void[i] = (on_x and on_y) or cols[i] != c or rows[i] != r
+
+
+HIT_CELLS = kernel(hit_cells_loops)
+
+
+def near_points_loops(
+    evidence: np.ndarray,
+    points: np.ndarray,
+    window: np.ndarray,
+    corners: bool,
+    prm: np.ndarray,
+    extra: np.ndarray,
+    take: np.ndarray,
+    out: np.ndarray,
+) -> int:
+    """Write to ``out`` the obstacle points within ``reach`` of the robot and return how many.
+
+    They are, in this order: the remembered points of the window ``rows r0:r1, cols c0:c1``
+    of the memory (row-major, cells with ``evidence > 0``), with ``corners`` the lattice
+    corners of those cells (row-major over the corner lattice), then the points ``extra[i]``
+    with ``take[i]`` that lie within ``dense``; a point is within a distance when its
+    squared distance ``dx*dx + dy*dy`` is at most the distance squared. ``window`` holds
+    ``r0, r1, c0, c1``; ``prm`` the robot's position, ``reach``², ``dense``², the memory
+    origin and cell. ``out`` has room for every candidate.
+    """
+    r0, r1, c0, c1 = window[0], window[1], window[2], window[3]
+    px, py, reach2, dense2, x0, y0, cell = prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6]
+    n = 0
+    for r in range(r0, r1):
+        for c in range(c0, c1):
+            if evidence[r, c] > 0:
+                x, y = points[r, c, 0], points[r, c, 1]
+                dx, dy = x - px, y - py
+                if dx * dx + dy * dy <= reach2:
+                    out[n, 0], out[n, 1] = x, y
+                    n += 1
+    if corners:
+        for i in range(r1 - r0 + 1):
+            for j in range(c1 - c0 + 1):
+                # Corner (i, j) is a corner of the window's cells (i-1|i, j-1|j).
+                hit = False
+                for r in (r0 + i - 1, r0 + i):
+                    for c in (c0 + j - 1, c0 + j):
+                        if r0 <= r < r1 and c0 <= c < c1 and evidence[r, c] > 0:
+                            hit = True
+                if hit:
+                    x = float(j + c0) * cell + x0
+                    y = float(i + r0) * cell + y0
+                    dx, dy = x - px, y - py
+                    if dx * dx + dy * dy <= reach2:
+                        out[n, 0], out[n, 1] = x, y
+                        n += 1
+    for i in range(extra.shape[0]):
+        if take[i]:
+            dx, dy = extra[i, 0] - px, extra[i, 1] - py
+            d2 = dx * dx + dy * dy
+            if d2 <= dense2 and d2 <= reach2:
+                out[n, 0], out[n, 1] = extra[i, 0], extra[i, 1]
+                n += 1
+    return n
+
+
+NEAR_POINTS = kernel(near_points_loops)
