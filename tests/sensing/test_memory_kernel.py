@@ -12,9 +12,16 @@ from wolfnav.sensing import memory, memory_kernel
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
 
-KERNELS = [pytest.param(memory_kernel.fold_scan_loops, id="python-loops")]
-if memory_kernel.FOLD_SCAN is not None:
-    KERNELS.append(pytest.param(memory_kernel.FOLD_SCAN, id="compiled"))
+
+def twins(loops, compiled) -> list:
+    """A kernel as plain Python and, with Numba, compiled: the two to test."""
+    params = [pytest.param(loops, id="python-loops")]
+    if compiled is not None:
+        params.append(pytest.param(compiled, id="compiled"))
+    return params
+
+
+KERNELS = twins(memory_kernel.fold_scan_loops, memory_kernel.FOLD_SCAN)
 
 STATE = ("evidence", "seen_free", "appeared", "points", "_blocked", "newly_freed", "stamps")
 
@@ -81,11 +88,9 @@ def _random_memory(rng: np.random.Generator, aligned: bool) -> OccupancyMemory:
     return mem
 
 
-@pytest.mark.parametrize("kernel", [memory_kernel.hit_cells_loops, memory_kernel.HIT_CELLS])
+@pytest.mark.parametrize("kernel", twins(memory_kernel.hit_cells_loops, memory_kernel.HIT_CELLS))
 @pytest.mark.parametrize("aligned", [False, True])
 def test_hit_cells_kernel_equals_numpy(monkeypatch, kernel, aligned):
-    if kernel is None:
-        pytest.skip("no Numba")
     rng = np.random.default_rng(11)
     mem = _random_memory(rng, aligned)
     # Points anywhere (outside the grid too), on lattice lines and on lattice vertices.
@@ -104,11 +109,11 @@ def test_hit_cells_kernel_equals_numpy(monkeypatch, kernel, aligned):
     assert want[2].any() == aligned
 
 
-@pytest.mark.parametrize("kernel", [memory_kernel.near_points_loops, memory_kernel.NEAR_POINTS])
+@pytest.mark.parametrize(
+    "kernel", twins(memory_kernel.near_points_loops, memory_kernel.NEAR_POINTS)
+)
 @pytest.mark.parametrize("aligned", [False, True])
 def test_near_points_kernel_equals_numpy(monkeypatch, kernel, aligned):
-    if kernel is None:
-        pytest.skip("no Numba")
     rng = np.random.default_rng(12)
     mem = _random_memory(rng, aligned)
     sizes = []
