@@ -43,7 +43,7 @@ import math
 import numpy as np
 
 from wolfnav.errors import ParameterError
-from wolfnav.planners.arc_kernel import ARC_ENTRY, ARC_NEAR
+from wolfnav.planners.arc_kernel import ARC_CANDIDATES, ARC_ENTRY, ARC_NEAR, WINDOW
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import (
     non_negative,
@@ -135,17 +135,17 @@ def arc_clearance(
         b0 = th0 + 0.5 * d - 0.5 * math.pi
         cx, cy = x0 - rho * np.cos(b0), y0 - rho * np.sin(b0)
         b0 = b0 + np.where(rho < 0, math.pi, 0.0)
-        qx, qy = points[:, 0] - cx[:, None], points[:, 1] - cy[:, None]
         arcs = _arcs_numpy if ARC_NEAR is None else _arcs_compiled
         min_dist[curved], entry[curved] = arcs(
-            qx, qy, np.abs(rho), b0, np.sign(d), np.abs(d) * steps, vc, d, dt, need
+            points, cx, cy, np.abs(rho), b0, np.sign(d), np.abs(d) * steps, vc, d, dt, need
         )
     return min_dist, entry
 
 
 def _arcs_numpy(
-    qx: np.ndarray,
-    qy: np.ndarray,
+    points: np.ndarray,
+    cx: np.ndarray,
+    cy: np.ndarray,
     r: np.ndarray,
     b0: np.ndarray,
     sign: np.ndarray,
@@ -156,8 +156,9 @@ def _arcs_numpy(
     need: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Closest approach and first contact of the curved pairs (:func:`arc_clearance`): the
-    points ``qx``, ``qy`` (n, k) relative to each arc's centre, its radius ``r``, start angle
-    ``b0``, turning ``sign`` and swept angle ``sweep``, each (n,)."""
+    points (k, 2), each arc's centre ``cx``, ``cy``, its radius ``r``, start angle ``b0``,
+    turning ``sign`` and swept angle ``sweep``, each (n,)."""
+    qx, qy = points[:, 0] - cx[:, None], points[:, 1] - cy[:, None]
     r, b0, sign, sweep = r[:, None], b0[:, None], sign[:, None], sweep[:, None]
     dist = np.hypot(qx, qy)
     gamma = np.remainder(sign * (np.arctan2(qy, qx) - b0), 2 * math.pi)
@@ -183,8 +184,9 @@ def _arcs_numpy(
 
 
 def _arcs_compiled(
-    qx: np.ndarray,
-    qy: np.ndarray,
+    points: np.ndarray,
+    cx: np.ndarray,
+    cy: np.ndarray,
     r: np.ndarray,
     b0: np.ndarray,
     sign: np.ndarray,
@@ -195,15 +197,35 @@ def _arcs_compiled(
     need: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_arcs_numpy` with its per-(pair, point) loops compiled
-    (:mod:`wolfnav.planners.arc_kernel`); the same values bit for bit."""
-    b_end = b0 + sign * sweep
-    trig = np.stack((np.cos(b0), np.sin(b0), np.cos(b_end), np.sin(b_end)), axis=1)
-    n, size = v.shape[0], qx.size
+    (:mod:`wolfnav.planners.arc_kernel`), over the entries that can matter; the same values
+    bit for bit."""
+    ends = np.concatenate((b0, b0 + sign * sweep))
+    cos_ends, sin_ends = np.cos(ends), np.sin(ends)
+    n, size = v.shape[0], v.shape[0] * points.shape[0]
+    pairs = np.empty(size, dtype=np.int64)
+    qx, qy = np.empty(size), np.empty(size)
+    k = ARC_CANDIDATES(points, cx, cy, r, cos_ends, sin_ends, need, pairs, qx, qy)
+    pairs, qx, qy = pairs[:k], qx[:k], qy[:k]
     min_dist = np.empty(n)
-    rows, cols = np.empty(size, dtype=np.int64), np.empty(size, dtype=np.int64)
-    kappa, gamma = np.empty(size), np.empty(size)
+    rows, kappa, gamma = np.empty(k, dtype=np.int64), np.empty(k), np.empty(k)
     angle = np.arctan2(qy, qx)
-    m = ARC_NEAR(qx, qy, angle, r, b0, sign, sweep, trig, need, min_dist, rows, cols, kappa, gamma)
+    m = ARC_NEAR(
+        pairs,
+        qx,
+        qy,
+        angle,
+        r,
+        b0,
+        sign,
+        sweep,
+        cos_ends,
+        sin_ends,
+        need,
+        min_dist,
+        rows,
+        kappa,
+        gamma,
+    )
     entry = np.full(n, np.inf)
     if m:
         rate = np.abs(v) / np.abs(d) * dt
@@ -291,6 +313,11 @@ class DWAPlanner(Planner):
         v_hi = min(spec.max_speed, self.v + dv)
         w_lo = max(-self._w_max, self.w - dw)
         w_hi = min(self._w_max, self.w + dw)
+        if WINDOW is not None:
+            v = np.empty(self.v_samples * self.w_samples)
+            w = np.empty(v.shape[0])
+            WINDOW(v_lo, v_hi, self.v_samples, w_lo, w_hi, self.w_samples, v, w)
+            return v, w
         v, w = np.meshgrid(
             np.linspace(v_lo, v_hi, self.v_samples), np.linspace(w_lo, w_hi, self.w_samples)
         )
