@@ -169,6 +169,12 @@ def _probe_operands(rng: np.random.Generator) -> list[tuple[np.ndarray, np.ndarr
         pairs += [(stacked[1], rng.normal(size=(inner + 1, b))[:inner])]
     for n, k in ((2, 2), (10, 3), (10, 3000), (32, 500), (128, 8192)):
         pairs += [(rng.normal(size=(n, 2)), rng.normal(size=(2, k)))]
+    # GWO's leader combination: a (3, 6) slice of its weights times (6, n * d), one weight
+    # column zero (the first update's (1, 0, 0)).
+    weights = rng.normal(size=(4, 3, 6))
+    weights[:, :, 1] = 0.0
+    for m in (2, 10, 20, 256):
+        pairs += [(weights[m % 4], rng.normal(size=(6, m)))]
     a, b = -np.abs(rng.normal(size=(3, 2))), rng.normal(size=(2, 3))
     b[:, 0] = 0.0  # an entry whose products are all -0: +0 from a zero accumulator
     return [*pairs, (a, b)]
@@ -185,8 +191,8 @@ def blas_is_fma_chain() -> bool:
             for left, right in _probe_operands(np.random.default_rng(20261214)):
                 out = np.empty((left.shape[0], right.shape[1]))
                 product(np.ascontiguousarray(left), np.ascontiguousarray(right), out)
-                got = left @ right
-                ok = ok and np.array_equal(out, got)
-                ok = ok and np.array_equal(np.signbit(out), np.signbit(got))
+                for got in (left @ right, np.dot(left, right)):
+                    ok = ok and np.array_equal(out, got)
+                    ok = ok and np.array_equal(np.signbit(out), np.signbit(got))
         _BLAS_PROBE.append(ok)
     return _BLAS_PROBE[0]

@@ -211,8 +211,11 @@ class GWO(Optimizer):
         cb3[:] = lc
         LL[:] = Q3b
         best = lc[0]
-        hist: list[float] = []
-        record = hist.append
+        hist = np.empty(T)
+        # A cost function may carry a compiled run of these iterations with itself inlined
+        # (``gwo_iterations``, e.g. the swarm planner's eq (5)); it returns None when it
+        # cannot take this problem.
+        iterate = getattr(f, "gwo_iterations", None) if MERGE_LEADERS is not None else None
 
         moves, clip, merge = PACK_MOVES, CLIP, MERGE_LEADERS
         top3 = np.empty(3, dtype=np.intp)
@@ -230,6 +233,13 @@ class GWO(Optimizer):
             C = R[per_iter * mc :].reshape(mc, 3, n, d)
             H -= 0.5  # A = 2a·(r1 − ½), eq (9): the factor 2a is in Wt
             C += C  # C = 2·r2, eq (10)
+            if iterate is not None:
+                done = iterate(H, C, Wt[c0 : c0 + mc], B, XX, LO, HI, Q, cb, top3, hist[c0:], best)
+                if done is not None:
+                    best = done
+                    continue
+                iterate = None
+            t = c0
             for Hj, Cj, Wj in zip(H, C, Wt[c0 : c0 + mc], strict=True):
                 if merge is not None:  # the same steps, compiled (gwo_kernel)
                     moves(Cj, LL, XX, Hj, tmp)
@@ -240,7 +250,8 @@ class GWO(Optimizer):
                         c = as_costs(c, n)
                     if merge(cb, c, Q, LL, top3):
                         best = cb.item(0)
-                    record(best)
+                    hist[t] = best
+                    t += 1
                     continue
                 mul(Cj, LL, tmp)
                 sub(tmp, XX, tmp)
@@ -268,13 +279,14 @@ class GWO(Optimizer):
                     Q.take(top, axis=0, out=Q3)
                     LL[:] = Q3b
                     best = v0
-                record(best)
+                hist[t] = best
+                t += 1
         return OptimizeResult(
             x=Q[0].copy(),
             fun=best,
             nit=T,
             n_evals=n * (T + 1),
-            history=np.array(hist),
+            history=hist,
             algorithm=self.name,
         )
 

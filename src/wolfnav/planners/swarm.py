@@ -53,6 +53,7 @@ from wolfnav.planners.sensed import (
     memory_for,
     segment_min_distances,
 )
+from wolfnav.planners.swarm_kernel import GWO_EQ5
 
 INFEASIBLE = 1.0e3
 # The fused eq (5) kernel, taken from cost_kernel at its first use (or set to None).
@@ -265,17 +266,34 @@ class SwarmPlanner(Planner):
             fused = resolve(EQ5_FUSED, cost_kernel, "EQ5_FUSED") if fits else None
             mscratch: dict[int, np.ndarray] = {}
 
-            def fused_cost(x: np.ndarray) -> np.ndarray:
-                n = x.shape[0]
-                if n < 2 or n > FUSED_MAX_PACK:
-                    return compiled_cost(x)
+            def fused_buffers(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
                 dirs, proj = buffers(n)
                 mproj = mscratch.get(n)
                 if mproj is None:
                     mproj = mscratch[n] = np.empty((n, m_t.shape[1]))
+                return dirs, proj, mproj
+
+            def fused_cost(x: np.ndarray) -> np.ndarray:
+                n = x.shape[0]
+                if n < 2 or n > FUSED_MAX_PACK:
+                    return compiled_cost(x)
                 out = np.empty(n)
-                fused(x, rel_t, r2, m_t, m2, frac, prm, dirs, proj, mproj, out)
+                fused(x, rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n), out)
                 return out
+
+            def gwo_iterations(H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best):
+                """GWO's updates with this cost inlined (:mod:`.swarm_kernel`), or None
+                for a pack the fused cost does not take."""
+                n = XX.shape[1]
+                if n < 2 or n > FUSED_MAX_PACK:
+                    return None
+                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
+                return GWO_EQ5(
+                    H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best, cost_args, np.empty(n)
+                )
+
+            if fused is not None and GWO_EQ5 is not None:
+                fused_cost.gwo_iterations = gwo_iterations
 
             def compiled_cost(x: np.ndarray) -> np.ndarray:
                 dirs, proj = buffers(x.shape[0])

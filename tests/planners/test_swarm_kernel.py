@@ -1,0 +1,66 @@
+"""The compiled GWO-on-eq-(5) loop (``swarm_kernel``) gives GWO's own answer bit for bit."""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import pytest
+
+import wolfnav as wn
+from wolfnav.optim import gwo
+from wolfnav.planners import cost_kernel, swarm, swarm_kernel
+
+pytestmark = pytest.mark.skipif(
+    swarm_kernel.GWO_EQ5 is None or cost_kernel.EQ5_FUSED is None,
+    reason="the fused loop runs only with Numba and this machine's NumPy checked",
+)
+LOOPS = [pytest.param(swarm_kernel.gwo_eq5_loops, id="python-loops")]
+LOOPS.append(pytest.param(swarm_kernel.GWO_EQ5, id="compiled"))
+
+
+@pytest.mark.parametrize("loop", LOOPS)
+@pytest.mark.parametrize(
+    ("planner", "scenario", "params"),
+    [
+        ("mgwo", "paper-map4-trap", {}),
+        ("gwo", "paper-dynamic-obstacles", {}),
+        ("mgwo-w", "paper-map5-maze", {"decide_speed": True, "n_agents": 7}),
+    ],
+)
+def test_fused_iterations_equal_gwo(monkeypatch, loop, planner, scenario, params):
+    minimize = gwo.GWO._minimize
+    runs = []
+
+    def twice(self, f, lo, hi, n, T, rng, x0):
+        if not hasattr(f, "gwo_iterations"):  # a step the fused cost does not take
+            return minimize(self, f, lo, hi, n, T, rng, x0)
+        plain = copy.deepcopy(rng)
+        fused = minimize(self, f, lo, hi, n, T, rng, x0)
+        want = minimize(self, lambda x: f(x), lo, hi, n, T, plain, x0)
+        assert fused.x.tobytes() == want.x.tobytes() and fused.fun == want.fun
+        assert fused.history.tobytes() == want.history.tobytes()
+        assert rng.bit_generator.state == plain.bit_generator.state
+        runs.append(fused.fun)
+        return fused
+
+    monkeypatch.setattr(swarm, "GWO_EQ5", loop)
+    monkeypatch.setattr(gwo.GWO, "_minimize", twice)
+    steps = 40 if loop is swarm_kernel.gwo_eq5_loops else 250
+    wn.simulate(scenario, planner, seed=3, max_steps=steps, oracle=False, **params)
+    assert len(runs) >= 0.8 * steps and np.isfinite(runs).any()
+
+
+def test_a_pack_the_fused_cost_does_not_take_falls_back(monkeypatch):
+    """A pack of 200 (beyond the fused cost's 128) runs GWO's own loop."""
+    calls = []
+    original = swarm.GWO_EQ5
+
+    def counting(*args):
+        calls.append(args[4].shape[1])
+        return original(*args)
+
+    monkeypatch.setattr(swarm, "GWO_EQ5", counting)
+    big = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False, n_agents=200)
+    small = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False)
+    assert big.metrics.steps == small.metrics.steps == 5 and set(calls) == {10}
