@@ -46,7 +46,10 @@ if field_kernel.GRID_DIJKSTRA is not None:
 
 
 def test_grid_weights_are_straight_then_diagonal():
-    """The kernel's two FIFO queues assume moves 0-3 cost one weight and 4-7 another."""
+    """The kernel's two FIFO queues assume moves 0-3 cost one weight and 4-7 another, and
+    it writes the moves out in the order of ``_NEIGHBOURS``."""
+    moves = [(dr, dc) for dr, dc, _ in geodesic._NEIGHBOURS]
+    assert moves == [(0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)]
     assert np.all(geodesic._WEIGHTS[:4] == geodesic._WEIGHTS[0])
     assert np.all(geodesic._WEIGHTS[4:] == geodesic._WEIGHTS[4])
     assert geodesic._WEIGHTS[4] > geodesic._WEIGHTS[0] > 0
@@ -66,7 +69,7 @@ def test_grid_dijkstra_equals_scipy(monkeypatch, kernel, height, width):
         free.ravel()[source] = True
         monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", None)
         want_dist, want_pred = graph.distances(free, source)
-        got_dist, got_pred = kernel(free.ravel(), height, width, source, *_moves())
+        got_dist, got_pred = kernel(free.ravel(), height, width, source, geodesic._WEIGHTS)
         assert got_dist.dtype == want_dist.dtype and got_pred.dtype == want_pred.dtype
         assert np.array_equal(got_dist, want_dist) and np.array_equal(got_pred, want_pred)
         monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", kernel)
@@ -76,8 +79,32 @@ def test_grid_dijkstra_equals_scipy(monkeypatch, kernel, height, width):
     assert reached > height * width  # not only isolated sources
 
 
-def _moves():
-    return geodesic._DR, geodesic._DC, geodesic._WEIGHTS
+BLOCKED = [pytest.param(field_kernel.blocked_dijkstra_loops, id="python-loops")]
+if field_kernel.BLOCKED_DIJKSTRA is not None:
+    BLOCKED.append(pytest.param(field_kernel.BLOCKED_DIJKSTRA, id="compiled"))
+
+
+@pytest.mark.parametrize("kernel", BLOCKED)
+@pytest.mark.parametrize(
+    ("height", "width", "pad"), [(1, 1, 1), (1, 6, 2), (17, 9, 1), (40, 31, 3)]
+)
+def test_blocked_dijkstra_is_the_free_grid_search(monkeypatch, kernel, height, width, pad):
+    """Reading the memory's padded counts (positive: blocked; the pad's own counts, which
+    inflation spills into, ignored) with the source free gives SciPy's field over
+    ``~blocked`` with the source set free, as ``CostToGo._free`` builds it."""
+    rng = np.random.default_rng(height * 7 + width)
+    graph = geodesic.GridGraph(height, width)
+    monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", None)
+    for density in (0.0, 0.1, 0.3, 0.7):
+        counts = rng.integers(-1, 4, (height + 2 * pad, width + 2 * pad)).astype(np.int32)
+        counts *= rng.random(counts.shape) < density
+        source = int(rng.integers(height * width))
+        free = ~(counts[pad : pad + height, pad : pad + width] > 0)
+        free.ravel()[source] = True
+        want = graph.distances(free, source)
+        got = kernel(counts, pad, height, width, source, geodesic._WEIGHTS)
+        for a, b in zip(got, want, strict=True):
+            assert a.dtype == b.dtype and np.array_equal(a, b)
 
 
 def test_queue_room_compacts_then_grows():
@@ -99,7 +126,7 @@ def test_blocked_source_reaches_nothing_as_in_scipy(monkeypatch, kernel):
     graph = geodesic.GridGraph(6, 7)
     monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", None)
     want = graph.distances(free, 2 * 7 + 3)
-    got = kernel(free.ravel(), 6, 7, 2 * 7 + 3, *_moves())
+    got = kernel(free.ravel(), 6, 7, 2 * 7 + 3, geodesic._WEIGHTS)
     assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
     assert np.isfinite(want[0]).sum() == 1
     for source in (-1, 42):
@@ -115,5 +142,5 @@ def test_grid_dijkstra_large_open_grid(monkeypatch):
     free[150, 130] = True
     monkeypatch.setattr(geodesic, "GRID_DIJKSTRA", None)
     want = graph.distances(free, 150 * 260 + 130)
-    got = field_kernel.GRID_DIJKSTRA(free.ravel(), 300, 260, 150 * 260 + 130, *_moves())
+    got = field_kernel.GRID_DIJKSTRA(free.ravel(), 300, 260, 150 * 260 + 130, geodesic._WEIGHTS)
     assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])

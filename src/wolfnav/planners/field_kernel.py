@@ -69,11 +69,11 @@ _room = helper(_room)
 
 
 def _settle(
-    free: np.ndarray,
+    blocked: np.ndarray,
+    pad: int,
     height: int,
     width: int,
-    drow: np.ndarray,
-    dcol: np.ndarray,
+    source: int,
     weights: np.ndarray,
     dist: np.ndarray,
     pred: np.ndarray,
@@ -88,7 +88,19 @@ def _settle(
     each queue) until the queues are empty (False) or the next group of tied entries may
     not fit the arrays (True; ``at[4]`` is its size, and each of its vertices pushes at most
     four entries into each queue). The arrays are arguments, never rebound here, which
-    keeps the compiled loop free of reference counting."""
+    keeps the compiled loop free of reference counting.
+
+    A cell is free when its count in ``blocked`` (padded by ``pad``) is at most 0, or it is
+    the source. The eight moves are taken in the order of ``_NEIGHBOURS`` (right, left, up,
+    down, then the diagonals up-right, up-left, down-right, down-left; "up" is the next
+    row). The helpers are written out here, not called: a compiled call that is passed
+    arrays counts references to them, which made the loop ten times slower.
+    """
+    flat = blocked.reshape(blocked.size)
+    padded_width = width + 2 * pad
+    w0 = weights[0]
+    w1 = weights[4]
+    inv = 1.0 / width
     head0, tail0, head1, tail1 = at[0], at[1], at[2], at[3]
     while head0 < tail0 or head1 < tail1:
         key = np.inf
@@ -118,17 +130,40 @@ def _settle(
             v = tie[j]
             if dist[v] < key:  # a stale entry: v was reached by a shorter path since
                 continue
-            r = v // width
+            r = int(v * inv)  # v // width without a division; exact after the correction
+            if r * width > v:
+                r -= 1
+            elif (r + 1) * width <= v:
+                r += 1
             c = v - r * width
-            for k in range(8):
-                r2 = r + drow[k]
-                c2 = c + dcol[k]
-                if r2 < 0 or r2 >= height or c2 < 0 or c2 >= width:
+            # Which of the eight cells around v are free (in the grid, and a count <= 0 or
+            # the source), then which moves are open: a diagonal needs both cells beside it.
+            base = (r + pad) * padded_width + c + pad
+            up, down, right, left = r + 1 < height, r > 0, c + 1 < width, c > 0
+            free_r = right and (flat[base + 1] <= 0 or v + 1 == source)
+            free_l = left and (flat[base - 1] <= 0 or v - 1 == source)
+            free_u = up and (flat[base + padded_width] <= 0 or v + width == source)
+            free_d = down and (flat[base - padded_width] <= 0 or v - width == source)
+            ur, ul = base + padded_width + 1, base + padded_width - 1
+            dr, dl = base - padded_width + 1, base - padded_width - 1
+            open_ = (
+                free_r,
+                free_l,
+                free_u,
+                free_d,
+                free_u and free_r and (flat[ur] <= 0 or v + width + 1 == source),
+                free_u and free_l and (flat[ul] <= 0 or v + width - 1 == source),
+                free_d and free_r and (flat[dr] <= 0 or v - width + 1 == source),
+                free_d and free_l and (flat[dl] <= 0 or v - width - 1 == source),
+            )
+            offsets = (1, -1, width, -width, width + 1, width - 1, 1 - width, -1 - width)
+            straight = key + w0
+            diagonal = key + w1
+            for k in range(8):  # the order of _NEIGHBOURS
+                if not open_[k]:
                     continue
-                b = r2 * width + c2
-                if not (free[b] and free[r * width + c2] and free[r2 * width + c]):
-                    continue
-                step = key + weights[k]
+                b = v + offsets[k]
+                step = straight if k < 4 else diagonal
                 if dist[b] > step:
                     dist[b] = step
                     pred[b] = v
@@ -146,13 +181,58 @@ def _settle(
 _settle = helper(_settle, inline=False)
 
 
+def blocked_dijkstra_loops(
+    blocked: np.ndarray, pad: int, height: int, width: int, source: int, weights: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`grid_dijkstra_loops` over the cells whose count in ``blocked`` (the memory's
+    grid padded by ``pad``, :attr:`~wolfnav.sensing.memory.OccupancyMemory.padded_blocked`)
+    is at most 0, and the source: the cost-to-go's field, read straight off the memory."""
+    n = height * width
+    dist = np.full(n, np.inf)
+    pred = np.full(n, -9999, dtype=np.int32)
+    keys0 = np.empty(1024)
+    cells0 = np.empty(1024, dtype=np.int64)
+    keys1 = np.empty(1024)
+    cells1 = np.empty(1024, dtype=np.int64)
+    tie = np.empty(64, dtype=np.int64)
+    at = np.zeros(5, dtype=np.int64)
+    dist[source] = 0.0
+    keys0[0] = 0.0
+    cells0[0] = source
+    at[1] = 1
+    while _settle(
+        blocked,
+        pad,
+        height,
+        width,
+        source,
+        weights,
+        dist,
+        pred,
+        keys0,
+        cells0,
+        keys1,
+        cells1,
+        tie,
+        at,
+    ):
+        m = at[4]
+        if m > tie.shape[0]:
+            tie = np.empty(2 * m, dtype=np.int64)
+        keys0, cells0, at[0], at[1] = _room(keys0, cells0, at[0], at[1], 4 * m)
+        keys1, cells1, at[2], at[3] = _room(keys1, cells1, at[2], at[3], 4 * m)
+    return dist, pred
+
+
+BLOCKED_DIJKSTRA = kernel(blocked_dijkstra_loops)
+_blocked_dijkstra = BLOCKED_DIJKSTRA if BLOCKED_DIJKSTRA is not None else blocked_dijkstra_loops
+
+
 def grid_dijkstra_loops(
     free: np.ndarray,
     height: int,
     width: int,
     source: int,
-    drow: np.ndarray,
-    dcol: np.ndarray,
     weights: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Shortest path lengths from ``source`` over the open 8-connected moves of ``free``
@@ -170,30 +250,15 @@ def grid_dijkstra_loops(
     it adds a positive weight) and popped larger index first. The work is that of a
     breadth-first search, with no heap and no edge list.
     """
-    n = height * width
-    dist = np.full(n, np.inf)
-    pred = np.full(n, -9999, dtype=np.int32)
-    keys0 = np.empty(1024)
-    cells0 = np.empty(1024, dtype=np.int64)
-    keys1 = np.empty(1024)
-    cells1 = np.empty(1024, dtype=np.int64)
-    tie = np.empty(64, dtype=np.int64)
-    at = np.zeros(5, dtype=np.int64)
-    dist[source] = 0.0
     if not free[source]:  # no open move from a blocked cell, as in the CSR graph
-        return dist, pred
-    keys0[0] = 0.0
-    cells0[0] = source
-    at[1] = 1
-    while _settle(
-        free, height, width, drow, dcol, weights, dist, pred, keys0, cells0, keys1, cells1, tie, at
-    ):
-        m = at[4]
-        if m > tie.shape[0]:
-            tie = np.empty(2 * m, dtype=np.int64)
-        keys0, cells0, at[0], at[1] = _room(keys0, cells0, at[0], at[1], 4 * m)
-        keys1, cells1, at[2], at[3] = _room(keys1, cells1, at[2], at[3], 4 * m)
-    return dist, pred
+        dist = np.full(height * width, np.inf)
+        dist[source] = 0.0
+        return dist, np.full(height * width, -9999, dtype=np.int32)
+    blocked = np.ones((height + 2, width + 2), dtype=np.int32)
+    for v in range(height * width):
+        if free[v]:
+            blocked[v // width + 1, v % width + 1] = 0
+    return _blocked_dijkstra(blocked, 1, height, width, source, weights)
 
 
 GRID_DIJKSTRA = kernel(grid_dijkstra_loops)

@@ -37,7 +37,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
-from wolfnav.planners.field_kernel import CHAIN_BROKEN, GRID_DIJKSTRA
+from wolfnav.planners.field_kernel import BLOCKED_DIJKSTRA, CHAIN_BROKEN, GRID_DIJKSTRA
 from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
 _NEIGHBOURS = (
@@ -141,7 +141,7 @@ class GridGraph:
             raise ValueError(f"source must be a cell index in 0..{self.height * self.width - 1}")
         if GRID_DIJKSTRA is not None:
             flat = np.ascontiguousarray(free).ravel()
-            return GRID_DIJKSTRA(flat, self.height, self.width, source, _DR, _DC, _WEIGHTS)
+            return GRID_DIJKSTRA(flat, self.height, self.width, source, _WEIGHTS)
         n = self.height * self.width
         graph = csr_matrix(self.open_edges(free), shape=(n, n))
         dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
@@ -186,7 +186,14 @@ class CostToGo:
         return free
 
     def _recompute(self, goal_cell: int) -> None:
-        self.dist, self.pred = self.graph.distances(self._free(goal_cell), goal_cell)
+        mem = self.memory
+        if BLOCKED_DIJKSTRA is not None:  # the same search, reading the memory's counts
+            blocked, pad = mem.padded_blocked
+            self.dist, self.pred = BLOCKED_DIJKSTRA(
+                blocked, pad, mem.height, mem.width, goal_cell, _WEIGHTS
+            )
+        else:
+            self.dist, self.pred = self.graph.distances(self._free(goal_cell), goal_cell)
         self._goal_cell = goal_cell
         self._on_path[:] = False
         self._freed = 0
