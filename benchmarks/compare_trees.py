@@ -6,7 +6,8 @@
 
 Runs every built-in scenario x every planner for the given seeds with the ``src`` folder of
 each tree on ``PYTHONPATH`` (one process per scenario and tree, the trees alternating, so a
-machine whose speed drifts slows both alike), after one short episode of each planner that
+machine whose speed drifts slows both alike), after an untimed warm-up run of each tree (so
+that no kernel is compiled inside a timed run) and one short episode of each planner that
 loads the compiled kernels. Prints CPU microseconds per control step for each planner and
 the ratio before / after; the two trees must give the same step counts (a speed change
 that moves a trajectory shows as an error here).
@@ -31,6 +32,10 @@ scenario = load_scenario(sys.argv[1])
 seeds = [int(s) for s in sys.argv[2].split(",")]
 for planner in available():
     simulate(scenario, planner, 0, max_steps=5)
+if len(sys.argv) > 3:  # the warm-up run: long enough to reach every kernel, untimed
+    for planner in available():
+        simulate(scenario, planner, 0, max_steps=400)
+    sys.exit(0)
 out = {}
 for planner in available():
     started = time.process_time()
@@ -59,6 +64,14 @@ def main(argv: list[str] | None = None) -> int:
     trees = {"before": args.before, "after": args.after}
     totals: dict[str, dict[str, list[float]]] = {label: {} for label in trees}
     started = time.perf_counter()
+    # One untimed run of every tree first, so that kernels compiled on first use (and
+    # written to Numba's cache) are not compiled inside a timed run.
+    for label, src in trees.items():
+        env = dict(os.environ, PYTHONPATH=os.path.abspath(src))
+        if label == "before" and args.before_numpy:
+            env["WOLFNAV_JIT"] = "0"
+        for name in names:
+            subprocess.run([sys.executable, "-c", CHUNK, name, "0", "warm"], env=env, check=True)
     for name in names:
         for label, src in trees.items():
             env = dict(os.environ, PYTHONPATH=os.path.abspath(src))

@@ -40,9 +40,7 @@ def test_chain_broken_equals_numpy(monkeypatch, kernel, aligned):
     assert 0 < sum(answers) < len(answers)
 
 
-DIJKSTRA = [pytest.param(field_kernel.grid_dijkstra_loops, id="python-loops")]
-if field_kernel.GRID_DIJKSTRA is not None:
-    DIJKSTRA.append(pytest.param(field_kernel.GRID_DIJKSTRA, id="compiled"))
+DIJKSTRA = [pytest.param(field_kernel.grid_dijkstra_loops, id="search")]
 
 
 def test_grid_weights_are_straight_then_diagonal():
@@ -79,9 +77,7 @@ def test_grid_dijkstra_equals_scipy(monkeypatch, kernel, height, width):
     assert reached > height * width  # not only isolated sources
 
 
-BLOCKED = [pytest.param(field_kernel.blocked_dijkstra_loops, id="python-loops")]
-if field_kernel.BLOCKED_DIJKSTRA is not None:
-    BLOCKED.append(pytest.param(field_kernel.BLOCKED_DIJKSTRA, id="compiled"))
+BLOCKED = [pytest.param(field_kernel.blocked_dijkstra_loops, id="search")]
 
 
 @pytest.mark.parametrize("kernel", BLOCKED)
@@ -144,3 +140,30 @@ def test_grid_dijkstra_large_open_grid(monkeypatch):
     want = graph.distances(free, 150 * 260 + 130)
     got = field_kernel.GRID_DIJKSTRA(free.ravel(), 300, 260, 150 * 260 + 130, geodesic._WEIGHTS)
     assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+
+
+def test_a_paused_search_settles_what_it_was_asked_for(monkeypatch):
+    """Stopping at target cells and going on pops the cells of one whole run in its order:
+    at every pause the target's distance and its chain of predecessors are already final,
+    and the finished field is the whole run's."""
+    rng = np.random.default_rng(21)
+    h, w, pad = 45, 38, 2
+    counts = (rng.random((h + 2 * pad, w + 2 * pad)) < 0.12).astype(np.int32)
+    source = 20 * w + 17
+    whole = field_kernel.blocked_dijkstra_loops(counts, pad, h, w, source, geodesic._WEIGHTS)
+    dist, pred, queues, at = field_kernel.start_search(h, w, source)
+    grid = (counts, pad, h, w, source, geodesic._WEIGHTS)
+    reachable = np.flatnonzero(np.isfinite(whole[0]))
+    targets = [int(t) for t in rng.choice(reachable, 40)] + [int(np.argmax(~np.isfinite(whole[0])))]
+    paused = 0
+    for target in targets:
+        queues, finished = field_kernel.search_loops(grid, dist, pred, queues, at, target)
+        paused += not finished
+        assert dist[target] == whole[0][target]
+        cell = target
+        while cell >= 0 and np.isfinite(whole[0][target]):
+            assert pred[cell] == whole[1][cell]
+            cell = pred[cell]
+    assert paused == 40 and finished  # an unreachable cell runs the search to its end
+    field_kernel.search_loops(grid, dist, pred, queues, at, -1)
+    assert np.array_equal(dist, whole[0]) and np.array_equal(pred, whole[1])

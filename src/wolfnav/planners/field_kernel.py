@@ -42,6 +42,10 @@ def chain_broken_loops(
 CHAIN_BROKEN = kernel(chain_broken_loops)
 
 
+# How a run of the search ended.
+DONE, ROOM, SETTLED = 0, 1, 2
+
+
 def _room(
     keys: np.ndarray, cells: np.ndarray, head: int, tail: int, need: int
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
@@ -69,12 +73,7 @@ _room = helper(_room)
 
 
 def _settle(
-    blocked: np.ndarray,
-    pad: int,
-    height: int,
-    width: int,
-    source: int,
-    weights: np.ndarray,
+    grid: tuple[np.ndarray, int, int, int, int, np.ndarray],
     dist: np.ndarray,
     pred: np.ndarray,
     keys0: np.ndarray,
@@ -83,12 +82,15 @@ def _settle(
     cells1: np.ndarray,
     tie: np.ndarray,
     at: np.ndarray,
-) -> bool:
+    target: int,
+) -> int:
     """Run :func:`grid_dijkstra_loops`' search from the queue state ``at`` (head and tail of
-    each queue) until the queues are empty (False) or the next group of tied entries may
-    not fit the arrays (True; ``at[4]`` is its size, and each of its vertices pushes at most
-    four entries into each queue). The arrays are arguments, never rebound here, which
-    keeps the compiled loop free of reference counting.
+    each queue, written back on return) until the queues are empty (:data:`DONE`), the cell
+    ``target`` (if >= 0) is settled (:data:`SETTLED`: its distance is at most the next key,
+    so no later pop changes it or its predecessors), or the next group of tied entries may
+    not fit the arrays (:data:`ROOM`; ``at[4]`` is its size, and each of its vertices pushes
+    at most four entries into each queue). The arrays are arguments, never rebound here,
+    which keeps the compiled loop free of reference counting.
 
     A cell is free when its count in ``blocked`` (padded by ``pad``) is at most 0, or it is
     the source. The eight moves are taken in the order of ``_NEIGHBOURS`` (right, left, up,
@@ -96,6 +98,7 @@ def _settle(
     row). The helpers are written out here, not called: a compiled call that is passed
     arrays counts references to them, which made the loop ten times slower.
     """
+    blocked, pad, height, width, source, weights = grid
     flat = blocked.reshape(blocked.size)
     padded_width = width + 2 * pad
     w0 = weights[0]
@@ -108,6 +111,9 @@ def _settle(
             key = keys0[head0]
         if head1 < tail1 and keys1[head1] < key:
             key = keys1[head1]
+        if target >= 0 and dist[target] <= key:
+            at[0], at[1], at[2], at[3] = head0, tail0, head1, tail1
+            return SETTLED
         end0 = head0
         while end0 < tail0 and keys0[end0] == key:
             end0 += 1
@@ -117,7 +123,7 @@ def _settle(
         m = end0 - head0 + end1 - head1
         if m > tie.shape[0] or tail0 + 4 * m > keys0.shape[0] or tail1 + 4 * m > keys1.shape[0]:
             at[0], at[1], at[2], at[3], at[4] = head0, tail0, head1, tail1, m
-            return True
+            return ROOM
         for j in range(m):  # the group, larger index first (insertion sort: ties are few)
             v = cells0[head0 + j] if j < end0 - head0 else cells1[head1 + j - (end0 - head0)]
             i = j
@@ -175,10 +181,60 @@ def _settle(
                         keys1[tail1] = step
                         cells1[tail1] = b
                         tail1 += 1
-    return False
+    at[0], at[1], at[2], at[3] = head0, tail0, head1, tail1
+    return DONE
 
 
 _settle = helper(_settle, inline=False)
+
+
+def search_loops(
+    grid: tuple[np.ndarray, int, int, int, int, np.ndarray],
+    dist: np.ndarray,
+    pred: np.ndarray,
+    queues: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    at: np.ndarray,
+    target: int,
+) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], bool]:
+    """Resume the search of :func:`blocked_dijkstra_loops` over ``grid`` = (blocked, pad,
+    height, width, source, weights) (state ``dist``, ``pred``,
+    ``queues`` = (keys0, cells0, keys1, cells1, tie) and ``at``) until ``target`` is
+    settled (``target < 0``: until the end); the queues (grown if they had to) and whether
+    the search is over. Pausing and resuming pops the same cells in the same order as one
+    run, so the field is the same."""
+    keys0, cells0, keys1, cells1, tie = queues
+    while True:
+        state = _settle(grid, dist, pred, keys0, cells0, keys1, cells1, tie, at, target)
+        if state != ROOM:
+            return (keys0, cells0, keys1, cells1, tie), state == DONE
+        m = at[4]
+        if m > tie.shape[0]:
+            tie = np.empty(2 * m, dtype=np.int64)
+        keys0, cells0, at[0], at[1] = _room(keys0, cells0, at[0], at[1], 4 * m)
+        keys1, cells1, at[2], at[3] = _room(keys1, cells1, at[2], at[3], 4 * m)
+
+
+SEARCH = kernel(search_loops)
+_search = SEARCH if SEARCH is not None else search_loops
+
+
+def start_search(
+    height: int, width: int, source: int
+) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...], np.ndarray]:
+    """The state of a search from ``source`` before its first pop: ``dist``, ``pred``, the
+    queues and their heads and tails (:func:`search_loops`)."""
+    n = height * width
+    dist = np.full(n, np.inf)
+    pred = np.full(n, -9999, dtype=np.int32)
+    keys0, cells0 = np.empty(1024), np.empty(1024, dtype=np.int64)
+    keys1, cells1 = np.empty(1024), np.empty(1024, dtype=np.int64)
+    tie = np.empty(64, dtype=np.int64)
+    at = np.zeros(5, dtype=np.int64)
+    dist[source] = 0.0
+    keys0[0] = 0.0
+    cells0[0] = source
+    at[1] = 1
+    return dist, pred, (keys0, cells0, keys1, cells1, tie), at
 
 
 def blocked_dijkstra_loops(
@@ -187,45 +243,10 @@ def blocked_dijkstra_loops(
     """:func:`grid_dijkstra_loops` over the cells whose count in ``blocked`` (the memory's
     grid padded by ``pad``, :attr:`~wolfnav.sensing.memory.OccupancyMemory.padded_blocked`)
     is at most 0, and the source: the cost-to-go's field, read straight off the memory."""
-    n = height * width
-    dist = np.full(n, np.inf)
-    pred = np.full(n, -9999, dtype=np.int32)
-    keys0 = np.empty(1024)
-    cells0 = np.empty(1024, dtype=np.int64)
-    keys1 = np.empty(1024)
-    cells1 = np.empty(1024, dtype=np.int64)
-    tie = np.empty(64, dtype=np.int64)
-    at = np.zeros(5, dtype=np.int64)
-    dist[source] = 0.0
-    keys0[0] = 0.0
-    cells0[0] = source
-    at[1] = 1
-    while _settle(
-        blocked,
-        pad,
-        height,
-        width,
-        source,
-        weights,
-        dist,
-        pred,
-        keys0,
-        cells0,
-        keys1,
-        cells1,
-        tie,
-        at,
-    ):
-        m = at[4]
-        if m > tie.shape[0]:
-            tie = np.empty(2 * m, dtype=np.int64)
-        keys0, cells0, at[0], at[1] = _room(keys0, cells0, at[0], at[1], 4 * m)
-        keys1, cells1, at[2], at[3] = _room(keys1, cells1, at[2], at[3], 4 * m)
+    dist, pred, queues, at = start_search(height, width, source)
+    grid = (blocked, pad, height, width, source, weights)
+    _search(grid, dist, pred, queues, at, -1)
     return dist, pred
-
-
-BLOCKED_DIJKSTRA = kernel(blocked_dijkstra_loops)
-_blocked_dijkstra = BLOCKED_DIJKSTRA if BLOCKED_DIJKSTRA is not None else blocked_dijkstra_loops
 
 
 def grid_dijkstra_loops(
@@ -255,10 +276,8 @@ def grid_dijkstra_loops(
         dist[source] = 0.0
         return dist, np.full(height * width, -9999, dtype=np.int32)
     blocked = np.ones((height + 2, width + 2), dtype=np.int32)
-    for v in range(height * width):
-        if free[v]:
-            blocked[v // width + 1, v % width + 1] = 0
-    return _blocked_dijkstra(blocked, 1, height, width, source, weights)
+    blocked[1:-1, 1:-1] = ~free.reshape(height, width)
+    return blocked_dijkstra_loops(blocked, 1, height, width, source, weights)
 
 
-GRID_DIJKSTRA = kernel(grid_dijkstra_loops)
+GRID_DIJKSTRA = None if SEARCH is None else grid_dijkstra_loops

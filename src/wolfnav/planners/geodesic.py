@@ -37,7 +37,7 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
-from wolfnav.planners.field_kernel import BLOCKED_DIJKSTRA, CHAIN_BROKEN, GRID_DIJKSTRA
+from wolfnav.planners.field_kernel import CHAIN_BROKEN, GRID_DIJKSTRA, SEARCH, start_search
 from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
 _NEIGHBOURS = (
@@ -148,6 +148,27 @@ class GridGraph:
         return dist, pred
 
 
+class _Search:
+    """The cost-to-go's whole-grid Dijkstra from ``source`` over ``memory`` as it is now, run
+    on demand (:func:`~wolfnav.planners.field_kernel.search_loops`): :meth:`settle` pops
+    cells, in the order of one whole run, until the one asked for is final. It searches a
+    copy of the memory's grid (the memory changes, the field must not)."""
+
+    def __init__(self, memory: OccupancyMemory, source: int) -> None:
+        blocked, pad = memory.padded_blocked
+        self._grid = (blocked.copy(), pad, memory.height, memory.width, source, _WEIGHTS)
+        self.dist, self.pred, self._queues, self._at = start_search(
+            memory.height, memory.width, source
+        )
+        self.done = False
+
+    def settle(self, cell: int) -> None:
+        """Search on until ``cell`` is settled, or to the end (``cell = -1``)."""
+        self._queues, self.done = SEARCH(
+            self._grid, self.dist, self.pred, self._queues, self._at, cell
+        )
+
+
 class CostToGo:
     """Cost-to-go field on an :class:`OccupancyMemory`, with carrot lookup (module docstring).
 
@@ -166,8 +187,9 @@ class CostToGo:
         self.lookahead_cells = max(2, math.ceil(lookahead / memory.cell))
         self.repair_after_freed = repair_after_freed
         self.incremental = memory.aligned
-        self.dist: np.ndarray | None = None
-        self.pred: np.ndarray | None = None
+        self._dist: np.ndarray | None = None
+        self._pred: np.ndarray | None = None
+        self._search: _Search | None = None
         self._goal_cell = -1
         self._on_path = np.zeros(memory.height * memory.width, dtype=bool)
         self._freed = 0
@@ -185,15 +207,36 @@ class CostToGo:
         free.ravel()[goal_cell] = True
         return free
 
+    @property
+    def dist(self) -> np.ndarray | None:
+        """Cost-to-go of every cell (``inf`` where unreachable), or None before the first
+        recompute."""
+        self._settle(-1)
+        return self._dist
+
+    @property
+    def pred(self) -> np.ndarray | None:
+        """The next cell towards the goal from every cell (-9999 where none)."""
+        self._settle(-1)
+        return self._pred
+
+    def _settle(self, cell: int) -> None:
+        """Run the pending search until ``cell`` is settled (``-1``: to the end)."""
+        if self._search is not None and not self._search.done:
+            self._search.settle(cell)
+
     def _recompute(self, goal_cell: int) -> None:
-        mem = self.memory
-        if BLOCKED_DIJKSTRA is not None:  # the same search, reading the memory's counts
-            blocked, pad = mem.padded_blocked
-            self.dist, self.pred = BLOCKED_DIJKSTRA(
-                blocked, pad, mem.height, mem.width, goal_cell, _WEIGHTS
-            )
+        """A new field: on a shape world, searched only as far as the cells it is asked about
+        (the robot's, then its path's) need, which gives their values as a whole search
+        would; an incremental field is searched to the end (its repairs need all of it)."""
+        if SEARCH is not None:
+            self._search = _Search(self.memory, goal_cell)
+            self._dist, self._pred = self._search.dist, self._search.pred
+            if self.incremental:
+                self._settle(-1)
         else:
-            self.dist, self.pred = self.graph.distances(self._free(goal_cell), goal_cell)
+            self._search = None
+            self._dist, self._pred = self.graph.distances(self._free(goal_cell), goal_cell)
         self._goal_cell = goal_cell
         self._on_path[:] = False
         self._freed = 0
@@ -297,7 +340,7 @@ class CostToGo:
 
     def _chain(self, start: int, limit: int) -> list[int]:
         chain = [start]
-        pred = self.pred
+        pred = self._pred  # a settled cell's predecessors are settled
         node = start
         item = pred.item
         for _ in range(limit):
@@ -322,7 +365,8 @@ class CostToGo:
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest reachable cell around it when it is blocked."""
         cell = self._flat(position)
-        if math.isfinite(self.dist[cell]):
+        self._settle(cell)  # a cell the search cannot reach runs it to the end
+        if math.isfinite(self._dist[cell]):
             return cell
         mem = self.memory
         row, col = divmod(cell, mem.width)
@@ -339,7 +383,7 @@ class CostToGo:
 
     def _refresh(self, goal_cell: int) -> None:
         """Bring the field up to date with the memory: repaired or recomputed."""
-        if self.incremental and self._pending and self.dist is not None:
+        if self.incremental and self._pending and self._dist is not None:
             if goal_cell == self._goal_cell and self._freed < self.repair_after_freed:
                 self._repair(goal_cell)
                 return
@@ -372,7 +416,7 @@ class CostToGo:
             return goal, 0.0
         goal_cell = self._flat(goal)
         stale = (
-            self.dist is None
+            self._dist is None
             or goal_cell != self._goal_cell
             or (new_blocked.size and self._on_path[new_blocked].any())
             or self._freed >= self.repair_after_freed
@@ -400,4 +444,4 @@ class CostToGo:
             centres[-1] = goal
         visible = mem.segments_clear(position, centres)
         k = int(np.flatnonzero(visible)[-1]) if visible.any() else 0
-        return centres[k], float(self.dist[chain_arr[k]])
+        return centres[k], float(self._dist[chain_arr[k]])
