@@ -8,32 +8,42 @@ import numpy as np
 import pytest
 
 import wolfnav as wn
-from wolfnav.optim import gwo
+from wolfnav.optim import gwo, pso, wdo
 from wolfnav.planners import cost_kernel, swarm, swarm_kernel
 
 pytestmark = pytest.mark.skipif(
     swarm_kernel.GWO_EQ5 is None or cost_kernel.EQ5_FUSED is None,
     reason="the fused loop runs only with Numba and this machine's NumPy checked",
 )
-LOOPS = [pytest.param(swarm_kernel.gwo_eq5_loops, id="python-loops")]
-LOOPS.append(pytest.param(swarm_kernel.GWO_EQ5, id="compiled"))
+# (planner, optimizer class, the planner module's name of the loop, its two forms)
+OPTIMIZERS = [
+    ("gwo", gwo.GWO, "GWO_EQ5", swarm_kernel.gwo_eq5_loops, swarm_kernel.GWO_EQ5),
+    ("pso", pso.PSO, "PSO_EQ5", swarm_kernel.pso_eq5_loops, swarm_kernel.PSO_EQ5),
+    ("wdo", wdo.WDO, "WDO_EQ5", swarm_kernel.wdo_eq5_loops, swarm_kernel.WDO_EQ5),
+]
+CASES = [
+    pytest.param(planner, cls, name, loop, id=f"{planner}-{form}")
+    for planner, cls, name, plain, compiled in OPTIMIZERS
+    for form, loop in (("python-loops", plain), ("compiled", compiled))
+]
+SCENARIOS = [
+    ("paper-map4-trap", {}),
+    ("paper-dynamic-obstacles", {}),
+    ("paper-map5-maze", {"decide_speed": True, "n_agents": 7}),
+]
 
 
-@pytest.mark.parametrize("loop", LOOPS)
-@pytest.mark.parametrize(
-    ("planner", "scenario", "params"),
-    [
-        ("mgwo", "paper-map4-trap", {}),
-        ("gwo", "paper-dynamic-obstacles", {}),
-        ("mgwo-w", "paper-map5-maze", {"decide_speed": True, "n_agents": 7}),
-    ],
-)
-def test_fused_iterations_equal_gwo(monkeypatch, loop, planner, scenario, params):
-    minimize = gwo.GWO._minimize
+@pytest.mark.parametrize(("planner", "cls", "name", "loop"), CASES)
+@pytest.mark.parametrize(("scenario", "params"), SCENARIOS)
+def test_fused_iterations_equal_the_optimizer(
+    monkeypatch, planner, cls, name, loop, scenario, params
+):
+    minimize = cls._minimize
+    hook = f"{planner}_iterations"
     runs = []
 
     def twice(self, f, lo, hi, n, T, rng, x0):
-        if not hasattr(f, "gwo_iterations"):  # a step the fused cost does not take
+        if not hasattr(f, hook):  # a step the fused cost does not take
             return minimize(self, f, lo, hi, n, T, rng, x0)
         plain = copy.deepcopy(rng)
         fused = minimize(self, f, lo, hi, n, T, rng, x0)
@@ -44,9 +54,11 @@ def test_fused_iterations_equal_gwo(monkeypatch, loop, planner, scenario, params
         runs.append(fused.fun)
         return fused
 
-    monkeypatch.setattr(swarm, "GWO_EQ5", loop)
-    monkeypatch.setattr(gwo.GWO, "_minimize", twice)
-    steps = 40 if loop is swarm_kernel.gwo_eq5_loops else 250
+    monkeypatch.setattr(swarm, name, loop)
+    monkeypatch.setattr(cls, "_minimize", twice)
+    steps = 40 if loop.__class__.__name__ == "function" else 250
+    if planner == "gwo" and scenario == "paper-map5-maze":
+        planner = "mgwo-w"  # the adaptive weights and the cosine schedule
     wn.simulate(scenario, planner, seed=3, max_steps=steps, oracle=False, **params)
     assert len(runs) >= 0.8 * steps and np.isfinite(runs).any()
 

@@ -175,23 +175,36 @@ class PSO(Optimizer):
         G = P[g].copy()
         GG = tile(G, n)
         gf = float(pc[g])
-        w = (self.w_start + (self.w_end - self.w_start) * (np.arange(T) / max(T - 1, 1))).tolist()
-        hist: list[float] = []
+        weights = self.w_start + (self.w_end - self.w_start) * (np.arange(T) / max(T - 1, 1))
+        w = weights.tolist()
+        hist = np.empty(T)
         move, best = _kernels()
+        # A cost function may carry a compiled run of these iterations with itself inlined
+        # (``pso_iterations``, e.g. the swarm planner's eq (5)); None when it cannot.
+        iterate = getattr(f, "pso_iterations", None) if SWARM_MOVE is not None else None
         for t0, mc, R in blocks:
             R = R.reshape(mc, 2, n, d)
             R[:, 0] *= self.c1
             R[:, 1] *= self.c2
-            for R1, R2, wt in zip(R[:, 0], R[:, 1], w[t0 : t0 + mc], strict=True):
-                move(X, V, P, GG, R1, R2, 1.0, 1.0, wt, VMIN, VMAX, LO, HI)
+            if iterate is not None:
+                span = slice(t0, t0 + mc)
+                done = iterate(
+                    R, weights[span], X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist[span], gf
+                )
+                if done is not None:
+                    gf = done
+                    continue
+                iterate = None
+            for t, (R1, R2) in enumerate(zip(R[:, 0], R[:, 1], strict=True), t0):
+                move(X, V, P, GG, R1, R2, 1.0, 1.0, w[t], VMIN, VMAX, LO, HI)
                 g = best(evaluate(f, X, n, copy=False), pc, P, X)
                 if pc[g] < gf:
                     gf = float(pc[g])
                     G = P[g].copy()
                     GG[:] = G
-                hist.append(gf)
+                hist[t] = gf
         return OptimizeResult(
-            x=G, fun=gf, nit=T, n_evals=n * (T + 1), history=np.array(hist), algorithm=self.name
+            x=G, fun=gf, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
         )
 
 

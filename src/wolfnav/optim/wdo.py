@@ -143,10 +143,23 @@ class WDO(Optimizer):
         K_cor = self.c / r  # coefficient of the Coriolis term per rank
         keep = 1.0 - self.alpha
         g = self.g
-        hist: list[float] = []
+        hist = np.empty(T)
         move = WIND_MOVE if WIND_MOVE is not None else wind_move
-        for _, mc, R in blocks:
+        # A cost function may carry a compiled run of these iterations with itself inlined
+        # (``wdo_iterations``, e.g. the swarm planner's eq (5)); None when it cannot.
+        iterate = getattr(f, "wdo_iterations", None) if WIND_MOVE is not None else None
+        coefficients = (K_pull, K_cor, keep, g, vm)
+        for t0, mc, R in blocks:
             perms = R.reshape(mc, n, d).argsort(axis=2)
+            if iterate is not None:
+                p = p.copy()  # the loop overwrites the pressures
+                done = iterate(
+                    perms, U, V, UB, p, coefficients, half, mid, LO, HI, xb, hist[t0:], fb
+                )
+                if done is not None:
+                    fb = done
+                    continue
+                iterate = None
             for j in range(mc):
                 X = np.empty((n, d))
                 move(U, V, UB, p, perms[j], K_pull, K_cor, keep, g, vm, half, mid, LO, HI, X)
@@ -156,7 +169,7 @@ class WDO(Optimizer):
                     fb = float(p[b])
                     UB[:] = U[b]
                     xb = X[b].copy()
-                hist.append(fb)
+                hist[t0 + j] = fb
         return OptimizeResult(
-            x=xb, fun=fb, nit=T, n_evals=n * (T + 1), history=np.array(hist), algorithm=self.name
+            x=xb, fun=fb, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
         )

@@ -53,7 +53,7 @@ from wolfnav.planners.sensed import (
     memory_for,
     segment_min_distances,
 )
-from wolfnav.planners.swarm_kernel import GWO_EQ5
+from wolfnav.planners.swarm_kernel import GWO_EQ5, PSO_EQ5, WDO_EQ5
 
 INFEASIBLE = 1.0e3
 # The fused eq (5) kernel, taken from cost_kernel at its first use (or set to None).
@@ -292,8 +292,50 @@ class SwarmPlanner(Planner):
                     H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best, cost_args, np.empty(n)
                 )
 
-            if fused is not None and GWO_EQ5 is not None:
-                fused_cost.gwo_iterations = gwo_iterations
+            def pso_iterations(R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf):
+                """PSO's updates with this cost inlined, or None (as gwo_iterations)."""
+                n = X.shape[0]
+                if n < 2 or n > FUSED_MAX_PACK:
+                    return None
+                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
+                return PSO_EQ5(
+                    R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf, cost_args, np.empty(n)
+                )
+
+            def wdo_iterations(perms, U, V, UB, p, coefficients, half, mid, LO, HI, xb, hist, fb):
+                """WDO's updates with this cost inlined, or None (as gwo_iterations)."""
+                n = U.shape[0]
+                if n < 2 or n > FUSED_MAX_PACK:
+                    return None
+                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
+                scratch = np.empty(U.shape)
+                return WDO_EQ5(
+                    perms,
+                    U,
+                    V,
+                    UB,
+                    p,
+                    coefficients,
+                    half,
+                    mid,
+                    LO,
+                    HI,
+                    xb,
+                    hist,
+                    fb,
+                    cost_args,
+                    scratch,
+                )
+
+            if fused is not None:
+                loops = (
+                    ("gwo_iterations", GWO_EQ5, gwo_iterations),
+                    ("pso_iterations", PSO_EQ5, pso_iterations),
+                    ("wdo_iterations", WDO_EQ5, wdo_iterations),
+                )
+                for name, loop, iterations in loops:
+                    if loop is not None:
+                        setattr(fused_cost, name, iterations)
 
             def compiled_cost(x: np.ndarray) -> np.ndarray:
                 dirs, proj = buffers(x.shape[0])
