@@ -30,13 +30,15 @@ def test_wrap_kernel_equals_numpy(kernel):
     special += [np.nextafter(math.pi, 4), np.nextafter(-math.pi, -4), 1e300, -1e300, 5e-324]
     special += [math.inf, -math.inf, math.nan]
     a = np.concatenate([special, rng.uniform(-40, 40, 2000), rng.normal(0, 1e6, 200)])
-    out = np.empty_like(a)
-    kernel(a, out)
-    want = numpy_wrap(a)
-    assert np.array_equal(np.isnan(out), np.isnan(want))
-    ok = ~np.isnan(want)
-    assert out[ok].tobytes() == want[ok].tobytes()
-    assert ((out[ok] > -math.pi) & (out[ok] <= math.pi)).all()
+    for offset, shift in ((0.0, False), (-0.0, True), (0.0, True), (2.5, True), (-7.0, True)):
+        out = np.empty_like(a)
+        kernel(a, offset, shift, out)
+        with np.errstate(invalid="ignore"):
+            want = numpy_wrap(a + offset if shift else a)
+        assert np.array_equal(np.isnan(out), np.isnan(want))
+        ok = ~np.isnan(want)
+        assert out[ok].tobytes() == want[ok].tobytes()
+        assert ((out[ok] > -math.pi) & (out[ok] <= math.pi)).all()
 
 
 def test_wrap_angle_uses_the_kernel_on_vectors_only(monkeypatch):
@@ -45,3 +47,4 @@ def test_wrap_angle_uses_the_kernel_on_vectors_only(monkeypatch):
     monkeypatch.setattr(kinematics, "WRAP", None)
     v = np.linspace(-20, 20, 101)
     assert kinematics.wrap_angle(v).tobytes() == numpy_wrap(v).tobytes()
+    assert kinematics.wrap_shifted(v, -0.0).tobytes() == numpy_wrap(v + -0.0).tobytes()

@@ -1,6 +1,7 @@
 """Wrapping angles into (−π, π] as one compiled loop (see :mod:`wolfnav._jit`).
 
-:func:`wrap_loops` is the array branch of :func:`wolfnav.robot.kinematics.wrap_angle`,
+:func:`wrap_loops` is the array branch of :func:`wolfnav.robot.kinematics.wrap_angle`
+(of ``a + offset``: the lidar's beam angles are its relative angles plus the heading),
 operation for operation: ``fmod`` by the float ``2π`` (exact in every implementation),
 then one correction by ±2π, so it returns NumPy's result bit for bit. :data:`WRAP` is it
 compiled, or ``None`` without Numba.
@@ -18,10 +19,11 @@ _TWO_PI = 2.0 * math.pi
 _PI = math.pi
 
 
-def wrap_loops(a: np.ndarray, out: np.ndarray) -> None:
-    """Write ``a`` (n,) wrapped into (−π, π] to ``out`` (n,); non-finite angles give NaN."""
+def wrap_loops(a: np.ndarray, offset: float, shift: bool, out: np.ndarray) -> None:
+    """Write ``a`` (n,), plus ``offset`` if ``shift``, wrapped into (−π, π] to ``out`` (n,);
+    non-finite angles give NaN."""
     for i in range(a.shape[0]):
-        v = a[i]
+        v = a[i] + offset if shift else a[i]
         if not math.isfinite(v):  # fmod would give NaN, and so do we
             out[i] = np.nan
             continue

@@ -38,11 +38,21 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
         return _wrap_float(float(arr))
     if WRAP is not None and arr.ndim == 1:
         out = np.empty(arr.shape[0])
-        WRAP(arr, out)
+        WRAP(arr, 0.0, False, out)
         return out
     out = np.fmod(arr, _TWO_PI)
     np.subtract(out, _TWO_PI, out=out, where=out > math.pi)
     np.add(out, _TWO_PI, out=out, where=out <= -math.pi)
+    return out
+
+
+def wrap_shifted(a: NDArray[np.float64], offset: float) -> NDArray[np.float64]:
+    """``wrap_angle(a + offset)`` for a float64 vector ``a`` and a float ``offset``, in one
+    compiled loop when Numba is there (the lidar's beam angles, every control step)."""
+    if WRAP is None:
+        return wrap_angle(a + offset)
+    out = np.empty(a.shape[0])
+    WRAP(a, offset, True, out)
     return out
 
 

@@ -65,8 +65,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from wolfnav._jit import LAZY, resolve
 from wolfnav.errors import ParameterError
-from wolfnav.robot.kinematics import wrap_angle
+from wolfnav.robot.kinematics import wrap_shifted
 from wolfnav.sensing import ray_kernel
+from wolfnav.sensing.scan_kernel import HIT_POINTS, RANGES
 from wolfnav.world.maps.grid import OccupancyGrid
 
 __all__ = ["Lidar", "Scan", "cast_rays", "cast_rays_grid"]
@@ -254,28 +255,52 @@ def _circles_inverse(o: NDArray, dirs3: NDArray, circ: NDArray) -> NDArray | Non
 
 
 def _cast(
-    o: NDArray, dirs3: NDArray, max_range: float, circles: NDArray, segments: NDArray
+    o: NDArray,
+    dirs3: NDArray,
+    max_range: float,
+    circles: NDArray,
+    segments: NDArray,
+    hits: NDArray | None = None,
 ) -> NDArray[np.float64]:
-    """Ranges for the unit directions in rows 0-1 of ``dirs3`` (3, b); inputs validated."""
+    """Ranges for the unit directions in rows 0-1 of ``dirs3`` (3, b); inputs validated.
+    With ``hits`` (b,), also writes ``ranges < max_range`` there."""
     # The smallest inverse range that still means "nothing", chosen so 1/floor ≥ max_range.
     floor = 1.0 / max_range
     if 1.0 / floor < max_range:
         floor = math.nextafter(floor, 0.0)
-    inv_t = None
+    inv_t = _largest_inverse(o, dirs3, max_range, circles, segments)
+    if inv_t is None:  # in contact
+        ranges = np.zeros(dirs3.shape[1])
+    elif not isinstance(inv_t, np.ndarray):  # nothing in play
+        ranges = np.full(dirs3.shape[1], max_range)
+    elif RANGES is not None and hits is not None:
+        RANGES(inv_t, floor, max_range, hits)
+        return inv_t
+    else:
+        np.maximum(inv_t, floor, out=inv_t)
+        ranges = np.divide(1.0, inv_t, out=inv_t)
+        np.minimum(ranges, max_range, out=ranges)
+    if hits is not None:
+        np.less(ranges, max_range, out=hits)
+    return ranges
+
+
+def _largest_inverse(
+    o: NDArray, dirs3: NDArray, max_range: float, circles: NDArray, segments: NDArray
+) -> NDArray | float | None:
+    """The largest inverse range per beam over the obstacles (b,), a float when no obstacle
+    is in play, None when the origin is in contact with one."""
+    inv_t: NDArray | float | None = None
     if segments.shape[0]:
         inv_t = _segments_inverse(o, dirs3[:2], max_range, _CONTACT_TOL * max_range, segments)
         if inv_t is None:
-            return np.zeros(dirs3.shape[1])
+            return None
     if circles.shape[0]:
         got = _circles_inverse(o, dirs3, circles)
         if got is None:
-            return np.zeros(dirs3.shape[1])
+            return None
         inv_t = got if inv_t is None else np.maximum(inv_t, got, out=got)
-    if inv_t is None or not isinstance(inv_t, np.ndarray):
-        return np.full(dirs3.shape[1], max_range)
-    np.maximum(inv_t, floor, out=inv_t)
-    ranges = np.divide(1.0, inv_t, out=inv_t)
-    return np.minimum(ranges, max_range, out=ranges)
+    return 0.0 if inv_t is None else inv_t
 
 
 def _directions(angles: NDArray) -> NDArray[np.float64]:
@@ -468,6 +493,12 @@ class Scan:
 
     @cached_property
     def _points(self) -> NDArray[np.float64]:
+        if HIT_POINTS is not None:
+            out = np.empty((self.ranges.shape[0], 2))
+            n = HIT_POINTS(self.origin, self.ranges, self.hits, self.directions, out)
+            out = out[:n]
+            out.setflags(write=False)
+            return out
         cos, sin = self.directions
         rng = self.ranges[self.hits]
         out = np.empty((rng.shape[0], 2))
@@ -593,13 +624,14 @@ class Lidar:
         noisy = self._noise_std > 0.0
         if noisy and not isinstance(rng, np.random.Generator):
             raise ParameterError("a numpy Generator rng is required when noise_std > 0")
-        angles = wrap_angle(self._relative + pose[2])
+        angles = wrap_shifted(self._relative, float(pose[2]))
         origin = pose[:2].copy()
         dirs = _directions(angles)
-        ranges = _cast(origin, dirs, self._range, circles, segments)
+        hits = np.empty(self._beams, dtype=bool)
+        ranges = _cast(origin, dirs, self._range, circles, segments, hits)
         if grid is not None:
             np.minimum(ranges, _cast_grid(origin, dirs[:2], self._range, grid), out=ranges)
-        hits = ranges < self._range
+            np.less(ranges, self._range, out=hits)
         if noisy:
             noise = rng.normal(0.0, self._noise_std, size=self._beams)
             noise += ranges
