@@ -135,3 +135,26 @@ def test_near_points_kernel_equals_numpy(monkeypatch, kernel, aligned):
         assert got.shape == want.shape and got.tobytes() == want.tobytes()
         sizes.append(want.shape[0])
     assert min(sizes) == 0 and max(sizes) > 20
+
+
+@pytest.mark.parametrize("kernel", twins(memory_kernel.stamp_loops, memory_kernel.STAMP))
+@pytest.mark.parametrize("aligned", [False, True])
+def test_stamp_kernel_equals_numpy(monkeypatch, kernel, aligned):
+    """Stamping cells in and out (overlapping stamps, cells on the border whose stamps
+    spill into the padding) leaves the counts and the newly blocked cells as NumPy does."""
+    rng = np.random.default_rng(13)
+    twins_ = [_random_memory(np.random.default_rng(1), aligned) for _ in range(2)]
+    fresh_total = 0
+    for _ in range(40):
+        mem_cells = twins_[0].height * twins_[0].width
+        flat = np.unique(rng.integers(0, mem_cells, int(rng.integers(1, 12))))
+        flat[0] = rng.choice([0, mem_cells - 1, flat[0]])
+        sign = int(rng.choice([1, 1, -1]))
+        for mem, stamp in zip(twins_, (kernel, None), strict=True):
+            monkeypatch.setattr(memory, "STAMP", stamp)
+            mem._stamp_cells(np.unique(flat), sign)
+        got, want = (mem.take_changes()[0] for mem in twins_)
+        assert got.dtype == want.dtype and np.array_equal(got, want)
+        assert np.array_equal(twins_[0]._blocked, twins_[1]._blocked)
+        fresh_total += want.size
+    assert fresh_total > 50

@@ -26,7 +26,7 @@ import numpy as np
 
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan
-from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS
+from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS, STAMP
 from wolfnav.sensing.segment_kernel import FIRST_BLOCKED, FIRST_BLOCKED_SAMPLED
 
 # The largest memory grid, as large as the largest map the readers accept (2^25 cells, e.g.
@@ -356,6 +356,14 @@ class OccupancyMemory:
 
     def _stamp_cells(self, flat: np.ndarray, sign: int) -> None:
         self.stamps += 1
+        if STAMP is not None:
+            fresh = np.empty(flat.shape[0] * self._stamp.shape[0], dtype=np.intp)
+            m = STAMP(
+                flat, self.width, self.height, self._pad, self._stamp, self._blocked, sign, fresh
+            )
+            if m:
+                self.newly_blocked.append(fresh[:m])
+            return
         padded_width = self.width + 2 * self._pad
         row, col = np.divmod(flat, self.width)
         centre = (row + self._pad) * padded_width + (col + self._pad)

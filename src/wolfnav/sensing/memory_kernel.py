@@ -4,8 +4,9 @@
 hit cells are known, operation for operation: the samples one cell apart along every beam,
 the free evidence they add, the grazing test before a beam clears a remembered point, the
 occupied evidence of the hits and their exact points, and the cells that became occupied or
-free. :data:`FOLD_SCAN` is it compiled, or ``None`` without Numba. The inflation stamps of
-those cells stay in NumPy (a few steps in ten have any).
+free. :data:`FOLD_SCAN` is it compiled, or ``None`` without Numba. :func:`stamp_loops`
+stamps those cells into (or out of) the inflated grid of blocking counts
+(:meth:`~wolfnav.sensing.memory.OccupancyMemory._stamp_cells`), :data:`STAMP` compiled.
 
 :func:`hit_cells_loops` is :meth:`~wolfnav.sensing.memory.OccupancyMemory.hit_cells` (the
 cells of a scan's hits, nudged across lattice lines on an aligned memory), and
@@ -242,3 +243,45 @@ def near_points_loops(
 
 
 NEAR_POINTS = kernel(near_points_loops)
+
+
+def stamp_loops(
+    flat: np.ndarray,
+    width: int,
+    height: int,
+    pad: int,
+    stamp: np.ndarray,
+    blocked: np.ndarray,
+    sign: int,
+    fresh: np.ndarray,
+) -> int:
+    """Add ``sign`` (+1 or -1) to the blocking count of every cell within the inflation
+    ``stamp`` (offsets in the padded grid) of each cell ``flat`` (row-major); with +1, write
+    the grid cells (row-major, sorted, no repeats) whose count was 0 before to ``fresh``
+    (room for ``len(flat) * len(stamp)``) and return how many."""
+    grid = blocked.reshape(blocked.size)
+    padded_width = width + 2 * pad
+    found = np.empty(flat.shape[0] * stamp.shape[0], dtype=np.intp)
+    n = 0
+    for sweep in range(2):  # the counts before any change are tested, then changed
+        for i in range(flat.shape[0]):
+            row = flat[i] // width
+            centre = (row + pad) * padded_width + (flat[i] - row * width + pad)
+            for s in range(stamp.shape[0]):
+                idx = centre + stamp[s]
+                if sweep == 1:
+                    grid[idx] += sign
+                elif sign > 0 and grid[idx] == 0:
+                    found[n] = idx
+                    n += 1
+    m = 0
+    for idx in np.unique(found[:n]):
+        prow = idx // padded_width - pad
+        pcol = idx - (idx // padded_width) * padded_width - pad
+        if 0 <= prow < height and 0 <= pcol < width:
+            fresh[m] = prow * width + pcol
+            m += 1
+    return m
+
+
+STAMP = kernel(stamp_loops)

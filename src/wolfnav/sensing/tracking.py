@@ -62,7 +62,7 @@ class MotionTracker:
 
     def update(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
         """Classify the hits of ``scan`` (before it is folded into ``memory``)."""
-        if TRACK is not None and scan.hits.any():
+        if TRACK is not None and scan.points().shape[0]:
             return self._update_compiled(scan, memory, time)
         static = scan.hits.copy()
         beams, labels = cluster_hits(scan, self.gap)
@@ -117,7 +117,7 @@ class MotionTracker:
         h = points.shape[0]
         row, col, void = memory.scan_hit_cells(scan)
         dt = -1.0 if self._time is None else time - self._time
-        join = scan.full_circle and math.dist(points[0], points[-1]) <= self.gap
+        join = scan.full_circle and math.dist(points[0].tolist(), points[-1].tolist()) <= self.gap
         static = np.empty(scan.hits.shape[0], dtype=bool)
         labels = np.empty(h, dtype=np.intp)
         centroids = np.empty((h, 2))
