@@ -19,6 +19,7 @@ pytestmark = pytest.mark.skipif(
 OPTIMIZERS = [
     ("gwo", gwo.GWO, "GWO_EQ5", swarm_kernel.gwo_eq5_loops, swarm_kernel.GWO_EQ5),
     ("pso", pso.PSO, "PSO_EQ5", swarm_kernel.pso_eq5_loops, swarm_kernel.PSO_EQ5),
+    ("apso", pso.APSO, "APSO_EQ5", swarm_kernel.apso_eq5_loops, swarm_kernel.APSO_EQ5),
     ("wdo", wdo.WDO, "WDO_EQ5", swarm_kernel.wdo_eq5_loops, swarm_kernel.WDO_EQ5),
 ]
 CASES = [
@@ -76,3 +77,20 @@ def test_a_pack_the_fused_cost_does_not_take_falls_back(monkeypatch):
     big = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False, n_agents=200)
     small = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False)
     assert big.metrics.steps == small.metrics.steps == 5 and set(calls) == {10}
+
+
+@pytest.mark.parametrize("d", [1, 2])
+def test_evolutionary_factor_and_state_are_apsos(d):
+    """APSO's factor (NumPy's pairwise row sums, every pack size up to 128) and fuzzy state
+    as the compiled loop computes them."""
+    rng = np.random.default_rng(d)
+    for n in [*range(2, 40), 64, 100, 127, 128]:
+        X = rng.normal(0.0, rng.choice([1e-3, 1.0, 1e3]), (n, d))
+        g = int(rng.integers(n))
+        want = pso.evolutionary_factor(X, g)
+        assert swarm_kernel._evolutionary_factor(X, g) == want
+        for previous in (1, 2, 3, 4):
+            assert swarm_kernel._classify(want, previous) == pso.classify_state(want, previous)
+    for f in np.linspace(0.0, 1.0, 1001):
+        for previous in (1, 2, 3, 4):
+            assert swarm_kernel._classify(f, previous) == pso.classify_state(f, previous)

@@ -376,13 +376,33 @@ class APSO(Optimizer):
         state = EXPLORATION
         dlo = self.delta_min
         dspan = self.delta_max - self.delta_min
-        sigma = (self.sigma_max - (self.sigma_max - self.sigma_min) * (np.arange(T) / T)).tolist()
-        hist: list[float] = []
+        widths = self.sigma_max - (self.sigma_max - self.sigma_min) * (np.arange(T) / T)
+        sigma = widths.tolist()
+        hist = np.empty(T)
         move, best = _kernels()
+        # A cost function may carry a compiled run of these iterations with itself inlined
+        # (``apso_iterations``, e.g. the swarm planner's eq (5)); None when it cannot.
+        iterate = getattr(f, "apso_iterations", None) if SWARM_MOVE is not None else None
         for t0, mc, R in blocks:
             R = R.reshape(mc, per_iter)
             R1 = R[:, :nd].reshape(mc, n, d)
             R2 = R[:, nd : 2 * nd].reshape(mc, n, d)
+            if iterate is not None:
+                done = iterate(
+                    R,
+                    R1,
+                    R2,
+                    widths[t0 : t0 + mc],
+                    (dlo, dspan),
+                    (lo, hi, hi - lo),
+                    (X, V, P, GG, G, pc, c, VMIN, VMAX, LO, HI),
+                    hist[t0:],
+                    (gf, g, state, c1, c2),
+                )
+                if done is not None:
+                    gf, g, state, c1, c2 = done
+                    continue
+                iterate = None
             extra = R[:, 2 * nd :].tolist()
             for j in range(mc):
                 u_d1, u_d2, u_k, u_b1, u_b2 = extra[j]
@@ -423,7 +443,7 @@ class APSO(Optimizer):
                     gf = float(pc[g])
                     G = P[g].copy()
                     GG[:] = G
-                hist.append(gf)
+                hist[t0 + j] = gf
         return OptimizeResult(
-            x=G, fun=gf, nit=T, n_evals=n * (T + 1), history=np.array(hist), algorithm=self.name
+            x=G, fun=gf, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
         )

@@ -53,7 +53,7 @@ from wolfnav.planners.sensed import (
     memory_for,
     segment_min_distances,
 )
-from wolfnav.planners.swarm_kernel import GWO_EQ5, PSO_EQ5, WDO_EQ5
+from wolfnav.planners.swarm_kernel import APSO_EQ5, GWO_EQ5, PSO_EQ5, WDO_EQ5
 
 INFEASIBLE = 1.0e3
 # The fused eq (5) kernel, taken from cost_kernel at its first use (or set to None).
@@ -302,6 +302,15 @@ class SwarmPlanner(Planner):
                     R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf, cost_args, np.empty(n)
                 )
 
+            def apso_iterations(R, R1, R2, sigma, rates, box, arrays, hist, carried):
+                """APSO's updates with this cost inlined, or None (as gwo_iterations; and
+                for more than two dimensions, whose distances NumPy sums otherwise)."""
+                n, d = arrays[0].shape
+                if n < 2 or n > FUSED_MAX_PACK or d > 2:
+                    return None
+                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
+                return APSO_EQ5(R, R1, R2, sigma, rates, box, arrays, hist, carried, cost_args)
+
             def wdo_iterations(perms, U, V, UB, p, coefficients, half, mid, LO, HI, xb, hist, fb):
                 """WDO's updates with this cost inlined, or None (as gwo_iterations)."""
                 n = U.shape[0]
@@ -331,6 +340,7 @@ class SwarmPlanner(Planner):
                 loops = (
                     ("gwo_iterations", GWO_EQ5, gwo_iterations),
                     ("pso_iterations", PSO_EQ5, pso_iterations),
+                    ("apso_iterations", APSO_EQ5, apso_iterations),
                     ("wdo_iterations", WDO_EQ5, wdo_iterations),
                 )
                 for name, loop, iterations in loops:

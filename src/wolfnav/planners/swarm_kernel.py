@@ -4,17 +4,22 @@
 (compiled branch) with the planner's fused eq (5) cost inlined: the ``(r1 − ½)·D`` slabs,
 the leader combination (the ``(3, 6) @ (6, n·d)`` product, as BLAS's FMA chains compute it),
 the clip to the box, the pack's costs and the leader merge, operation for operation.
-:func:`pso_eq5_loops` and :func:`wdo_eq5_loops` are the loops of
-:meth:`wolfnav.optim.pso.PSO._minimize` and :meth:`wolfnav.optim.wdo.WDO._minimize` the same
-way. The pieces are :mod:`wolfnav.optim.gwo_kernel`'s, :mod:`wolfnav.optim.pso_kernel`'s and
+:func:`pso_eq5_loops`, :func:`apso_eq5_loops` and :func:`wdo_eq5_loops` are the loops of
+:meth:`wolfnav.optim.pso.PSO._minimize`, ``APSO._minimize`` and
+:meth:`wolfnav.optim.wdo.WDO._minimize` the same way (APSO's evolutionary factor with
+NumPy's pairwise row sums, its fuzzy state and Box–Muller draw in the C library's
+``exp``/``log``/``cos``, as Python's ``math`` calls them). The pieces are
+:mod:`wolfnav.optim.gwo_kernel`'s, :mod:`wolfnav.optim.pso_kernel`'s and
 :func:`wolfnav.planners.cost_kernel.eq5_fused_loops`, so each loop gives its optimiser's
 answer bit for bit; they are used only where the fused cost is (its checks of this machine's
 NumPy and BLAS passed). One call replaces the optimiser's fifty to a hundred NumPy and
-kernel calls per control step. :data:`GWO_EQ5`, :data:`PSO_EQ5` and :data:`WDO_EQ5` are
-them compiled, or ``None`` without Numba.
+kernel calls per control step. :data:`GWO_EQ5`, :data:`PSO_EQ5`, :data:`APSO_EQ5` and
+:data:`WDO_EQ5` are them compiled, or ``None`` without Numba.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -27,6 +32,7 @@ from wolfnav.optim.gwo_kernel import (
     merge_leaders_loops,
     pack_moves_loops,
 )
+from wolfnav.optim.pso import apso_inertia, state_memberships
 from wolfnav.optim.pso_kernel import (
     PERSONAL_BEST,
     SWARM_MOVE,
@@ -188,3 +194,183 @@ def wdo_eq5_loops(
 
 
 WDO_EQ5 = kernel(wdo_eq5_loops)
+
+
+def _pairwise_sum(a: np.ndarray, n: int) -> float:
+    """NumPy's pairwise sum of ``a[:n]`` for ``n <= 128`` (one block: 8 partial sums), as
+    a reduction along a contiguous axis computes it. (Longer rows split into blocks; the
+    loops take packs of at most 128, and stay free of recursion, which Numba's cache does
+    not take.)"""
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3, r4, r5, r6, r7 = a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]
+    i = 8
+    while i < n - n % 8:
+        r0 += a[i]
+        r1 += a[i + 1]
+        r2 += a[i + 2]
+        r3 += a[i + 3]
+        r4 += a[i + 4]
+        r5 += a[i + 5]
+        r6 += a[i + 6]
+        r7 += a[i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[i]
+        i += 1
+    return res
+
+
+_pairwise_sum = helper(_pairwise_sum)
+
+
+def _py_max(a: float, b: float) -> float:
+    """Python's ``max(a, b)``: ``b`` only when it is greater."""
+    return b if b > a else a
+
+
+def _py_min(a: float, b: float) -> float:
+    """Python's ``min(a, b)``: ``b`` only when it is smaller."""
+    return b if b < a else a
+
+
+_py_max = helper(_py_max)
+_py_min = helper(_py_min)
+
+
+def _evolutionary_factor(X: np.ndarray, g: int) -> float:
+    """:func:`wolfnav.optim.pso.evolutionary_factor` of a pack of one or two dimensions and
+    at most 128 agents."""
+    n = X.shape[0]
+    row = np.empty(n)
+    dm = np.empty(n)
+    for i in range(n):
+        for j in range(n):
+            if X.shape[1] == 1:
+                row[j] = abs(X[i, 0] - X[j, 0])
+            else:
+                dx = X[i, 0] - X[j, 0]
+                dy = X[i, 1] - X[j, 1]
+                row[j] = math.sqrt(dx * dx + dy * dy)
+        dm[i] = 0.0 + _pairwise_sum(row, n)
+    lo = dm[0]
+    hi = dm[0]
+    for i in range(1, n):
+        lo = _py_min(lo, dm[i])
+        hi = _py_max(hi, dm[i])
+    span = hi - lo
+    if not span > 0.0:
+        return 0.0
+    return _py_min(_py_max((dm[g] - lo) / span, 0.0), 1.0)
+
+
+_evolutionary_factor = helper(_evolutionary_factor, inline=False)
+
+
+def _classify(f: float, previous: int) -> int:
+    """:func:`wolfnav.optim.pso.classify_state`: the one state, else the previous one if it
+    is a candidate, else the larger membership (ties: the lower state)."""
+    mu = _memberships(f)
+    count = 0
+    only = previous
+    for s in range(4):
+        if mu[s] > 0.0:
+            count += 1
+            only = s + 1
+    if count == 1:
+        return only
+    if count == 0 or mu[previous - 1] > 0.0:
+        return previous
+    best = 0
+    for s in range(1, 4):
+        if mu[s] > mu[best]:
+            best = s
+    return best + 1
+
+
+_memberships = helper(state_memberships)
+_inertia = helper(apso_inertia)
+_classify = helper(_classify)
+
+
+def apso_eq5_loops(
+    R: np.ndarray,
+    R1: np.ndarray,
+    R2: np.ndarray,
+    sigma: np.ndarray,
+    rates: tuple,
+    box: tuple,
+    swarm: tuple,
+    hist: np.ndarray,
+    carried: tuple,
+    cost_args: tuple,
+) -> tuple:
+    """Run the ``R.shape[0]`` APSO updates of one block and return the carried state
+    ``(gf, g, state, c1, c2)``; ``hist[t]`` gets the best cost after update ``t``.
+
+    ``R`` (m, per update) holds the block's uniforms, ``R1``, ``R2`` their ``r1``, ``r2``
+    slabs (m, n, d), ``sigma`` the elitist-learning widths; ``rates`` = (delta_min, its
+    span), ``box`` = (lower, upper, their span) per dimension; ``swarm`` = (X, V, P, GG, G,
+    pc, c, VMIN, VMAX, LO, HI), APSO's arrays (``c`` the last costs, overwritten)."""
+    dlo, dspan = rates
+    los, his, span = box
+    X, V, P, GG, G, pc, c, VMIN, VMAX, LO, HI = swarm
+    gf, g, state, c1, c2 = carried
+    n, d = X.shape
+    nd = n * d
+    for t in range(R.shape[0]):
+        u_d1, u_d2, u_k = R[t, 2 * nd], R[t, 2 * nd + 1], R[t, 2 * nd + 2]
+        u_b1, u_b2 = R[t, 2 * nd + 3], R[t, 2 * nd + 4]
+        fe = _evolutionary_factor(X, g)
+        state = _classify(fe, state)
+        w = _inertia(fe)
+        d1 = dlo + dspan * u_d1
+        d2 = dlo + dspan * u_d2
+        if state == 1:
+            c1 += d1
+            c2 -= d2
+        elif state == 2:
+            c1 += 0.5 * d1
+            c2 -= 0.5 * d2
+        elif state == 3:
+            c1 += 0.5 * d1
+            c2 += 0.5 * d2
+        else:
+            c1 -= d1
+            c2 += d2
+        c1 = _py_min(_py_max(c1, 1.5), 2.5)
+        c2 = _py_min(_py_max(c2, 1.5), 2.5)
+        if c1 + c2 > 4.0:
+            scale = 4.0 / (c1 + c2)
+            c1 *= scale
+            c2 *= scale
+        _swarm_move(X, V, P, GG, R1[t], R2[t], c1, c2, w, VMIN, VMAX, LO, HI)
+        if state == 3:  # elitist learning, in the worst particle's slot
+            k = min(int(u_k * d), d - 1)
+            z = math.sqrt(-2.0 * math.log(1.0 - u_b1)) * math.cos(2.0 * math.pi * u_b2)
+            worst = 0
+            for i in range(n):
+                if c[i] > c[worst]:
+                    worst = i
+            for j in range(d):
+                X[worst, j] = G[j]
+            xk = G[k] + span[k] * sigma[t] * z
+            X[worst, k] = _py_min(_py_max(xk, los[k]), his[k])
+        _costs(X, cost_args, c)
+        g = _personal_best(c, pc, P, X)
+        if pc[g] < gf:
+            gf = pc[g]
+            for j in range(d):
+                G[j] = P[g, j]
+            for i in range(n):
+                for j in range(d):
+                    GG[i, j] = G[j]
+        hist[t] = gf
+    return gf, g, state, c1, c2
+
+
+APSO_EQ5 = kernel(apso_eq5_loops)
