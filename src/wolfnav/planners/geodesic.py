@@ -3,7 +3,8 @@
 The field holds, for every memory cell, the length of the shortest 8-connected path (no
 corner cutting) to the goal cell through unblocked cells, unseen space assumed free. It is
 computed with Dijkstra (SciPy's over the grid graph's edge list, or a compiled loop that
-returns SciPy's answer bit for bit, :mod:`wolfnav.planners.field_kernel`), and it is
+returns SciPy's answer bit for bit, :mod:`wolfnav.planners.field_kernel`, which searches only
+as far as the cells asked about need and goes on when asked for more), and it is
 *repaired lazily*: it is recomputed only when the memory change invalidates the path the
 robot is following (a newly blocked cell on it), when the goal moves to another cell, or
 when freed cells have accumulated. Obstacles that appear off the path cannot shorten it
