@@ -266,75 +266,54 @@ class SwarmPlanner(Planner):
             fused = resolve(EQ5_FUSED, cost_kernel, "EQ5_FUSED") if fits else None
             mscratch: dict[int, np.ndarray] = {}
 
-            def fused_buffers(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-                dirs, proj = buffers(n)
+            def fused_args(n: int) -> tuple[np.ndarray, ...] | None:
+                """The fused cost's arguments between a pack of ``n`` and its costs, or None
+                for a pack it does not take."""
+                if n < 2 or n > FUSED_MAX_PACK:
+                    return None
                 mproj = mscratch.get(n)
                 if mproj is None:
                     mproj = mscratch[n] = np.empty((n, m_t.shape[1]))
-                return dirs, proj, mproj
+                return (rel_t, r2, m_t, m2, frac, prm, *buffers(n), mproj)
 
             def fused_cost(x: np.ndarray) -> np.ndarray:
-                n = x.shape[0]
-                if n < 2 or n > FUSED_MAX_PACK:
+                args = fused_args(x.shape[0])
+                if args is None:
                     return compiled_cost(x)
-                out = np.empty(n)
-                fused(x, rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n), out)
+                out = np.empty(x.shape[0])
+                fused(x, *args, out)
                 return out
 
+            # GWO's, PSO's, APSO's and WDO's iterations with this cost inlined
+            # (:mod:`.swarm_kernel`); each returns None for a pack the fused cost does not
+            # take (and APSO's for more than two dimensions, whose distances NumPy sums
+            # otherwise), and the optimiser then runs its own loop.
             def gwo_iterations(H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best):
-                """GWO's updates with this cost inlined (:mod:`.swarm_kernel`), or None
-                for a pack the fused cost does not take."""
-                n = XX.shape[1]
-                if n < 2 or n > FUSED_MAX_PACK:
+                args = fused_args(XX.shape[1])
+                if args is None:
                     return None
-                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
-                return GWO_EQ5(
-                    H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best, cost_args, np.empty(n)
-                )
+                out = np.empty(XX.shape[1])
+                return GWO_EQ5(H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best, args, out)
 
             def pso_iterations(R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf):
-                """PSO's updates with this cost inlined, or None (as gwo_iterations)."""
-                n = X.shape[0]
-                if n < 2 or n > FUSED_MAX_PACK:
+                args = fused_args(X.shape[0])
+                if args is None:
                     return None
-                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
-                return PSO_EQ5(
-                    R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf, cost_args, np.empty(n)
-                )
+                out = np.empty(X.shape[0])
+                return PSO_EQ5(R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf, args, out)
 
             def apso_iterations(R, R1, R2, sigma, rates, box, arrays, hist, carried):
-                """APSO's updates with this cost inlined, or None (as gwo_iterations; and
-                for more than two dimensions, whose distances NumPy sums otherwise)."""
-                n, d = arrays[0].shape
-                if n < 2 or n > FUSED_MAX_PACK or d > 2:
+                args = fused_args(arrays[0].shape[0])
+                if args is None or arrays[0].shape[1] > 2:
                     return None
-                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
-                return APSO_EQ5(R, R1, R2, sigma, rates, box, arrays, hist, carried, cost_args)
+                return APSO_EQ5(R, R1, R2, sigma, rates, box, arrays, hist, carried, args)
 
             def wdo_iterations(perms, U, V, UB, p, coefficients, half, mid, LO, HI, xb, hist, fb):
-                """WDO's updates with this cost inlined, or None (as gwo_iterations)."""
-                n = U.shape[0]
-                if n < 2 or n > FUSED_MAX_PACK:
+                args = fused_args(U.shape[0])
+                if args is None:
                     return None
-                cost_args = (rel_t, r2, m_t, m2, frac, prm, *fused_buffers(n))
-                scratch = np.empty(U.shape)
-                return WDO_EQ5(
-                    perms,
-                    U,
-                    V,
-                    UB,
-                    p,
-                    coefficients,
-                    half,
-                    mid,
-                    LO,
-                    HI,
-                    xb,
-                    hist,
-                    fb,
-                    cost_args,
-                    scratch,
-                )
+                steps = (perms, U, V, UB, p, coefficients, half, mid, LO, HI, xb, hist, fb)
+                return WDO_EQ5(*steps, args, np.empty(U.shape))
 
             if fused is not None:
                 loops = (
