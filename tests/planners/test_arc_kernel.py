@@ -106,3 +106,15 @@ def test_window_is_linspace_meshgrid(kernel):
             kernel(v_lo, v_hi, nv, w_lo, w_hi, nw, v, w)
             gv, gw = np.meshgrid(np.linspace(v_lo, v_hi, nv), np.linspace(w_lo, w_hi, nw))
             assert v.tobytes() == gv.ravel().tobytes() and w.tobytes() == gw.ravel().tobytes()
+
+
+@pytest.mark.parametrize("kernels", KERNELS)
+def test_non_finite_points_give_numpys_nan(monkeypatch, kernels):
+    """A NaN or infinite point is never skipped: the closest approach is NaN, as NumPy's."""
+    pose = np.array([0.0, 0.0, 0.3])
+    v, w = np.array([0.5, 0.5, 0.0]), np.array([1.0, -1.0, 2.0])
+    for bad in (np.nan, np.inf):
+        points = np.array([[1.0, 1.0], [bad, 0.5]])
+        with np.errstate(invalid="ignore"):
+            want = assert_same(monkeypatch, kernels, pose, v, w, 0.1, 30, points, 0.3)
+        assert np.isnan(want[0]).all()

@@ -122,7 +122,9 @@ def arc_candidates_loops(
             s = x * x + y * y
             gap = math.sqrt(s) - ri
             near = abs(gap) < need + 1e-12 * (math.sqrt(s) + ri + need)
-            if near or gap * gap - _SLACK * (ri * ri + s) <= bound:
+            # Skipped only when the bound is certainly exceeded: a NaN or infinite point is
+            # kept (the exact loop then gives NaN, as NumPy's minimum does).
+            if near or not gap * gap - _SLACK * (ri * ri + s) > bound:
                 pairs[m] = i
                 qx[m] = x
                 qy[m] = y

@@ -135,7 +135,7 @@ def arc_clearance(
         b0 = th0 + 0.5 * d - 0.5 * math.pi
         cx, cy = x0 - rho * np.cos(b0), y0 - rho * np.sin(b0)
         b0 = b0 + np.where(rho < 0, math.pi, 0.0)
-        arcs = _arcs_numpy if ARC_NEAR is None else _arcs_compiled
+        arcs = _arcs_numpy if ARC_NEAR is None or not points.shape[0] else _arcs_compiled
         min_dist[curved], entry[curved] = arcs(
             points, cx, cy, np.abs(rho), b0, np.sign(d), np.abs(d) * steps, vc, d, dt, need
         )

@@ -53,7 +53,7 @@ from wolfnav.planners.sensed import (
     memory_for,
     segment_min_distances,
 )
-from wolfnav.planners.swarm_kernel import APSO_EQ5, GWO_EQ5, PSO_EQ5, WDO_EQ5
+from wolfnav.planners.swarm_kernel import APSO_EQ5, APSO_MAX_PACK, GWO_EQ5, PSO_EQ5, WDO_EQ5
 
 INFEASIBLE = 1.0e3
 # The fused eq (5) kernel, taken from cost_kernel at its first use (or set to None).
@@ -304,7 +304,8 @@ class SwarmPlanner(Planner):
 
             def apso_iterations(R, R1, R2, sigma, rates, box, arrays, hist, carried):
                 args = fused_args(arrays[0].shape[0])
-                if args is None or arrays[0].shape[1] > 2:
+                n, d = arrays[0].shape
+                if args is None or n > APSO_MAX_PACK or d > 2:
                     return None
                 return APSO_EQ5(R, R1, R2, sigma, rates, box, arrays, hist, carried, args)
 

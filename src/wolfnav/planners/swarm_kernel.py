@@ -196,6 +196,11 @@ def wdo_eq5_loops(
 WDO_EQ5 = kernel(wdo_eq5_loops)
 
 
+# The largest pack :func:`apso_eq5_loops` takes: its row sums are one block of NumPy's
+# pairwise summation (longer rows split into blocks, which the loop does not do).
+APSO_MAX_PACK = 128
+
+
 def _pairwise_sum(a: np.ndarray, n: int) -> float:
     """NumPy's pairwise sum of ``a[:n]`` for ``n <= 128`` (one block: 8 partial sums), as
     a reduction along a contiguous axis computes it. (Longer rows split into blocks; the
