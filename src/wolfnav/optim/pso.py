@@ -268,6 +268,36 @@ def apso_inertia(f: float) -> float:
     return 1.0 / (1.0 + 1.5 * math.exp(-2.6 * f))
 
 
+def adapt_accelerations(
+    state: int, c1: float, c2: float, d1: float, d2: float
+) -> tuple[float, float]:
+    """APSO's acceleration update for the evolutionary ``state`` with rates ``d1``, ``d2``:
+    raised or lowered per state (halved for the slight changes), clamped to [1.5, 2.5] and
+    rescaled to sum 4 when their sum exceeds 4. (The clamps are written as Python's
+    ``min(max(c, 1.5), 2.5)`` evaluates them, so the compiled loop can call this too.)"""
+    if state == EXPLORATION:
+        c1 += d1
+        c2 -= d2
+    elif state == EXPLOITATION:
+        c1 += 0.5 * d1
+        c2 -= 0.5 * d2
+    elif state == CONVERGENCE:
+        c1 += 0.5 * d1
+        c2 += 0.5 * d2
+    else:
+        c1 -= d1
+        c2 += d2
+    c1 = 1.5 if 1.5 > c1 else c1
+    c1 = 2.5 if 2.5 < c1 else c1
+    c2 = 1.5 if 1.5 > c2 else c2
+    c2 = 2.5 if 2.5 < c2 else c2
+    if c1 + c2 > 4.0:
+        scale = 4.0 / (c1 + c2)
+        c1 *= scale
+        c2 *= scale
+    return c1, c2
+
+
 def evolutionary_factor(X: np.ndarray, g: int) -> float:
     """``f = (d_g − d_min) / (d_max − d_min)`` from the agents' mean distances to the others.
 
@@ -409,26 +439,7 @@ class APSO(Optimizer):
                 fe = evolutionary_factor(X, g)
                 state = classify_state(fe, state)
                 w = apso_inertia(fe)
-                d1 = dlo + dspan * u_d1
-                d2 = dlo + dspan * u_d2
-                if state == EXPLORATION:
-                    c1 += d1
-                    c2 -= d2
-                elif state == EXPLOITATION:
-                    c1 += 0.5 * d1
-                    c2 -= 0.5 * d2
-                elif state == CONVERGENCE:
-                    c1 += 0.5 * d1
-                    c2 += 0.5 * d2
-                else:
-                    c1 -= d1
-                    c2 += d2
-                c1 = min(max(c1, 1.5), 2.5)
-                c2 = min(max(c2, 1.5), 2.5)
-                if c1 + c2 > 4.0:
-                    scale = 4.0 / (c1 + c2)
-                    c1 *= scale
-                    c2 *= scale
+                c1, c2 = adapt_accelerations(state, c1, c2, dlo + dspan * u_d1, dlo + dspan * u_d2)
                 move(X, V, P, GG, R1[j], R2[j], c1, c2, w, VMIN, VMAX, LO, HI)
                 if state == CONVERGENCE:  # elitist learning, in the worst particle's slot
                     k = min(int(u_k * d), d - 1)

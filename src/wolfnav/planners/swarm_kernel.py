@@ -32,7 +32,7 @@ from wolfnav.optim.gwo_kernel import (
     merge_leaders_loops,
     pack_moves_loops,
 )
-from wolfnav.optim.pso import apso_inertia, state_memberships
+from wolfnav.optim.pso import adapt_accelerations, apso_inertia, state_memberships
 from wolfnav.optim.pso_kernel import (
     PERSONAL_BEST,
     SWARM_MOVE,
@@ -299,6 +299,7 @@ def _classify(f: float, previous: int) -> int:
 
 _memberships = helper(state_memberships)
 _inertia = helper(apso_inertia)
+_accelerations = helper(adapt_accelerations)
 _classify = helper(_classify)
 
 
@@ -333,26 +334,7 @@ def apso_eq5_loops(
         fe = _evolutionary_factor(X, g)
         state = _classify(fe, state)
         w = _inertia(fe)
-        d1 = dlo + dspan * u_d1
-        d2 = dlo + dspan * u_d2
-        if state == 1:
-            c1 += d1
-            c2 -= d2
-        elif state == 2:
-            c1 += 0.5 * d1
-            c2 -= 0.5 * d2
-        elif state == 3:
-            c1 += 0.5 * d1
-            c2 += 0.5 * d2
-        else:
-            c1 -= d1
-            c2 += d2
-        c1 = _py_min(_py_max(c1, 1.5), 2.5)
-        c2 = _py_min(_py_max(c2, 1.5), 2.5)
-        if c1 + c2 > 4.0:
-            scale = 4.0 / (c1 + c2)
-            c1 *= scale
-            c2 *= scale
+        c1, c2 = _accelerations(state, c1, c2, dlo + dspan * u_d1, dlo + dspan * u_d2)
         _swarm_move(X, V, P, GG, R1[t], R2[t], c1, c2, w, VMIN, VMAX, LO, HI)
         if state == 3:  # elitist learning, in the worst particle's slot
             k = min(int(u_k * d), d - 1)
