@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav import optim
 from wolfnav.optim import gwo, gwo_kernel
 
 LOOPS = (gwo_kernel.pack_moves_loops, gwo_kernel.clip_loops, gwo_kernel.merge_leaders_loops)
-VARIANTS = [pytest.param(LOOPS, id="python-loops")]
-if gwo_kernel.MERGE_LEADERS is not None:
-    COMPILED = (gwo_kernel.PACK_MOVES, gwo_kernel.CLIP, gwo_kernel.MERGE_LEADERS)
-    VARIANTS.append(pytest.param(COMPILED, id="compiled"))
+COMPILED = (
+    (gwo_kernel.PACK_MOVES, gwo_kernel.CLIP, gwo_kernel.MERGE_LEADERS)
+    if gwo_kernel.MERGE_LEADERS is not None
+    else None
+)
+VARIANTS = forms(LOOPS, COMPILED)
 
 
 def _run(kernels, name, f, d, seed):

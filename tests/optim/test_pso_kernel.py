@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav import optim
 from wolfnav.optim import pso, pso_kernel, wdo
 
 LOOPS = (pso_kernel.swarm_move_loops, pso_kernel.personal_best_loops, pso_kernel.wind_move_loops)
-VARIANTS = [pytest.param(LOOPS, id="python-loops")]
-if pso_kernel.SWARM_MOVE is not None:
-    COMPILED = (pso_kernel.SWARM_MOVE, pso_kernel.PERSONAL_BEST, pso_kernel.WIND_MOVE)
-    VARIANTS.append(pytest.param(COMPILED, id="compiled"))
+COMPILED = (
+    (pso_kernel.SWARM_MOVE, pso_kernel.PERSONAL_BEST, pso_kernel.WIND_MOVE)
+    if pso_kernel.SWARM_MOVE is not None
+    else None
+)
+VARIANTS = forms(LOOPS, COMPILED)
 
 
 def _run(kernels, name, f, d, seed):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 import wolfnav as wn
 from wolfnav.planners import arc_kernel, dwa
@@ -90,9 +91,7 @@ def test_remainder_is_numpys(a, b):
     assert got == want and np.signbit(got) == np.signbit(want)
 
 
-WINDOWS = [pytest.param(arc_kernel.window_loops, id="python")]
-if arc_kernel.WINDOW is not None:
-    WINDOWS.append(pytest.param(arc_kernel.WINDOW, id="compiled"))
+WINDOWS = forms(arc_kernel.window_loops, arc_kernel.WINDOW, python_id="python")
 
 
 @pytest.mark.parametrize("kernel", WINDOWS)

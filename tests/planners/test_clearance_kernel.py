@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav.planners import clearance_kernel, sensed
 
-KERNELS = [pytest.param(clearance_kernel.segment_min_loops, id="python-loops")]
-if clearance_kernel.SEGMENT_MIN is not None:
-    KERNELS.append(pytest.param(clearance_kernel.SEGMENT_MIN, id="compiled"))
+KERNELS = forms(clearance_kernel.segment_min_loops, clearance_kernel.SEGMENT_MIN)
 
 
 @pytest.mark.parametrize("kernel", KERNELS)

@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav.planners import field_kernel, geodesic
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.sensing.memory import OccupancyMemory
 
-KERNELS = [pytest.param(field_kernel.chain_broken_loops, id="python-loops")]
-if field_kernel.CHAIN_BROKEN is not None:
-    KERNELS.append(pytest.param(field_kernel.CHAIN_BROKEN, id="compiled"))
+KERNELS = forms(field_kernel.chain_broken_loops, field_kernel.CHAIN_BROKEN)
 
 
 @pytest.mark.parametrize("kernel", KERNELS)

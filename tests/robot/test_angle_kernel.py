@@ -6,12 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav.robot import angle_kernel, kinematics
 
-KERNELS = [pytest.param(angle_kernel.wrap_loops, id="python-loops")]
-if angle_kernel.WRAP is not None:
-    KERNELS.append(pytest.param(angle_kernel.WRAP, id="compiled"))
+KERNELS = forms(angle_kernel.wrap_loops, angle_kernel.WRAP)
 
 
 def numpy_wrap(a: np.ndarray) -> np.ndarray:

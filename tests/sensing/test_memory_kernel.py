@@ -6,22 +6,14 @@ import copy
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 import wolfnav as wn
 from wolfnav.sensing import memory, memory_kernel
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
 
-
-def twins(loops, compiled) -> list:
-    """A kernel as plain Python and, with Numba, compiled: the two to test."""
-    params = [pytest.param(loops, id="python-loops")]
-    if compiled is not None:
-        params.append(pytest.param(compiled, id="compiled"))
-    return params
-
-
-KERNELS = twins(memory_kernel.fold_scan_loops, memory_kernel.FOLD_SCAN)
+KERNELS = forms(memory_kernel.fold_scan_loops, memory_kernel.FOLD_SCAN)
 
 STATE = ("evidence", "seen_free", "appeared", "points", "_blocked", "newly_freed", "stamps")
 
@@ -88,7 +80,7 @@ def _random_memory(rng: np.random.Generator, aligned: bool) -> OccupancyMemory:
     return mem
 
 
-@pytest.mark.parametrize("kernel", twins(memory_kernel.hit_cells_loops, memory_kernel.HIT_CELLS))
+@pytest.mark.parametrize("kernel", forms(memory_kernel.hit_cells_loops, memory_kernel.HIT_CELLS))
 @pytest.mark.parametrize("aligned", [False, True])
 def test_hit_cells_kernel_equals_numpy(monkeypatch, kernel, aligned):
     rng = np.random.default_rng(11)
@@ -110,7 +102,7 @@ def test_hit_cells_kernel_equals_numpy(monkeypatch, kernel, aligned):
 
 
 @pytest.mark.parametrize(
-    "kernel", twins(memory_kernel.near_points_loops, memory_kernel.NEAR_POINTS)
+    "kernel", forms(memory_kernel.near_points_loops, memory_kernel.NEAR_POINTS)
 )
 @pytest.mark.parametrize("aligned", [False, True])
 def test_near_points_kernel_equals_numpy(monkeypatch, kernel, aligned):
@@ -137,7 +129,7 @@ def test_near_points_kernel_equals_numpy(monkeypatch, kernel, aligned):
     assert min(sizes) == 0 and max(sizes) > 20
 
 
-@pytest.mark.parametrize("kernel", twins(memory_kernel.stamp_loops, memory_kernel.STAMP))
+@pytest.mark.parametrize("kernel", forms(memory_kernel.stamp_loops, memory_kernel.STAMP))
 @pytest.mark.parametrize("aligned", [False, True])
 def test_stamp_kernel_equals_numpy(monkeypatch, kernel, aligned):
     """Stamping cells in and out (overlapping stamps, cells on the border whose stamps

@@ -6,18 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav.sensing import Lidar, Scan, lidar, scan_kernel
 
 
-def twins(loops, compiled) -> list:
-    params = [pytest.param(loops, id="python-loops")]
-    if compiled is not None:
-        params.append(pytest.param(compiled, id="compiled"))
-    return params
-
-
-@pytest.mark.parametrize("kernel", twins(scan_kernel.ranges_loops, scan_kernel.RANGES))
+@pytest.mark.parametrize("kernel", forms(scan_kernel.ranges_loops, scan_kernel.RANGES))
 def test_ranges_equal_numpy(kernel):
     rng = np.random.default_rng(3)
     inv = np.concatenate(
@@ -35,7 +29,7 @@ def test_ranges_equal_numpy(kernel):
     assert np.array_equal(hits, want < 6.0)
 
 
-@pytest.mark.parametrize("kernel", twins(scan_kernel.hit_points_loops, scan_kernel.HIT_POINTS))
+@pytest.mark.parametrize("kernel", forms(scan_kernel.hit_points_loops, scan_kernel.HIT_POINTS))
 def test_hit_points_equal_numpy(monkeypatch, kernel):
     scan = Lidar(6.0, 2 * math.pi, 120).scan(
         [0.3, -0.2, 1.0], [[2.0, 0.5, 0.7]], [[-3.0, -3.0, -3.0, 3.0], [1.0, -4.0, 4.0, -1.0]]

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav.sensing import memory, segment_kernel
 from wolfnav.sensing.memory import OccupancyMemory
 
-KERNELS = [pytest.param(segment_kernel.first_blocked_loops, id="python-loops")]
-if segment_kernel.FIRST_BLOCKED is not None:
-    KERNELS.append(pytest.param(segment_kernel.FIRST_BLOCKED, id="compiled"))
+KERNELS = forms(segment_kernel.first_blocked_loops, segment_kernel.FIRST_BLOCKED)
 
 
 def _answers(mem, kernel, start, ends, attr="FIRST_BLOCKED"):
@@ -74,9 +73,7 @@ def test_kernel_equals_numpy_off_the_grid(kernel):
         assert (clear == want_clear).all() and first == want_first
 
 
-SAMPLED = [pytest.param(segment_kernel.first_blocked_sampled_loops, id="python-loops")]
-if segment_kernel.FIRST_BLOCKED_SAMPLED is not None:
-    SAMPLED.append(pytest.param(segment_kernel.FIRST_BLOCKED_SAMPLED, id="compiled"))
+SAMPLED = forms(segment_kernel.first_blocked_sampled_loops, segment_kernel.FIRST_BLOCKED_SAMPLED)
 
 
 @pytest.mark.parametrize("kernel", SAMPLED)

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import pytest
+from kernel_forms import forms
 
 import wolfnav as wn
 from wolfnav.sensing import tracking, tracking_kernel
 from wolfnav.sensing.tracking import MotionTracker
 
-KERNELS = [pytest.param(tracking_kernel.track_loops, id="python-loops")]
-if tracking_kernel.TRACK is not None:
-    KERNELS.append(pytest.param(tracking_kernel.TRACK, id="compiled"))
+KERNELS = forms(tracking_kernel.track_loops, tracking_kernel.TRACK)
 
 
 @pytest.mark.parametrize("kernel", KERNELS)

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav.sim import episode_kernel
 
-KERNELS = [pytest.param(episode_kernel.stayed_loops, id="python-loops")]
-if episode_kernel.STAYED is not None:
-    KERNELS.append(pytest.param(episode_kernel.STAYED, id="compiled"))
+KERNELS = forms(episode_kernel.stayed_loops, episode_kernel.STAYED)
 
 
 def numpy_stayed(traj: np.ndarray, start: int, stop: int, progress: float) -> bool:

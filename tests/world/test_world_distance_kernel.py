@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kernel_forms import forms
 
 from wolfnav.world import (
     Circle,
@@ -17,9 +18,7 @@ from wolfnav.world import (
     scenario,
 )
 
-KERNELS = [pytest.param(distance_kernel.signed_distance_loops, id="python-loops")]
-if distance_kernel.SIGNED_DISTANCE is not None:
-    KERNELS.append(pytest.param(distance_kernel.SIGNED_DISTANCE, id="compiled"))
+KERNELS = forms(distance_kernel.signed_distance_loops, distance_kernel.SIGNED_DISTANCE)
 
 BOUNDS = (-5.0, -5.0, 25.0, 20.0)
 CUP = Polygon([[10, 0], [16, 0], [16, 6], [14, 6], [14, 2], [12, 2], [12, 6], [10, 6]])
