@@ -1,11 +1,15 @@
 """The cost-to-go's grid work as compiled loops (see :mod:`wolfnav._jit`).
 
-:func:`chain_broken_loops` is the test of :meth:`wolfnav.planners.geodesic.CostToGo._broken`;
-:func:`grid_dijkstra_loops` is the whole-grid Dijkstra of
-:meth:`wolfnav.planners.geodesic.GridGraph.distances`, popping in SciPy's order so that its
-sums are SciPy's. The first does integer work only, the second additions in SciPy's order,
-so both give the NumPy/SciPy answer bit for bit. :data:`CHAIN_BROKEN` and
-:data:`GRID_DIJKSTRA` are them compiled, or ``None`` without Numba.
+:func:`chain_broken_loops` is the test of :meth:`wolfnav.planners.geodesic.CostToGo._broken`
+(integer work only). :func:`search_loops` is the whole-grid Dijkstra of the cost-to-go,
+popping in SciPy's order so that its sums are SciPy's, resumable: it stops once a cell asked
+about is settled and goes on when called again (:func:`start_search` makes its state);
+:func:`blocked_dijkstra_loops` runs it to the end over the memory's padded counts and
+:func:`grid_dijkstra_loops` over a free grid
+(:meth:`wolfnav.planners.geodesic.GridGraph.distances`).
+All give the NumPy/SciPy answer bit for bit. :data:`CHAIN_BROKEN` and :data:`SEARCH` are
+the compiled kernels, or ``None`` without Numba; :data:`GRID_DIJKSTRA` is
+:func:`grid_dijkstra_loops` when :data:`SEARCH` is compiled, else ``None`` (SciPy's is used).
 """
 
 from __future__ import annotations
