@@ -35,6 +35,18 @@ def fmt(value: float | None, spec: str = ".2f", none: str = "n/a") -> str:
     return none if value is None else format(value, spec)
 
 
+def _repeats(ran: int, repeated: int) -> str:
+    """The sentence on the episodes recorded from another seed, if any."""
+    if not repeated:
+        return ""
+    return (
+        f" {ran} episodes were run; the other {repeated} drew nothing from their seed "
+        "(a deterministic planner on the noiseless sensor): running them would repeat the "
+        "episode of the seed that was run bit for bit, so `wolfnav bench` recorded that "
+        "episode for them (`same_as_seed`)."
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--results", type=Path, default=Path("results/paper"))
@@ -48,11 +60,14 @@ def main(argv: list[str] | None = None) -> int:
     planners = sorted({p for _, p in cells})
     seeds = sorted({int(r["seed"]) for r in records})
 
-    wall = sum(r.get("wall_s") or 0.0 for r in records)
-    cpu = sum(r.get("cpu_s") or 0.0 for r in records)
+    # A record repeated from another seed (same_as_seed) carries that episode's timings.
+    run_records = [r for r in records if r.get("same_as_seed") is None]
+    wall = sum(r.get("wall_s") or 0.0 for r in run_records)
+    cpu = sum(r.get("cpu_s") or 0.0 for r in run_records)
     runs = read_runs(args.results)
     ran = sum(int(run.get("episodes_run", 0)) for run in runs)
-    if runs and ran == len(records):
+    repeated = sum(int(run.get("episodes_repeated", 0)) for run in runs)
+    if runs and ran + repeated == len(records):
         minutes = sum(float(run.get("episodes_wall_s", 0.0)) for run in runs) / 60
         backends = ", ".join(sorted({str(run.get("backend")) for run in runs}))
         kernels = {run.get("compiled_kernels") for run in runs}
@@ -65,11 +80,12 @@ def main(argv: list[str] | None = None) -> int:
                 "at the start and end of the episodes, the machine's speed for this code"
             )
         speed = (
-            f"Speed: the sweep's {ran} episodes took {minutes:.1f} min of wall time "
+            f"Speed: the sweep's {ran + repeated} episodes took {minutes:.1f} min of wall time "
             f"({len(runs)} run(s) of `wolfnav bench`, on {backends}{how}; "
             "`runs.jsonl`) and "
             f"{cpu / 60:.0f} CPU-minutes in all (mean {cpu / max(ran, 1):.2f} CPU-s per "
-            "episode). The issue's goal of at most 3 minutes with `--workers 2` is "
+            f"episode run).{_repeats(ran, repeated)} "
+            "The issue's goal of at most 3 minutes with `--workers 2` is "
             + ("met." if minutes <= 3.0 else "not met.")
         )
     else:

@@ -18,13 +18,13 @@ def without_timings(records):
 
 def test_local_cluster_results_equal_the_sequential_ones(tmp_path, tiny):
     kwargs = {"max_steps": 40, "progress": False, "figures": False}
-    sequential = run_sweep(tiny, "mgwo,apso", 3, out=tmp_path / "seq", **kwargs)
+    sequential = run_sweep(tiny, "mgwo,apf", 3, out=tmp_path / "seq", **kwargs)
     with distributed.LocalCluster(
         n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
     ) as cluster:
         on_dask = run_sweep(
             tiny,
-            "mgwo,apso",
+            "mgwo,apf",
             3,
             out=tmp_path / "dask",
             scheduler=cluster.scheduler_address,
@@ -32,7 +32,7 @@ def test_local_cluster_results_equal_the_sequential_ones(tmp_path, tiny):
         )
         with distributed.Client(cluster) as client:
             again = run_sweep(
-                tiny, "mgwo,apso", 3, out=tmp_path / "dask", scheduler=client, **kwargs
+                tiny, "mgwo,apf", 3, out=tmp_path / "dask", scheduler=client, **kwargs
             )
     assert len(on_dask) == 6
     assert without_timings(on_dask) == without_timings(sequential)

@@ -148,10 +148,11 @@ def test_an_episode_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path, tiny
 
 def test_local_processes_give_the_sequential_results(tmp_path, tiny):
     kwargs = {"max_steps": 30, **FAST}
-    sequential = run_sweep(tiny, "mgwo,apso", 2, out=tmp_path / "seq", **kwargs)
-    parallel = run_sweep(tiny, "mgwo,apso", 2, out=tmp_path / "par", workers=2, **kwargs)
+    sequential = run_sweep(tiny, "mgwo,apf", 3, out=tmp_path / "seq", **kwargs)
+    parallel = run_sweep(tiny, "mgwo,apf", 3, out=tmp_path / "par", workers=2, **kwargs)
     assert without_timings(parallel) == without_timings(sequential)
-    assert len(lines(tmp_path / "par")) == 4
+    assert len(lines(tmp_path / "par")) == 6
+    assert [r["same_as_seed"] for r in parallel[3:]] == [None, 0, 0]
 
 
 def test_bad_configurations_fail_before_any_episode(tmp_path, tiny):
@@ -186,3 +187,45 @@ def test_a_reached_sweep_writes_summaries_and_figures(tmp_path, tiny):
     stamp = paths.stat().st_mtime_ns
     sweep(tiny, "mgwo,apso", 2, out=out, progress=False)
     assert paths.stat().st_mtime_ns == stamp
+
+
+SEED_FIELDS = ("used_seed", "same_as_seed")
+
+
+def test_a_seedless_episode_stands_for_the_other_seeds(tmp_path, tiny):
+    kwargs = {"max_steps": 40, **FAST}
+    outcome = sweep(tiny, "apf,mgwo", 3, out=tmp_path / "reuse", **kwargs)
+    assert (outcome.ran, outcome.repeated, outcome.total) == (4, 2, 6)
+    every = sweep(tiny, "apf,mgwo", 3, out=tmp_path / "every", every_seed=True, **kwargs)
+    assert (every.ran, every.repeated) == (6, 0)
+    apf = [r for r in outcome.records if r["planner"] == "apf"]
+    assert [(r["seed"], r["used_seed"], r["same_as_seed"]) for r in apf] == [
+        (0, False, None),
+        (1, False, 0),
+        (2, False, 0),
+    ]
+    assert all(r["used_seed"] and r["same_as_seed"] is None for r in outcome.records[3:])
+
+    def compared(records):
+        ignored = (*TIMING_FIELDS, *SEED_FIELDS)
+        return [{k: v for k, v in r.items() if k not in ignored} for r in records]
+
+    assert compared(outcome.records) == compared(every.records)
+    (run,) = read_runs(tmp_path / "reuse")
+    assert (run["episodes_run"], run["episodes_repeated"]) == (4, 2)
+
+
+def test_a_resumed_sweep_repeats_from_the_recorded_seedless_episode(tmp_path, tiny):
+    out = tmp_path / "out"
+    run_sweep(tiny, "apf", 2, out=out, max_steps=30, **FAST)
+    outcome = sweep(tiny, "apf", "0-4", out=out, max_steps=30, **FAST)
+    assert (outcome.ran, outcome.repeated, outcome.already_done) == (0, 3, 2)
+    assert [r["same_as_seed"] for r in outcome.records] == [None, 0, 0, 0, 0]
+    # Records written before used_seed existed say nothing: the first new seed runs.
+    old = [json.loads(line) for line in lines(out)][:1]
+    for record in old:
+        del record["used_seed"], record["same_as_seed"]
+    (out / "results.jsonl").write_text("".join(json.dumps(r) + "\n" for r in old))
+    outcome = sweep(tiny, "apf", "0-3", out=out, max_steps=30, **FAST)
+    assert (outcome.ran, outcome.repeated) == (1, 2)
+    assert [r.get("same_as_seed") for r in outcome.records] == [None, None, 1, 1]

@@ -150,3 +150,31 @@ def test_a_shorter_or_longer_step_limit_rechecks_the_moving_goal():
     assert simulate(scenario, "apf", max_steps=60).status == "timeout"
     with pytest.raises(ScenarioError, match=r"goal leaves world\.bounds"):
         simulate(scenario, "apf", max_steps=3000)
+
+
+class _Spawner:
+    """A deterministic planner that spawns a generator from its own and draws from that."""
+
+    name = "spawner"
+
+    def reset(self, spec, rng):
+        self.child = rng.spawn(1)[0]
+
+    def act(self, obs):
+        from wolfnav.planners import Action
+
+        return Action(speed=0.5, turn_rate=float(self.child.normal()) * 0.0)
+
+    def sensed_points(self):
+        return np.empty((0, 2))
+
+
+def test_used_seed_says_whether_the_seed_reached_the_episode():
+    scenario = load_scenario("paper-dynamic-obstacles")
+    deterministic = [simulate(scenario, "apf", seed=s, max_steps=120) for s in (0, 7)]
+    assert [r.used_seed for r in deterministic] == [False, False]
+    assert np.array_equal(deterministic[0].trajectory, deterministic[1].trajectory)
+    assert simulate(scenario, "mgwo", seed=0, max_steps=20).used_seed
+    assert simulate(scenario, _Spawner(), seed=0, max_steps=20).used_seed
+    noisy = scenario_from_dict({**scenario.to_dict(), "sensor": {"noise_std": 0.05}})
+    assert simulate(noisy, "apf", seed=0, max_steps=20).used_seed

@@ -93,12 +93,33 @@ def run_task(task: EpisodeTask) -> Outcome:
         record["error"] = f"{type(exc).__name__}: {exc}"
         record["wall_s"] = time.perf_counter() - started
         record["cpu_s"] = time.thread_time() - cpu
+        record["used_seed"] = record["same_as_seed"] = None
         return record, None
     record.update(result.metrics.to_dict())
     record["error"] = None
     record["wall_s"] = time.perf_counter() - started
     record["cpu_s"] = time.thread_time() - cpu
+    record["used_seed"] = result.used_seed
+    record["same_as_seed"] = None
     return record, result if task.keep else None
+
+
+def _setting(key: tuple) -> tuple:
+    """An episode key without its seed: the episodes that differ only in their seed."""
+    return key[:3] + key[4:]
+
+
+def repeated_record(record: Mapping[str, Any], task: EpisodeTask) -> dict[str, Any]:
+    """The record of ``task`` from the ``record`` of another seed of its setting, an episode
+    that drew nothing from its seed (``used_seed`` false): ``task``'s episode would be the
+    same bit for bit, so it is not run. ``same_as_seed`` names the seed that was run; the
+    metrics and timings are that episode's."""
+    origin = record.get("same_as_seed")
+    return {
+        **record,
+        "seed": task.seed,
+        "same_as_seed": record["seed"] if origin is None else origin,
+    }
 
 
 Completed = tuple[EpisodeTask, Outcome | None, BaseException | None]
@@ -272,15 +293,69 @@ def make_backend(workers: int = 1, scheduler: Any = None) -> Backend:
     return ProcessBackend(workers) if workers > 1 else SequentialBackend()
 
 
+class _SeedPlan:
+    """Which of a sweep's episodes to run and which to repeat from another seed.
+
+    An episode whose seed reached nothing (``used_seed`` false in its record) stands for
+    every seed of its setting (:func:`repeated_record`). :meth:`first` gives the tasks to run
+    at once: the first seed of each setting not known yet, and every seed of the settings
+    known to use theirs. :attr:`rest` holds the other seeds of the settings whose first one
+    is still running, to run or repeat once it is known. With ``every_seed`` every episode
+    runs.
+    """
+
+    def __init__(self, done: Mapping[tuple, Mapping[str, Any]], every_seed: bool) -> None:
+        self.every_seed = every_seed
+        self.sources: dict[tuple, Mapping[str, Any]] = {}
+        self.seeded: set[tuple] = set()
+        if not every_seed:
+            for key, record in done.items():
+                if record.get("used_seed") is False:
+                    self.sources.setdefault(_setting(key), record)
+                elif record.get("used_seed"):
+                    self.seeded.add(_setting(key))
+        self.rest: list[EpisodeTask] = []
+
+    def first(self, todo: Sequence[EpisodeTask]) -> list[EpisodeTask]:
+        """The tasks to run or repeat now (the others go to :attr:`rest`)."""
+        if self.every_seed:
+            return list(todo)
+        now, probing = [], set()
+        for task in todo:
+            setting = _setting(task.key)
+            if setting in probing:
+                self.rest.append(task)
+                continue
+            if setting not in self.sources and setting not in self.seeded:
+                probing.add(setting)
+            now.append(task)
+        return now
+
+    def repeats(self, batch: Sequence[EpisodeTask]) -> Iterator[tuple[EpisodeTask, dict]]:
+        """The tasks of ``batch`` whose setting has a seedless episode, with their records."""
+        for task in batch:
+            source = None if self.every_seed else self.sources.get(_setting(task.key))
+            if source is not None:
+                yield task, repeated_record(source, task)
+
+    def learn(self, task: EpisodeTask, record: Mapping[str, Any]) -> None:
+        """Note a finished episode: when it drew nothing from its seed, it stands for the
+        other seeds of its setting."""
+        if not self.every_seed and record.get("used_seed") is False:
+            self.sources.setdefault(_setting(task.key), record)
+
+
 @dataclass
 class SweepOutcome:
-    """What :func:`sweep` did: the sweep's records and how many were run, skipped, failed."""
+    """What :func:`sweep` did: the sweep's records and how many were run, repeated from
+    another seed (:func:`repeated_record`), skipped, failed."""
 
     records: list[dict[str, Any]]
     total: int
     already_done: int
     ran: int
     errors: int
+    repeated: int = 0
     failed: list[tuple[EpisodeTask, str]] = field(default_factory=list)
     figures: list[Path] = field(default_factory=list)
     out: Path = Path()
@@ -338,15 +413,22 @@ def numpy_call_ns() -> float:
 
 
 def _run_entry(
-    backend: str, ran: int, already: int, started: float, complete: bool, speed_before: float
+    backend: str,
+    counts: tuple[int, int, int],
+    started: float,
+    complete: bool,
+    speed_before: float,
 ) -> dict[str, Any]:
-    """The ``runs.jsonl`` line of one invocation (``docs/bench.md``)."""
+    """The ``runs.jsonl`` line of one invocation (``docs/bench.md``); ``counts`` are the
+    episodes run, repeated from another seed and found already done."""
+    ran, repeated, already = counts
     return {
         "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wolfnav_version": __version__,
         "backend": backend,
         "compiled_kernels": jit_enabled(),
         "episodes_run": ran,
+        "episodes_repeated": repeated,
         "already_done": already,
         "episodes_wall_s": round(time.perf_counter() - started, 3),
         "interrupted": not complete,
@@ -367,6 +449,7 @@ def sweep(
     progress: bool = True,
     figures: bool = True,
     retry_errors: bool = False,
+    every_seed: bool = False,
 ) -> SweepOutcome:
     """Run a sweep (see :func:`run_sweep`) and report what was run and what was skipped."""
     from wolfnav.bench.figures import FIGURES_DIR, figure_seed, path_figures
@@ -411,34 +494,50 @@ def sweep(
     speed_before = numpy_call_ns() if todo else math.nan
     loop_started = time.perf_counter()
     failed: list[tuple[EpisodeTask, str]] = []
-    errors = 0
-    ran = 0
+    counts = {"ran": 0, "errors": 0, "repeated": 0}
     interrupted = True
     entry: dict[str, Any] | None = None
+
+    def progress_counts() -> tuple[int, int, int]:
+        return counts["ran"], counts["repeated"], already
+
     try:
         with ResultsLog(folder) as log:
             if todo:
                 backend.start()
-            with (
-                progress_bar(len(todo), progress, "episodes") as bar,
-                closing(backend.run(todo)) as stream,
-            ):
-                for task, outcome, exc in stream:
-                    if outcome is None:
-                        failed.append((task, f"{type(exc).__name__}: {exc}"))
-                    else:
-                        record, result = outcome
-                        log.append(record)
-                        done[task.key] = record
-                        ran += 1
-                        if record["status"] == "error":
-                            errors += 1
-                        if result is not None:
-                            kept[task.key] = result
+            with progress_bar(len(todo), progress, "episodes") as bar:
+                plan = _SeedPlan(done, every_seed)
+                first = plan.first(todo)
+
+                def record(task: EpisodeTask, rec: dict[str, Any]) -> None:
+                    log.append(rec)
+                    done[task.key] = rec
                     bar.update(1)
-                    bar.set_postfix(errors=errors, refresh=False)
-        if ran:
-            entry = _run_entry(backend.name, ran, already, loop_started, True, speed_before)
+
+                def run(batch: list[EpisodeTask]) -> None:
+                    for task, repeat in plan.repeats(batch):
+                        record(task, repeat)
+                        counts["repeated"] += 1
+                    runnable = [t for t in batch if t.key not in done]
+                    with closing(backend.run(runnable)) as stream:
+                        for task, outcome, exc in stream:
+                            if outcome is None:
+                                failed.append((task, f"{type(exc).__name__}: {exc}"))
+                                bar.update(1)
+                                continue
+                            rec, result = outcome
+                            record(task, rec)
+                            plan.learn(task, rec)
+                            counts["ran"] += 1
+                            counts["errors"] += rec["status"] == "error"
+                            if result is not None:
+                                kept[task.key] = result
+                            bar.set_postfix(errors=counts["errors"], refresh=False)
+
+                run(first)
+                run(plan.rest)
+        if counts["ran"]:
+            entry = _run_entry(backend.name, progress_counts(), loop_started, True, speed_before)
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
         if figures:
@@ -448,9 +547,11 @@ def sweep(
         interrupted = False
     finally:
         # Logged also when interrupted: its episodes are in the results file.
-        if ran:
+        if counts["ran"]:
             if entry is None:
-                entry = _run_entry(backend.name, ran, already, loop_started, False, speed_before)
+                entry = _run_entry(
+                    backend.name, progress_counts(), loop_started, False, speed_before
+                )
             log_run(folder, entry)
         backend.close(interrupted=interrupted)
 
@@ -459,8 +560,9 @@ def sweep(
         records=records,
         total=len(tasks),
         already_done=already,
-        ran=ran,
-        errors=errors,
+        ran=counts["ran"],
+        errors=counts["errors"],
+        repeated=counts["repeated"],
         failed=failed,
         figures=written,
         out=folder,
@@ -489,6 +591,7 @@ def run_sweep(
     progress: bool = True,
     figures: bool = True,
     retry_errors: bool = False,
+    every_seed: bool = False,
 ) -> list[dict[str, Any]]:
     """Run every scenario x planner x seed episode not yet in ``out/results.jsonl``.
 
@@ -498,7 +601,10 @@ def run_sweep(
     ``workers`` > 1 runs local processes; ``scheduler`` (an address or a
     ``distributed.Client``) runs on a Dask cluster. ``params`` go to every planner.
     Writes ``summary.md``, ``summary.csv``, ``enhancement.csv`` and, with ``figures``, the
-    figures. ``retry_errors`` runs episodes recorded as ``error`` again. Returns the
+    figures. ``retry_errors`` runs episodes recorded as ``error`` again. An episode that
+    drew nothing from its seed (deterministic planner, no sensor noise) is recorded for the
+    other seeds of its setting without running them, marked ``same_as_seed``
+    (:func:`repeated_record`); ``every_seed`` runs them all. Returns the
     sweep's records (scenario, planner, seed order), including those found already done.
     """
     return sweep(
@@ -513,4 +619,5 @@ def run_sweep(
         progress=progress,
         figures=figures,
         retry_errors=retry_errors,
+        every_seed=every_seed,
     ).records

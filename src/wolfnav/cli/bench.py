@@ -95,6 +95,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--retry-errors", action="store_true", help="run episodes recorded as 'error' again"
     )
+    p.add_argument(
+        "--every-seed",
+        action="store_true",
+        help="run every seed, also of an episode that drew nothing from its seed (by default "
+        "its record stands for the other seeds, marked same_as_seed: they would repeat it "
+        "bit for bit)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(handler=run)
 
@@ -142,9 +149,13 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         figures=not args.no_figures,
         retry_errors=args.retry_errors,
+        every_seed=args.every_seed,
+    )
+    repeated = (
+        f", {outcome.repeated} repeated from a seed that drew nothing" if outcome.repeated else ""
     )
     print(
-        f"{outcome.total} episodes: {outcome.ran} run now ({outcome.errors} errors), "
+        f"{outcome.total} episodes: {outcome.ran} run now ({outcome.errors} errors){repeated}, "
         f"{outcome.already_done} already done; {outcome.seconds:.1f} s"
     )
     print(f"  results  {outcome.out / 'results.jsonl'}")

@@ -31,7 +31,12 @@ from wolfnav.world.scenario import MAX_STEPS, goal_leaves_bounds
 
 @dataclass(frozen=True)
 class EpisodeResult:
-    """Everything one episode produced: the trajectory, timings, metrics, what was sensed."""
+    """Everything one episode produced: the trajectory, timings, metrics, what was sensed.
+
+    ``used_seed`` is False when the episode drew nothing from either of its random streams
+    (no sensor noise, and the planner neither drew from its generator nor spawned one from
+    it): the seed then reached nothing, and every other seed gives this episode bit for bit.
+    """
 
     scenario: Scenario
     planner: str
@@ -46,6 +51,7 @@ class EpisodeResult:
     oracle: OraclePath | None
     scans: np.ndarray | None = None
     params: dict[str, Any] = field(default_factory=dict)
+    used_seed: bool = True
 
     @property
     def status(self) -> str:
@@ -173,7 +179,9 @@ def simulate(
     sensor = scenario.sensor
     lidar = Lidar(sensor.range, sensor.fov, sensor.beams, sensor.noise_std)
     world = scenario.world
-    agent.reset(_planner_spec(scenario), np.random.default_rng(planner_seq))
+    planner_rng = np.random.default_rng(planner_seq)
+    planner_state = planner_rng.bit_generator.state
+    agent.reset(_planner_spec(scenario), planner_rng)
 
     dt = sim.dt
     pose = np.array([robot.start[0], robot.start[1], robot.heading], dtype=float)
@@ -282,4 +290,7 @@ def simulate(
         oracle=best,
         scans=None if scans is None else scans[:steps],
         params=dict(params),
+        used_seed=sensor.noise_std > 0
+        or planner_seq.n_children_spawned > 0
+        or planner_rng.bit_generator.state != planner_state,
     )
