@@ -9,22 +9,25 @@ import pytest
 
 import wolfnav as wn
 from wolfnav.optim import gwo, pso, wdo
-from wolfnav.planners import cost_kernel, swarm, swarm_kernel
+from wolfnav.planners import cost_kernel, swarm
+from wolfnav.planners import swarm_kernel as sk
 
 pytestmark = pytest.mark.skipif(
-    swarm_kernel.GWO_EQ5 is None or cost_kernel.EQ5_FUSED is None,
+    sk.GWO_EQ5 is None or cost_kernel.EQ5_FUSED is None,
     reason="the fused loop runs only with Numba and this machine's NumPy checked",
 )
-# (planner, optimizer class, the planner module's name of the loop, its two forms)
+# (planner, optimizer class, the planner module's name of the loop, the cost's hook, its two
+# forms)
 OPTIMIZERS = [
-    ("gwo", gwo.GWO, "GWO_EQ5", swarm_kernel.gwo_eq5_loops, swarm_kernel.GWO_EQ5),
-    ("pso", pso.PSO, "PSO_EQ5", swarm_kernel.pso_eq5_loops, swarm_kernel.PSO_EQ5),
-    ("apso", pso.APSO, "APSO_EQ5", swarm_kernel.apso_eq5_loops, swarm_kernel.APSO_EQ5),
-    ("wdo", wdo.WDO, "WDO_EQ5", swarm_kernel.wdo_eq5_loops, swarm_kernel.WDO_EQ5),
+    ("gwo", gwo.GWO, "GWO_EQ5", "gwo_iterations", sk.gwo_eq5_loops, sk.GWO_EQ5),
+    ("gwo", gwo.GWO, "GWO_EQ5_RUN", "gwo_run", sk.gwo_eq5_run_loops, sk.GWO_EQ5_RUN),
+    ("pso", pso.PSO, "PSO_EQ5", "pso_iterations", sk.pso_eq5_loops, sk.PSO_EQ5),
+    ("apso", pso.APSO, "APSO_EQ5", "apso_iterations", sk.apso_eq5_loops, sk.APSO_EQ5),
+    ("wdo", wdo.WDO, "WDO_EQ5", "wdo_iterations", sk.wdo_eq5_loops, sk.WDO_EQ5),
 ]
 CASES = [
-    pytest.param(planner, cls, name, loop, id=f"{planner}-{form}")
-    for planner, cls, name, plain, compiled in OPTIMIZERS
+    pytest.param(planner, cls, name, hook, loop, id=f"{hook}-{form}")
+    for planner, cls, name, hook, plain, compiled in OPTIMIZERS
     for form, loop in (("python-loops", plain), ("compiled", compiled))
 ]
 SCENARIOS = [
@@ -34,13 +37,12 @@ SCENARIOS = [
 ]
 
 
-@pytest.mark.parametrize(("planner", "cls", "name", "loop"), CASES)
+@pytest.mark.parametrize(("planner", "cls", "name", "hook", "loop"), CASES)
 @pytest.mark.parametrize(("scenario", "params"), SCENARIOS)
 def test_fused_iterations_equal_the_optimizer(
-    monkeypatch, planner, cls, name, loop, scenario, params
+    monkeypatch, planner, cls, name, hook, loop, scenario, params
 ):
     minimize = cls._minimize
-    hook = f"{planner}_iterations"
     runs = []
 
     def twice(self, f, lo, hi, n, T, rng, x0):
@@ -55,6 +57,8 @@ def test_fused_iterations_equal_the_optimizer(
         runs.append(fused.fun)
         return fused
 
+    if name == "GWO_EQ5":  # GWO's own set-up, then the compiled iterations
+        monkeypatch.setattr(swarm, "GWO_EQ5_RUN", None)
     monkeypatch.setattr(swarm, name, loop)
     monkeypatch.setattr(cls, "_minimize", twice)
     steps = 40 if loop.__class__.__name__ == "function" else 250
@@ -67,13 +71,13 @@ def test_fused_iterations_equal_the_optimizer(
 def test_a_pack_the_fused_cost_does_not_take_falls_back(monkeypatch):
     """A pack of 200 (beyond the fused cost's 128) runs GWO's own loop."""
     calls = []
-    original = swarm.GWO_EQ5
+    original = swarm.GWO_EQ5_RUN
 
     def counting(*args):
-        calls.append(args[4].shape[1])
+        calls.append(args[-1].shape[0])
         return original(*args)
 
-    monkeypatch.setattr(swarm, "GWO_EQ5", counting)
+    monkeypatch.setattr(swarm, "GWO_EQ5_RUN", counting)
     big = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False, n_agents=200)
     small = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False)
     assert big.metrics.steps == small.metrics.steps == 5 and set(calls) == {10}
@@ -88,9 +92,9 @@ def test_evolutionary_factor_and_state_are_apsos(d):
         X = rng.normal(0.0, rng.choice([1e-3, 1.0, 1e3]), (n, d))
         g = int(rng.integers(n))
         want = pso.evolutionary_factor(X, g)
-        assert swarm_kernel._evolutionary_factor(X, g) == want
+        assert sk._evolutionary_factor(X, g) == want
         for previous in (1, 2, 3, 4):
-            assert swarm_kernel._classify(want, previous) == pso.classify_state(want, previous)
+            assert sk._classify(want, previous) == pso.classify_state(want, previous)
     for f in np.linspace(0.0, 1.0, 1001):
         for previous in (1, 2, 3, 4):
-            assert swarm_kernel._classify(f, previous) == pso.classify_state(f, previous)
+            assert sk._classify(f, previous) == pso.classify_state(f, previous)

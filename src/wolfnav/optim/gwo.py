@@ -34,6 +34,7 @@ arrays plus the leader merge (see ``GWO._minimize``).
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import ClassVar
 
@@ -162,6 +163,18 @@ class GWO(Optimizer):
         Wt = _schedule(self._control, self._adaptive, self._k, T)
         per_iter = 3 * nd  # r1 (or r2) doubles per update
         u0, blocks = random_blocks(rng, nd, 2 * per_iter, T)
+        # A cost function may carry a compiled whole run with itself inlined (``gwo_run``,
+        # e.g. the swarm planner's eq (5)) for a run drawn in one block; None when it cannot.
+        run = getattr(f, "gwo_run", None) if MERGE_LEADERS is not None else None
+        if run is not None:
+            first = next(blocks)
+            done = run(u0, first[2], lo, hi, x0, Wt) if first[1] == T else None
+            if done is not None:
+                x, best, hist = done
+                return OptimizeResult(
+                    x=x, fun=best, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
+                )
+            blocks = itertools.chain((first,), blocks)
 
         # Working memory, laid out so that every hot operation is one numpy call on
         # same-shape contiguous arrays (numpy's fastest path, no broadcasting):

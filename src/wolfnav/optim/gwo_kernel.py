@@ -41,7 +41,7 @@ def _before(a: float, b: float) -> bool:
     return a < b or (b != b and a == a)
 
 
-def _top3(cb: np.ndarray, top: np.ndarray) -> None:
+def top3_loops(cb: np.ndarray, top: np.ndarray) -> None:
     """The indices of the three first of ``cb`` in a stable ascending sort, NaN last."""
     filled = 0
     for i in range(cb.shape[0]):
@@ -91,7 +91,9 @@ def merge_leaders_loops(
 
 PACK_MOVES = kernel(pack_moves_loops)
 CLIP = kernel(clip_loops)
+TOP3 = None
+_top3 = top3_loops
 if PACK_MOVES is not None:  # compiled helpers for the compiled merge (callable from Python too)
     _before = kernel(_before)
-    _top3 = kernel(_top3)
+    _top3 = TOP3 = kernel(top3_loops)
 MERGE_LEADERS = kernel(merge_leaders_loops)

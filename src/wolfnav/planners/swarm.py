@@ -53,7 +53,14 @@ from wolfnav.planners.sensed import (
     memory_for,
     segment_min_distances,
 )
-from wolfnav.planners.swarm_kernel import APSO_EQ5, APSO_MAX_PACK, GWO_EQ5, PSO_EQ5, WDO_EQ5
+from wolfnav.planners.swarm_kernel import (
+    APSO_EQ5,
+    APSO_MAX_PACK,
+    GWO_EQ5,
+    GWO_EQ5_RUN,
+    PSO_EQ5,
+    WDO_EQ5,
+)
 
 INFEASIBLE = 1.0e3
 # The fused eq (5) kernel, taken from cost_kernel at its first use (or set to None).
@@ -295,6 +302,14 @@ class SwarmPlanner(Planner):
                 out = np.empty(XX.shape[1])
                 return GWO_EQ5(H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best, args, out)
 
+            def gwo_run(u0, R, lo, hi, x0, W):
+                n = u0.shape[0] // lo.shape[0]
+                args = fused_args(n)
+                if args is None:
+                    return None
+                rows = np.empty((0, lo.shape[0])) if x0 is None else x0
+                return GWO_EQ5_RUN(u0, R, lo, hi, rows, W, args, np.empty(n))
+
             def pso_iterations(R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf):
                 args = fused_args(X.shape[0])
                 if args is None:
@@ -326,6 +341,8 @@ class SwarmPlanner(Planner):
                 for name, loop, iterations in loops:
                     if loop is not None:
                         setattr(fused_cost, name, iterations)
+                if GWO_EQ5_RUN is not None:
+                    fused_cost.gwo_run = gwo_run
 
             def compiled_cost(x: np.ndarray) -> np.ndarray:
                 dirs, proj = buffers(x.shape[0])

@@ -3,7 +3,8 @@
 :func:`gwo_eq5_loops` is the iteration loop of :meth:`wolfnav.optim.gwo.GWO._minimize`
 (compiled branch) with the planner's fused eq (5) cost inlined: the ``(r1 − ½)·D`` slabs,
 the leader combination (the ``(3, 6) @ (6, n·d)`` product, as BLAS's FMA chains compute it),
-the clip to the box, the pack's costs and the leader merge, operation for operation.
+the clip to the box, the pack's costs and the leader merge, operation for operation;
+:func:`gwo_eq5_run_loops` is the whole run around it (the initial pack and leaders too).
 :func:`pso_eq5_loops`, :func:`apso_eq5_loops` and :func:`wdo_eq5_loops` are the loops of
 :meth:`wolfnav.optim.pso.PSO._minimize`, ``APSO._minimize`` and
 :meth:`wolfnav.optim.wdo.WDO._minimize` the same way (APSO's evolutionary factor with
@@ -13,7 +14,7 @@ NumPy's pairwise row sums, its fuzzy state and Box–Muller draw in the C librar
 :func:`wolfnav.planners.cost_kernel.eq5_fused_loops`, so each loop gives its optimiser's
 answer bit for bit; they are used only where the fused cost is (its checks of this machine's
 NumPy and BLAS passed). One call replaces the optimiser's fifty to a hundred NumPy and
-kernel calls per control step. :data:`GWO_EQ5`, :data:`PSO_EQ5`, :data:`APSO_EQ5` and
+kernel calls per control step. :data:`GWO_EQ5`, :data:`GWO_EQ5_RUN`, :data:`PSO_EQ5`, :data:`APSO_EQ5` and
 :data:`WDO_EQ5` are them compiled, or ``None`` without Numba.
 """
 
@@ -28,9 +29,11 @@ from wolfnav.optim.gwo_kernel import (
     CLIP,
     MERGE_LEADERS,
     PACK_MOVES,
+    TOP3,
     clip_loops,
     merge_leaders_loops,
     pack_moves_loops,
+    top3_loops,
 )
 from wolfnav.optim.pso import adapt_accelerations, apso_inertia, state_memberships
 from wolfnav.optim.pso_kernel import (
@@ -110,6 +113,75 @@ def gwo_eq5_loops(
 
 
 GWO_EQ5 = kernel(gwo_eq5_loops)
+_gwo_eq5 = GWO_EQ5 if GWO_EQ5 is not None else gwo_eq5_loops
+_top3 = TOP3 if TOP3 is not None else top3_loops
+
+
+def gwo_eq5_run_loops(
+    u0: np.ndarray,
+    R: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    x0: np.ndarray,
+    W: np.ndarray,
+    cost_args: tuple,
+    out: np.ndarray,
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """A whole :meth:`wolfnav.optim.gwo.GWO._minimize` run drawn in one block, from its
+    initial uniforms ``u0`` (n·d) and the block ``R`` (``r1`` then ``r2``, 6·n·d·T): the
+    initial pack (``x0``'s rows first, (0, d) for none), its costs and leaders, then
+    :func:`gwo_eq5_loops`. Returns the best position, its cost and the history, as the
+    optimiser's own code computes them."""
+    n = out.shape[0]
+    d = lo.shape[0]
+    nd = n * d
+    T = W.shape[0]
+    per_iter = 3 * nd
+    H = R[: per_iter * T].reshape(T, 3, n, d)
+    C = R[per_iter * T : 2 * per_iter * T].reshape(T, 3, n, d)
+    for t in range(T):
+        for k in range(3):
+            for i in range(n):
+                for j in range(d):
+                    H[t, k, i, j] -= 0.5  # A = 2a·(r1 − ½), eq (9)
+                    C[t, k, i, j] += C[t, k, i, j]  # C = 2·r2, eq (10)
+    Z = np.empty(3 * d + 3 * nd)
+    Q = Z[: 3 * d + nd].reshape(n + 3, d)
+    XX = Z[3 * d :].reshape(3, n, d)
+    B = np.empty((6, n, d))
+    LO = np.empty((3, n, d))
+    HI = np.empty((3, n, d))
+    for i in range(n):
+        for j in range(d):
+            value = lo[j] + (hi[j] - lo[j]) * u0[i * d + j]  # rng.uniform(lo, hi)
+            if i < x0.shape[0]:
+                value = x0[i, j]
+            for k in range(3):
+                XX[k, i, j] = value
+                LO[k, i, j] = lo[j]
+                HI[k, i, j] = hi[j]
+    X = XX[0]
+    _fused(X, *cost_args, out)
+    top3 = np.empty(3, dtype=np.intp)
+    _top3(out, top3)
+    if not (out[top3[0]] > -np.inf and out[top3[2]] == out[top3[2]]):
+        for i in range(n):
+            if not out[i] > -np.inf:
+                out[i] = np.inf
+        _top3(out, top3)
+    cb = np.empty(n + 3)
+    for k in range(3):
+        cb[k] = out[top3[k]]
+        for j in range(d):
+            Q[k, j] = X[top3[k], j]
+            for i in range(n):
+                B[k, i, j] = X[top3[k], j]
+    hist = np.empty(T)
+    best = _gwo_eq5(H, C, W, B, XX, LO, HI, Q, cb, top3, hist, cb[0], cost_args, out)
+    return Q[0].copy(), best, hist
+
+
+GWO_EQ5_RUN = kernel(gwo_eq5_run_loops)
 
 
 def pso_eq5_loops(
