@@ -14,8 +14,8 @@ NumPy's pairwise row sums, its fuzzy state and Box–Muller draw in the C librar
 :func:`wolfnav.planners.cost_kernel.eq5_fused_loops`, so each loop gives its optimiser's
 answer bit for bit; they are used only where the fused cost is (its checks of this machine's
 NumPy and BLAS passed). One call replaces the optimiser's fifty to a hundred NumPy and
-kernel calls per control step. :data:`GWO_EQ5`, :data:`GWO_EQ5_RUN`, :data:`PSO_EQ5`, :data:`APSO_EQ5` and
-:data:`WDO_EQ5` are them compiled, or ``None`` without Numba.
+kernel calls per control step. :data:`GWO_EQ5`, :data:`GWO_EQ5_RUN`, :data:`PSO_EQ5`,
+:data:`APSO_EQ5` and :data:`WDO_EQ5` are them compiled, or ``None`` without Numba.
 """
 
 from __future__ import annotations
