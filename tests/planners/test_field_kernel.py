@@ -166,3 +166,48 @@ def test_a_paused_search_settles_what_it_was_asked_for(monkeypatch):
     assert paused == 40 and finished  # an unreachable cell runs the search to its end
     field_kernel.search_loops(grid, dist, pred, queues, at, -1)
     assert np.array_equal(dist, whole[0]) and np.array_equal(pred, whole[1])
+
+
+PATH_KERNELS = [
+    pytest.param(
+        (field_kernel.chain_loops, field_kernel.mark_chain_loops, field_kernel.carrot_loops),
+        id="python-loops",
+    )
+]
+if field_kernel.CARROT is not None:
+    PATH_KERNELS.append(
+        pytest.param(
+            (field_kernel.CHAIN, field_kernel.MARK_CHAIN, field_kernel.CARROT), id="compiled"
+        )
+    )
+
+
+def _carrots(monkeypatch, kernels, seed):
+    """Carrots and path marks of one field over a random memory, from random positions."""
+    for name, value in zip(("CHAIN", "MARK_CHAIN", "CARROT"), kernels, strict=True):
+        monkeypatch.setattr(geodesic, name, value)
+    rng = np.random.default_rng(seed)
+    mem = OccupancyMemory((0.0, 0.0, 30.0, 20.0), 0.5, 0.0)
+    blocked, pad = mem.padded_blocked
+    blocked[pad:-pad, pad:-pad] = rng.random((mem.height, mem.width)) < 0.12
+    field = CostToGo(mem, lookahead=4.0)
+    goal = np.array([27.3, 17.9])
+    out = []
+    for _ in range(60):
+        position = rng.uniform((0.3, 0.3), (29.7, 19.7))
+        if rng.random() < 0.2:  # a new wall: the path may break
+            blocked[pad + int(rng.integers(mem.height)), pad + int(rng.integers(mem.width))] = 1
+            mem.newly_blocked.append(np.array([0]))
+        point, cost = field.carrot(position, goal)
+        out.append((point.tobytes(), cost, field._on_path.copy()))
+    return out
+
+
+@pytest.mark.parametrize("kernels", PATH_KERNELS)
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_path_and_carrot_kernels_equal_numpy(monkeypatch, kernels, seed):
+    want = _carrots(monkeypatch, (None, None, None), seed)
+    got = _carrots(monkeypatch, kernels, seed)
+    assert [w[:2] for w in want] == [g[:2] for g in got]
+    assert all(np.array_equal(w[2], g[2]) for w, g in zip(want, got, strict=True))
+    assert len({w[0] for w in want}) > 20 and any(np.isfinite(w[1]) and w[1] > 0 for w in want)

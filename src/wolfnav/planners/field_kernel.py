@@ -7,8 +7,11 @@ about is settled and goes on when called again (:func:`start_search` makes its s
 :func:`blocked_dijkstra_loops` runs it to the end over the memory's padded counts and
 :func:`grid_dijkstra_loops` over a free grid
 (:meth:`wolfnav.planners.geodesic.GridGraph.distances`).
-All give the NumPy/SciPy answer bit for bit. :data:`CHAIN_BROKEN` and :data:`SEARCH` are
-the compiled kernels, or ``None`` without Numba; :data:`GRID_DIJKSTRA` is
+:func:`chain_loops`, :func:`mark_chain_loops` and :func:`carrot_loops` follow the field's
+path from the robot and pick the carrot on it.
+All give the NumPy/SciPy answer bit for bit. :data:`CHAIN_BROKEN`, :data:`SEARCH`,
+:data:`CHAIN`, :data:`MARK_CHAIN` and :data:`CARROT` are the compiled kernels, or ``None``
+without Numba; :data:`GRID_DIJKSTRA` is
 :func:`grid_dijkstra_loops` when :data:`SEARCH` is compiled, else ``None`` (SciPy's is used).
 """
 
@@ -17,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from wolfnav._jit import helper, kernel
+from wolfnav.sensing.segment_kernel import first_sampled, samples_needed
 
 
 def chain_broken_loops(
@@ -285,3 +289,82 @@ def grid_dijkstra_loops(
 
 
 GRID_DIJKSTRA = None if SEARCH is None else grid_dijkstra_loops
+
+
+def chain_loops(pred: np.ndarray, start: int, out: np.ndarray) -> int:
+    """The cells from ``start`` along ``pred`` (each cell's next one towards the goal) into
+    ``out``, at most ``out.shape[0]``; returns how many (:meth:`CostToGo._chain`)."""
+    out[0] = start
+    count = 1
+    node = start
+    while count < out.shape[0]:
+        node = pred[node]
+        if node < 0:
+            break
+        out[count] = node
+        count += 1
+    return count
+
+
+CHAIN = kernel(chain_loops)
+
+
+def mark_chain_loops(pred: np.ndarray, start: int, on_path: np.ndarray) -> None:
+    """``on_path`` set on every cell from ``start`` along ``pred`` to its end (at most one
+    pass over the grid)."""
+    node = start
+    on_path[node] = True
+    for _ in range(on_path.shape[0]):
+        node = pred[node]
+        if node < 0:
+            return
+        on_path[node] = True
+
+
+MARK_CHAIN = kernel(mark_chain_loops)
+
+
+def carrot_loops(
+    chain: np.ndarray,
+    position: np.ndarray,
+    goal: np.ndarray,
+    goal_cell: int,
+    origin: np.ndarray,
+    cell: float,
+    blocked: np.ndarray,
+    pad: int,
+    out: np.ndarray,
+) -> int:
+    """The carrot of :meth:`CostToGo.carrot` on a memory that is not aligned: of the centres
+    of ``chain``'s cells (the goal itself for the goal cell at its end), the last one in
+    straight sight of ``position`` (the first, when none is), into ``out``; returns its
+    index, or -1 for the coordinates the NumPy code must answer.
+
+    Sight is :meth:`~wolfnav.sensing.memory.OccupancyMemory.segments_clear` over the whole
+    chain (the samples per segment are the chain's), tested from the far end back: the
+    first clear one is the last of the NumPy answer.
+    """
+    width = blocked.shape[1] - 2 * pad
+    count = chain.shape[0]
+    ends = np.empty((count, 2))
+    for i in range(count):
+        row, col = divmod(chain[i], width)
+        ends[i, 0] = origin[0] + (col + 0.5) * cell
+        ends[i, 1] = origin[1] + (row + 0.5) * cell
+    if chain[count - 1] == goal_cell:
+        ends[count - 1, 0] = goal[0]
+        ends[count - 1, 1] = goal[1]
+    n = samples_needed(position, ends, origin, cell)
+    if n < 0:
+        return -1
+    k = 0
+    for i in range(count - 1, -1, -1):
+        if first_sampled(position, ends[i, 0], ends[i, 1], n, origin, cell, blocked, pad) < 0:
+            k = i
+            break
+    out[0] = ends[k, 0]
+    out[1] = ends[k, 1]
+    return k
+
+
+CARROT = kernel(carrot_loops)

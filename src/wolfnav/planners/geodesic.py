@@ -38,7 +38,15 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
-from wolfnav.planners.field_kernel import CHAIN_BROKEN, GRID_DIJKSTRA, SEARCH, start_search
+from wolfnav.planners.field_kernel import (
+    CARROT,
+    CHAIN,
+    CHAIN_BROKEN,
+    GRID_DIJKSTRA,
+    MARK_CHAIN,
+    SEARCH,
+    start_search,
+)
 from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
 _NEIGHBOURS = (
@@ -339,9 +347,13 @@ class CostToGo:
         _, labels = connected_components(forest, directed=False)
         return np.flatnonzero(np.isfinite(self.dist) & (labels != labels[goal_cell]))
 
-    def _chain(self, start: int, limit: int) -> list[int]:
-        chain = [start]
+    def _chain(self, start: int, limit: int) -> np.ndarray | list[int]:
+        """The cells from ``start`` along the field's path, at most ``limit`` moves."""
         pred = self._pred  # a settled cell's predecessors are settled
+        if CHAIN is not None:
+            cells = np.empty(limit + 1, dtype=np.intp)
+            return cells[: CHAIN(pred, start, cells)]
+        chain = [start]
         node = start
         item = pred.item
         for _ in range(limit):
@@ -435,11 +447,21 @@ class CostToGo:
             if entry < 0:
                 return goal, math.inf
             chain = self._chain(entry, self.lookahead_cells)
-        if stale:
+        if stale and MARK_CHAIN is not None:
+            MARK_CHAIN(self._pred, entry, self._on_path)
+        elif stale:
             self._on_path[self._chain(entry, mem.height * mem.width)] = True
         else:
             self._on_path[chain] = True
         chain_arr = np.asarray(chain)
+        if CARROT is not None and not self.incremental:
+            blocked, pad = mem.padded_blocked
+            point = np.empty(2)
+            k = CARROT(
+                chain_arr, position, goal, goal_cell, mem.origin, mem.cell, blocked, pad, point
+            )
+            if k >= 0:
+                return point, float(self._dist[chain_arr[k]])
         centres = mem.centers(*np.divmod(chain_arr, mem.width))
         if chain_arr[-1] == goal_cell:
             centres[-1] = goal

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import fmax, fmin, kernel
+from wolfnav._jit import fmax, fmin, helper, kernel
 
 FAR = 1e12  # cells; beyond this a segment is left to the NumPy code
 
@@ -97,6 +97,56 @@ def first_blocked_loops(
 FIRST_BLOCKED = kernel(first_blocked_loops)
 
 
+def samples_needed(start: np.ndarray, ends: np.ndarray, origin: np.ndarray, cell: float) -> int:
+    """The samples per segment of a batch: one every half cell along the longest (at least
+    two), or -1 when a coordinate is beyond :data:`FAR` cells (the NumPy code's case)."""
+    longest = 0.0
+    for i in range(ends.shape[0]):
+        for j in range(2):
+            if not abs((ends[i, j] - origin[j]) / cell) < FAR:
+                return -1
+            if not abs((start[j] - origin[j]) / cell) < FAR:
+                return -1
+        dx = ends[i, 0] - start[0]
+        dy = ends[i, 1] - start[1]
+        longest = fmax(longest, math.sqrt(dx * dx + dy * dy))
+    return max(2, math.ceil(longest / (0.5 * cell)) + 1)
+
+
+samples_needed = helper(samples_needed)
+
+
+def first_sampled(
+    start: np.ndarray,
+    ex: float,
+    ey: float,
+    n: int,
+    origin: np.ndarray,
+    cell: float,
+    blocked: np.ndarray,
+    pad: int,
+) -> int:
+    """The first blocked cell under ``n`` evenly spaced samples of the segment ``start`` ->
+    ``(ex, ey)`` (``numpy.linspace(0, 1, n)``), or -1."""
+    height = blocked.shape[0] - 2 * pad
+    width = blocked.shape[1] - 2 * pad
+    dx = ex - start[0]
+    dy = ey - start[1]
+    step = 1.0 / (n - 1)
+    for j in range(n):
+        frac = 1.0 if j == n - 1 else j * step + 0.0
+        col = math.floor((start[0] + frac * dx - origin[0]) / cell)
+        row = math.floor((start[1] + frac * dy - origin[1]) / cell)
+        col = min(max(col, 0), width - 1)
+        row = min(max(row, 0), height - 1)
+        if blocked[row + pad, col + pad] > 0:
+            return row * width + col
+    return -1
+
+
+first_sampled = helper(first_sampled)
+
+
 def first_blocked_sampled_loops(
     start: np.ndarray,
     ends: np.ndarray,
@@ -112,34 +162,11 @@ def first_blocked_sampled_loops(
 
     Returns ``False``, writing nothing, for the coordinates the NumPy code must answer.
     """
-    height = blocked.shape[0] - 2 * pad
-    width = blocked.shape[1] - 2 * pad
-    k = ends.shape[0]
-    longest = 0.0
-    for i in range(k):
-        for j in range(2):
-            if not abs((ends[i, j] - origin[j]) / cell) < FAR:
-                return False
-            if not abs((start[j] - origin[j]) / cell) < FAR:
-                return False
-        dx = ends[i, 0] - start[0]
-        dy = ends[i, 1] - start[1]
-        longest = fmax(longest, math.sqrt(dx * dx + dy * dy))
-    n = max(2, math.ceil(longest / (0.5 * cell)) + 1)
-    step = 1.0 / (n - 1)
-    for i in range(k):
-        dx = ends[i, 0] - start[0]
-        dy = ends[i, 1] - start[1]
-        out[i] = -1
-        for j in range(n):
-            frac = 1.0 if j == n - 1 else j * step + 0.0
-            col = math.floor((start[0] + frac * dx - origin[0]) / cell)
-            row = math.floor((start[1] + frac * dy - origin[1]) / cell)
-            col = min(max(col, 0), width - 1)
-            row = min(max(row, 0), height - 1)
-            if blocked[row + pad, col + pad] > 0:
-                out[i] = row * width + col
-                break
+    n = samples_needed(start, ends, origin, cell)
+    if n < 0:
+        return False
+    for i in range(ends.shape[0]):
+        out[i] = first_sampled(start, ends[i, 0], ends[i, 1], n, origin, cell, blocked, pad)
     return True
 
 
