@@ -114,3 +114,27 @@ def test_sampled_kernel_leaves_non_finite_ends_to_numpy(kernel):
         ends = np.array([[1.0, 1.0], bad])
         assert not kernel(np.array([5.0, 5.0]), ends, mem.origin, mem.cell, blocked, pad, out)
         assert not kernel(np.array(bad), ends[:1], mem.origin, mem.cell, blocked, pad, out)
+
+
+ONE = forms(segment_kernel.segment_blocked_sampled_loops, segment_kernel.SEGMENT_BLOCKED_SAMPLED)
+
+
+@pytest.mark.parametrize("kernel", ONE)
+def test_one_segment_kernel_is_segments_clear_of_it(monkeypatch, kernel):
+    """``segment_clear`` answers as ``segments_clear`` of a batch of that one segment, off
+    the grid too; ends beyond the kernel's reach are left to the NumPy code."""
+    rng = np.random.default_rng(4)
+    mem = OccupancyMemory((-1.3, 0.7, 10.7, 9.7), 0.3, 0.4)
+    blocked, pad = mem.padded_blocked
+    blocked[pad:-pad, pad:-pad] = rng.random((mem.height, mem.width)) < 0.05
+    answers = []
+    monkeypatch.setattr(memory, "SEGMENT_BLOCKED_SAMPLED", kernel)
+    for _ in range(400):
+        start = rng.uniform((-3, 0), (12, 11))
+        end = start + rng.normal(0, 4, 2)
+        want = bool(mem.segments_clear(start, end[None, :])[0])
+        assert mem.segment_clear(start, end) == want
+        answers.append(want)
+    assert 0 < sum(answers) < len(answers)
+    for bad in ([np.nan, 1.0], [1e19, 2.0]):
+        assert kernel(np.zeros(2), np.array(bad), mem.origin, mem.cell, blocked, pad) == -2

@@ -411,7 +411,7 @@ class CostToGo:
         """
         mem = self.memory
         if not self.incremental:
-            return bool(mem.segments_clear(position, goal[None, :])[0])
+            return mem.segment_clear(position, goal)
         self._blocker = mem.sight_blocker(position, goal, self._blocker)
         return self._blocker < 0
 

@@ -27,7 +27,11 @@ import numpy as np
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS, STAMP
-from wolfnav.sensing.segment_kernel import FIRST_BLOCKED, FIRST_BLOCKED_SAMPLED
+from wolfnav.sensing.segment_kernel import (
+    FIRST_BLOCKED,
+    FIRST_BLOCKED_SAMPLED,
+    SEGMENT_BLOCKED_SAMPLED,
+)
 
 # The largest memory grid, as large as the largest map the readers accept (2^25 cells, e.g.
 # 5792 x 5792). The grids start as zeros, which cost no memory until written; a planner that
@@ -481,6 +485,18 @@ class OccupancyMemory:
         row, col = self._segment_cells(start, ends)
         p = self._pad
         return ~(self._blocked[row + p, col + p] > 0).any(axis=1)
+
+    def segment_clear(self, start: np.ndarray, end: np.ndarray) -> bool:
+        """:meth:`segments_clear` of the one segment ``start`` -> ``end`` (2,) each (the
+        goal-in-sight test of every control step: one compiled call on a memory that is
+        not aligned)."""
+        if SEGMENT_BLOCKED_SAMPLED is not None and not self.aligned:
+            first = SEGMENT_BLOCKED_SAMPLED(
+                start, end, self.origin, self.cell, self._blocked, self._pad
+            )
+            if first != -2:
+                return first == -1
+        return bool(self.segments_clear(start, end[None, :])[0])
 
     def sight_blocker(self, start: np.ndarray, end: np.ndarray, hint: int = -1) -> int:
         """:meth:`blocked_on`, trying first ``hint`` (the answer for an earlier segment): on

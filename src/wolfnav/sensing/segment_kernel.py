@@ -6,9 +6,10 @@
 to the batch's largest count, clipped, sorted, and the cell under the midpoint of each
 piece), in the same order, and stops at the first blocked one: the test of an aligned
 memory. :func:`first_blocked_sampled_loops` does the same over the half-cell samples of
-:meth:`~wolfnav.sensing.memory.OccupancyMemory._segment_cells` on any other memory.
-:data:`FIRST_BLOCKED` and :data:`FIRST_BLOCKED_SAMPLED` are them compiled, or ``None``
-without Numba.
+:meth:`~wolfnav.sensing.memory.OccupancyMemory._segment_cells` on any other memory, and
+:func:`segment_blocked_sampled_loops` for one segment. :data:`FIRST_BLOCKED`,
+:data:`FIRST_BLOCKED_SAMPLED` and :data:`SEGMENT_BLOCKED_SAMPLED` are them compiled, or
+``None`` without Numba.
 """
 
 from __future__ import annotations
@@ -171,3 +172,25 @@ def first_blocked_sampled_loops(
 
 
 FIRST_BLOCKED_SAMPLED = kernel(first_blocked_sampled_loops)
+
+
+def segment_blocked_sampled_loops(
+    start: np.ndarray,
+    end: np.ndarray,
+    origin: np.ndarray,
+    cell: float,
+    blocked: np.ndarray,
+    pad: int,
+) -> int:
+    """:func:`first_blocked_sampled_loops` of the one segment ``start`` -> ``end``: its
+    first blocked cell, -1 if none, or -2 for the coordinates the NumPy code must answer."""
+    ends = np.empty((1, 2))
+    ends[0, 0] = end[0]
+    ends[0, 1] = end[1]
+    n = samples_needed(start, ends, origin, cell)
+    if n < 0:
+        return -2
+    return first_sampled(start, end[0], end[1], n, origin, cell, blocked, pad)
+
+
+SEGMENT_BLOCKED_SAMPLED = kernel(segment_blocked_sampled_loops)
