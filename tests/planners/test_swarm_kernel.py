@@ -22,7 +22,9 @@ OPTIMIZERS = [
     ("gwo", gwo.GWO, "GWO_EQ5", "gwo_iterations", sk.gwo_eq5_loops, sk.GWO_EQ5),
     ("gwo", gwo.GWO, "GWO_EQ5_RUN", "gwo_run", sk.gwo_eq5_run_loops, sk.GWO_EQ5_RUN),
     ("pso", pso.PSO, "PSO_EQ5", "pso_iterations", sk.pso_eq5_loops, sk.PSO_EQ5),
+    ("pso", pso.PSO, "PSO_EQ5_RUN", "pso_run", sk.pso_eq5_run_loops, sk.PSO_EQ5_RUN),
     ("apso", pso.APSO, "APSO_EQ5", "apso_iterations", sk.apso_eq5_loops, sk.APSO_EQ5),
+    ("apso", pso.APSO, "APSO_EQ5_RUN", "apso_run", sk.apso_eq5_run_loops, sk.APSO_EQ5_RUN),
     ("wdo", wdo.WDO, "WDO_EQ5", "wdo_iterations", sk.wdo_eq5_loops, sk.WDO_EQ5),
 ]
 CASES = [
@@ -57,8 +59,8 @@ def test_fused_iterations_equal_the_optimizer(
         runs.append(fused.fun)
         return fused
 
-    if name == "GWO_EQ5":  # GWO's own set-up, then the compiled iterations
-        monkeypatch.setattr(swarm, "GWO_EQ5_RUN", None)
+    if hasattr(swarm, f"{name}_RUN"):  # the optimiser's own set-up, then the iterations
+        monkeypatch.setattr(swarm, f"{name}_RUN", None)
     monkeypatch.setattr(swarm, name, loop)
     monkeypatch.setattr(cls, "_minimize", twice)
     steps = 40 if loop.__class__.__name__ == "function" else 250

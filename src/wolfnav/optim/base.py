@@ -18,6 +18,7 @@ they never reach ``res.x`` or ``res.fun`` while any finite cost has been seen.
 
 from __future__ import annotations
 
+import itertools
 import math
 import operator
 from abc import ABC, abstractmethod
@@ -226,6 +227,15 @@ def random_blocks(
     return first, chunks()
 
 
+def single_block(
+    blocks: Iterator[tuple[int, int, np.ndarray]], T: int
+) -> tuple[np.ndarray | None, Iterator[tuple[int, int, np.ndarray]]]:
+    """The block of a run of ``T`` iterations drawn in one piece (None when it was drawn in
+    chunks), and the blocks to iterate over when that block is not used up."""
+    first = next(blocks)
+    return (first[2] if first[1] == T else None), itertools.chain((first,), blocks)
+
+
 def _bad_costs(c: object, n: int) -> ParameterError:
     shape = np.shape(c) if not isinstance(c, np.ndarray) else c.shape
     return ParameterError(
@@ -349,6 +359,14 @@ class Optimizer(ABC):
         x0: np.ndarray | None,
     ) -> OptimizeResult:
         """Run on validated inputs (``lo``, ``hi`` float ``(d,)``; ``n``, ``T`` ints)."""
+
+    def _result(
+        self, n: int, T: int, x: np.ndarray, fun: float, hist: np.ndarray
+    ) -> OptimizeResult:
+        """The result of a run of ``T`` iterations of a pack of ``n``."""
+        return OptimizeResult(
+            x=x, fun=fun, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
+        )
 
     def __repr__(self) -> str:
         params = ", ".join(f"{k}={v!r}" for k, v in self.params().items())

@@ -34,7 +34,6 @@ arrays plus the leader merge (see ``GWO._minimize``).
 
 from __future__ import annotations
 
-import itertools
 import math
 from typing import ClassVar
 
@@ -50,6 +49,7 @@ from wolfnav.optim.base import (
     initial_population,
     random_blocks,
     sanitize,
+    single_block,
 )
 from wolfnav.optim.gwo_kernel import CLIP, MERGE_LEADERS, PACK_MOVES
 
@@ -167,14 +167,10 @@ class GWO(Optimizer):
         # e.g. the swarm planner's eq (5)) for a run drawn in one block; None when it cannot.
         run = getattr(f, "gwo_run", None) if MERGE_LEADERS is not None else None
         if run is not None:
-            first = next(blocks)
-            done = run(u0, first[2], lo, hi, x0, Wt) if first[1] == T else None
+            whole, blocks = single_block(blocks, T)
+            done = None if whole is None else run(u0, whole, lo, hi, x0, Wt)
             if done is not None:
-                x, best, hist = done
-                return OptimizeResult(
-                    x=x, fun=best, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
-                )
-            blocks = itertools.chain((first,), blocks)
+                return self._result(n, T, *done)
 
         # Working memory, laid out so that every hot operation is one numpy call on
         # same-shape contiguous arrays (numpy's fastest path, no broadcasting):
@@ -294,14 +290,7 @@ class GWO(Optimizer):
                     best = v0
                 hist[t] = best
                 t += 1
-        return OptimizeResult(
-            x=Q[0].copy(),
-            fun=best,
-            nit=T,
-            n_evals=n * (T + 1),
-            history=hist,
-            algorithm=self.name,
-        )
+        return self._result(n, T, Q[0].copy(), best, hist)
 
 
 class MGWOA(GWO):

@@ -33,6 +33,7 @@ from wolfnav.optim.base import (
     evaluate,
     initial_population,
     random_blocks,
+    single_block,
     tile,
 )
 from wolfnav.optim.pso_kernel import PERSONAL_BEST, SWARM_MOVE
@@ -166,6 +167,15 @@ class PSO(Optimizer):
         d = lo.shape[0]
         nd = n * d
         head, blocks = random_blocks(rng, 2 * nd, 2 * nd, T)
+        # A cost function may carry a compiled whole run with itself inlined (``pso_run``,
+        # e.g. the swarm planner's eq (5)) for a run drawn in one block; None when it cannot.
+        run = getattr(f, "pso_run", None) if SWARM_MOVE is not None else None
+        if run is not None:
+            whole, blocks = single_block(blocks, T)
+            rates = (self.w_start, self.w_end, self.c1, self.c2, self.v_max)
+            done = None if whole is None else run(head, whole, lo, hi, x0, rates)
+            if done is not None:
+                return self._result(n, T, *done)
         X, V, c, vmax, _ = _start(f, lo, hi, n, head, self.v_max, x0)
         LO, HI, VMAX = tile(lo, n), tile(hi, n), tile(vmax, n)
         VMIN = -VMAX
@@ -203,9 +213,7 @@ class PSO(Optimizer):
                     G = P[g].copy()
                     GG[:] = G
                 hist[t] = gf
-        return OptimizeResult(
-            x=G, fun=gf, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
-        )
+        return self._result(n, T, G, gf, hist)
 
 
 def state_memberships(f: float) -> tuple[float, float, float, float]:
@@ -391,6 +399,24 @@ class APSO(Optimizer):
         nd = n * d
         per_iter = 2 * nd + 5
         head, blocks = random_blocks(rng, 2 * nd, per_iter, T)
+        # As PSO's (``apso_run``).
+        run = getattr(f, "apso_run", None) if SWARM_MOVE is not None else None
+        if run is not None:
+            whole, blocks = single_block(blocks, T)
+            if whole is not None:
+                R = whole.reshape(T, per_iter)
+                slabs = (R[:, :nd].reshape(T, n, d), R[:, nd : 2 * nd].reshape(T, n, d))
+                rates = (
+                    self.c_start,
+                    self.delta_min,
+                    self.delta_max,
+                    self.sigma_max,
+                    self.sigma_min,
+                    self.v_max,
+                )
+                done = run(head, R, *slabs, lo, hi, x0, rates)
+                if done is not None:
+                    return self._result(n, T, *done)
         X, V, c, vmax, _ = _start(f, lo, hi, n, head, self.v_max, x0)
         LO, HI, VMAX = tile(lo, n), tile(hi, n), tile(vmax, n)
         VMIN = -VMAX
@@ -455,6 +481,4 @@ class APSO(Optimizer):
                     G = P[g].copy()
                     GG[:] = G
                 hist[t0 + j] = gf
-        return OptimizeResult(
-            x=G, fun=gf, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
-        )
+        return self._result(n, T, G, gf, hist)

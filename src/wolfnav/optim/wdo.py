@@ -170,6 +170,4 @@ class WDO(Optimizer):
                     UB[:] = U[b]
                     xb = X[b].copy()
                 hist[t0 + j] = fb
-        return OptimizeResult(
-            x=xb, fun=fb, nit=T, n_evals=n * (T + 1), history=hist, algorithm=self.name
-        )
+        return self._result(n, T, xb, fb, hist)

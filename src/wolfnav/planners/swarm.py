@@ -55,10 +55,12 @@ from wolfnav.planners.sensed import (
 )
 from wolfnav.planners.swarm_kernel import (
     APSO_EQ5,
+    APSO_EQ5_RUN,
     APSO_MAX_PACK,
     GWO_EQ5,
     GWO_EQ5_RUN,
     PSO_EQ5,
+    PSO_EQ5_RUN,
     WDO_EQ5,
 )
 
@@ -307,8 +309,26 @@ class SwarmPlanner(Planner):
                 args = fused_args(n)
                 if args is None:
                     return None
-                rows = np.empty((0, lo.shape[0])) if x0 is None else x0
+                rows = warm_start(x0, lo.shape[0])
                 return GWO_EQ5_RUN(u0, R, lo, hi, rows, W, args, np.empty(n))
+
+            def warm_start(x0: np.ndarray | None, d: int) -> np.ndarray:
+                return np.empty((0, d)) if x0 is None else x0
+
+            def pso_run(u, R, lo, hi, x0, rates):
+                n = u.shape[0] // (2 * lo.shape[0])
+                args = fused_args(n)
+                if args is None:
+                    return None
+                rows = warm_start(x0, lo.shape[0])
+                return PSO_EQ5_RUN(u, R, lo, hi, rows, rates, args, np.empty(n))
+
+            def apso_run(u, R, R1, R2, lo, hi, x0, rates):
+                n, d = R1.shape[1], R1.shape[2]
+                args = fused_args(n)
+                if args is None or n > APSO_MAX_PACK or d > 2:
+                    return None
+                return APSO_EQ5_RUN(u, R, R1, R2, lo, hi, warm_start(x0, d), rates, args)
 
             def pso_iterations(R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf):
                 args = fused_args(X.shape[0])
@@ -332,17 +352,18 @@ class SwarmPlanner(Planner):
                 return WDO_EQ5(*steps, args, np.empty(U.shape))
 
             if fused is not None:
-                loops = (
+                hooks = (
                     ("gwo_iterations", GWO_EQ5, gwo_iterations),
+                    ("gwo_run", GWO_EQ5_RUN, gwo_run),
                     ("pso_iterations", PSO_EQ5, pso_iterations),
+                    ("pso_run", PSO_EQ5_RUN, pso_run),
                     ("apso_iterations", APSO_EQ5, apso_iterations),
+                    ("apso_run", APSO_EQ5_RUN, apso_run),
                     ("wdo_iterations", WDO_EQ5, wdo_iterations),
                 )
-                for name, loop, iterations in loops:
+                for name, loop, hook in hooks:
                     if loop is not None:
-                        setattr(fused_cost, name, iterations)
-                if GWO_EQ5_RUN is not None:
-                    fused_cost.gwo_run = gwo_run
+                        setattr(fused_cost, name, hook)
 
             def compiled_cost(x: np.ndarray) -> np.ndarray:
                 dirs, proj = buffers(x.shape[0])

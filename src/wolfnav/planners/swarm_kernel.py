@@ -35,7 +35,7 @@ from wolfnav.optim.gwo_kernel import (
     pack_moves_loops,
     top3_loops,
 )
-from wolfnav.optim.pso import adapt_accelerations, apso_inertia, state_memberships
+from wolfnav.optim.pso import EXPLORATION, adapt_accelerations, apso_inertia, state_memberships
 from wolfnav.optim.pso_kernel import (
     PERSONAL_BEST,
     SWARM_MOVE,
@@ -221,6 +221,107 @@ def pso_eq5_loops(
 
 
 PSO_EQ5 = kernel(pso_eq5_loops)
+_pso_eq5 = PSO_EQ5 if PSO_EQ5 is not None else pso_eq5_loops
+
+
+def _swarm_start(
+    u: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    x0: np.ndarray,
+    v_max: float,
+    cost_args: tuple,
+    arrays: tuple,
+) -> int:
+    """PSO's and APSO's start (``wolfnav.optim.pso._start``) into ``arrays`` = (X, V, P, GG,
+    G, c, LO, HI, VMAX, VMIN): the pack from the uniforms ``u`` (``x0``'s rows first), the
+    velocities, the costs ``c``, the personal and global bests; returns the best's index."""
+    X, V, P, GG, G, c, LO, HI, VMAX, VMIN = arrays
+    n, d = X.shape
+    nd = n * d
+    for i in range(n):
+        for j in range(d):
+            span = hi[j] - lo[j]
+            x = lo[j] + span * u[i * d + j]
+            X[i, j] = x0[i, j] if i < x0.shape[0] else x
+            vmax = v_max * span
+            V[i, j] = (2.0 * u[nd + i * d + j] - 1.0) * vmax
+            LO[i, j] = lo[j]
+            HI[i, j] = hi[j]
+            VMAX[i, j] = vmax
+            VMIN[i, j] = -vmax
+            P[i, j] = X[i, j]
+    _costs(X, cost_args, c)
+    g = 0
+    for i in range(n):
+        if c[i] < c[g]:
+            g = i
+    for j in range(d):
+        G[j] = P[g, j]
+        for i in range(n):
+            GG[i, j] = P[g, j]
+    return g
+
+
+_swarm_start = helper(_swarm_start)
+
+
+def _swarm_arrays(n: int, d: int) -> tuple:
+    """The arrays of :func:`_swarm_start` for a pack of ``n`` in ``d`` dimensions."""
+    return (
+        np.empty((n, d)),
+        np.empty((n, d)),
+        np.empty((n, d)),
+        np.empty((n, d)),
+        np.empty(d),
+        np.empty(n),
+        np.empty((n, d)),
+        np.empty((n, d)),
+        np.empty((n, d)),
+        np.empty((n, d)),
+    )
+
+
+_swarm_arrays = helper(_swarm_arrays)
+
+
+def pso_eq5_run_loops(
+    u: np.ndarray,
+    R: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    x0: np.ndarray,
+    rates: tuple,
+    cost_args: tuple,
+    out: np.ndarray,
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """A whole :meth:`wolfnav.optim.pso.PSO._minimize` run drawn in one block: ``u`` the
+    initial uniforms, ``R`` the block, ``rates`` = (w_start, w_end, c1, c2, v_max); the
+    start, the inertia schedule and scaled ``c1·r1``, ``c2·r2``, then
+    :func:`pso_eq5_loops`. Returns the best position, its cost and the history."""
+    w_start, w_end, c1, c2, v_max = rates
+    n = out.shape[0]
+    d = lo.shape[0]
+    T = R.shape[0] // (2 * n * d)
+    arrays = _swarm_arrays(n, d)
+    X, V, P, GG, G, c, LO, HI, VMAX, VMIN = arrays
+    g = _swarm_start(u, lo, hi, x0, v_max, cost_args, arrays)
+    R4 = R.reshape(T, 2, n, d)
+    for t in range(T):
+        for i in range(n):
+            for j in range(d):
+                R4[t, 0, i, j] *= c1
+                R4[t, 1, i, j] *= c2
+    denom = max(T - 1, 1)
+    w = np.empty(T)
+    for t in range(T):
+        w[t] = w_start + (w_end - w_start) * (t / denom)
+    hist = np.empty(T)
+    gf = _pso_eq5(R4, w, X, V, P, GG, G, c, VMIN, VMAX, LO, HI, hist, c[g], cost_args, out)
+    return G, gf, hist
+
+
+PSO_EQ5_RUN = kernel(pso_eq5_run_loops)
 
 
 def wdo_eq5_loops(
@@ -433,3 +534,44 @@ def apso_eq5_loops(
 
 
 APSO_EQ5 = kernel(apso_eq5_loops)
+_apso_eq5 = APSO_EQ5 if APSO_EQ5 is not None else apso_eq5_loops
+
+
+def apso_eq5_run_loops(
+    u: np.ndarray,
+    R: np.ndarray,
+    R1: np.ndarray,
+    R2: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    x0: np.ndarray,
+    rates: tuple,
+    cost_args: tuple,
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """A whole :meth:`wolfnav.optim.pso.APSO._minimize` run drawn in one block: ``u`` the
+    initial uniforms, ``R`` (T, per update) the block and ``R1``, ``R2`` its slabs,
+    ``rates`` = (c_start, delta_min, delta_max, sigma_max, sigma_min, v_max); the start and
+    the elitist-learning widths, then :func:`apso_eq5_loops` from the exploration state.
+    Returns the best position, its cost and the history."""
+    c_start, delta_min, delta_max, sigma_max, sigma_min, v_max = rates
+    n, d = R1.shape[1], R1.shape[2]
+    T = R.shape[0]
+    arrays = _swarm_arrays(n, d)
+    X, V, P, GG, G, pc, LO, HI, VMAX, VMIN = arrays
+    g = _swarm_start(u, lo, hi, x0, v_max, cost_args, arrays)
+    c = pc.copy()
+    span = np.empty(d)
+    for j in range(d):
+        span[j] = hi[j] - lo[j]
+    sigma = np.empty(T)
+    for t in range(T):
+        sigma[t] = sigma_max - (sigma_max - sigma_min) * (t / T)
+    hist = np.empty(T)
+    swarm = (X, V, P, GG, G, pc, c, VMIN, VMAX, LO, HI)
+    carried = (pc[g], g, EXPLORATION, c_start, c_start)
+    rate = (delta_min, delta_max - delta_min)
+    done = _apso_eq5(R, R1, R2, sigma, rate, (lo, hi, span), swarm, hist, carried, cost_args)
+    return G, done[0], hist
+
+
+APSO_EQ5_RUN = kernel(apso_eq5_run_loops)
