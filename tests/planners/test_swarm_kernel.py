@@ -26,6 +26,7 @@ OPTIMIZERS = [
     ("apso", pso.APSO, "APSO_EQ5", "apso_iterations", sk.apso_eq5_loops, sk.APSO_EQ5),
     ("apso", pso.APSO, "APSO_EQ5_RUN", "apso_run", sk.apso_eq5_run_loops, sk.APSO_EQ5_RUN),
     ("wdo", wdo.WDO, "WDO_EQ5", "wdo_iterations", sk.wdo_eq5_loops, sk.WDO_EQ5),
+    ("wdo", wdo.WDO, "WDO_EQ5_RUN", "wdo_run", sk.wdo_eq5_run_loops, sk.WDO_EQ5_RUN),
 ]
 CASES = [
     pytest.param(planner, cls, name, hook, loop, id=f"{hook}-{form}")

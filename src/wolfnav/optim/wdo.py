@@ -34,6 +34,7 @@ from wolfnav.optim.base import (
     evaluate,
     initial_population,
     random_blocks,
+    single_block,
     tile,
 )
 from wolfnav.optim.pso_kernel import WIND_MOVE
@@ -125,6 +126,15 @@ class WDO(Optimizer):
         d = lo.shape[0]
         nd = n * d
         head, blocks = random_blocks(rng, 2 * nd, nd, T)
+        # A cost function may carry a compiled whole run with itself inlined (``wdo_run``,
+        # e.g. the swarm planner's eq (5)) for a run drawn in one block; None when it cannot.
+        run = getattr(f, "wdo_run", None) if WIND_MOVE is not None else None
+        if run is not None:
+            whole, blocks = single_block(blocks, T)
+            rates = (self.rt, self.c, self.alpha, self.g, self.max_v)
+            done = None if whole is None else run(head, whole, lo, hi, x0, rates)
+            if done is not None:
+                return self._result(n, T, *done)
         X = initial_population(head[:nd], lo, hi, n, x0)
         half = tile(0.5 * (hi - lo), n)  # x = mid + half·u
         mid = tile(lo + 0.5 * (hi - lo), n)

@@ -62,6 +62,7 @@ from wolfnav.planners.swarm_kernel import (
     PSO_EQ5,
     PSO_EQ5_RUN,
     WDO_EQ5,
+    WDO_EQ5_RUN,
 )
 
 INFEASIBLE = 1.0e3
@@ -330,6 +331,13 @@ class SwarmPlanner(Planner):
                     return None
                 return APSO_EQ5_RUN(u, R, R1, R2, lo, hi, warm_start(x0, d), rates, args)
 
+            def wdo_run(u, R, lo, hi, x0, rates):
+                n, d = u.shape[0] // (2 * lo.shape[0]), lo.shape[0]
+                args = fused_args(n)
+                if args is None or d > 2:
+                    return None
+                return WDO_EQ5_RUN(u, R, lo, hi, warm_start(x0, d), rates, args, np.empty(n))
+
             def pso_iterations(R, w, X, V, P, GG, G, pc, VMIN, VMAX, LO, HI, hist, gf):
                 args = fused_args(X.shape[0])
                 if args is None:
@@ -360,6 +368,7 @@ class SwarmPlanner(Planner):
                     ("apso_iterations", APSO_EQ5, apso_iterations),
                     ("apso_run", APSO_EQ5_RUN, apso_run),
                     ("wdo_iterations", WDO_EQ5, wdo_iterations),
+                    ("wdo_run", WDO_EQ5_RUN, wdo_run),
                 )
                 for name, loop, hook in hooks:
                     if loop is not None:

@@ -3,8 +3,7 @@
 :func:`gwo_eq5_loops` is the iteration loop of :meth:`wolfnav.optim.gwo.GWO._minimize`
 (compiled branch) with the planner's fused eq (5) cost inlined: the ``(r1 − ½)·D`` slabs,
 the leader combination (the ``(3, 6) @ (6, n·d)`` product, as BLAS's FMA chains compute it),
-the clip to the box, the pack's costs and the leader merge, operation for operation;
-:func:`gwo_eq5_run_loops` is the whole run around it (the initial pack and leaders too).
+the clip to the box, the pack's costs and the leader merge, operation for operation.
 :func:`pso_eq5_loops`, :func:`apso_eq5_loops` and :func:`wdo_eq5_loops` are the loops of
 :meth:`wolfnav.optim.pso.PSO._minimize`, ``APSO._minimize`` and
 :meth:`wolfnav.optim.wdo.WDO._minimize` the same way (APSO's evolutionary factor with
@@ -14,8 +13,10 @@ NumPy's pairwise row sums, its fuzzy state and Box–Muller draw in the C librar
 :func:`wolfnav.planners.cost_kernel.eq5_fused_loops`, so each loop gives its optimiser's
 answer bit for bit; they are used only where the fused cost is (its checks of this machine's
 NumPy and BLAS passed). One call replaces the optimiser's fifty to a hundred NumPy and
-kernel calls per control step. :data:`GWO_EQ5`, :data:`GWO_EQ5_RUN`, :data:`PSO_EQ5`,
-:data:`APSO_EQ5` and :data:`WDO_EQ5` are them compiled, or ``None`` without Numba.
+kernel calls per control step. The ``*_run_loops`` are each optimiser's whole run around
+its loop (the start too: the initial pack, its costs and bests, the schedules), for a run
+drawn in one block. :data:`GWO_EQ5`, :data:`PSO_EQ5`, :data:`APSO_EQ5`, :data:`WDO_EQ5`
+and their ``*_RUN`` are them compiled, or ``None`` without Numba.
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import chain_product_loops, helper, kernel
+from wolfnav._jit import chain_product_loops, fmax, fmin, helper, kernel
 from wolfnav.optim.gwo_kernel import (
     CLIP,
     MERGE_LEADERS,
@@ -367,6 +368,80 @@ def wdo_eq5_loops(
 
 
 WDO_EQ5 = kernel(wdo_eq5_loops)
+_wdo_eq5 = WDO_EQ5 if WDO_EQ5 is not None else wdo_eq5_loops
+
+
+def wdo_eq5_run_loops(
+    u: np.ndarray,
+    R: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    x0: np.ndarray,
+    rates: tuple,
+    cost_args: tuple,
+    out: np.ndarray,
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """A whole :meth:`wolfnav.optim.wdo.WDO._minimize` run drawn in one block, in one or
+    two dimensions: ``u`` the initial uniforms, ``R`` the block (the dimension orders are
+    its argsort per agent, ties, of probability 2**-53, kept in order), ``rates`` = (rt, c,
+    alpha, g, max_v); the start, then :func:`wdo_eq5_loops`. Returns the best position, its
+    cost and the history."""
+    rt, c, alpha, g, vm = rates
+    n = out.shape[0]
+    d = lo.shape[0]
+    nd = n * d
+    T = R.shape[0] // nd
+    X = np.empty((n, d))
+    U = np.empty((n, d))
+    V = np.empty((n, d))
+    half = np.empty((n, d))
+    mid = np.empty((n, d))
+    LO = np.empty((n, d))
+    HI = np.empty((n, d))
+    for i in range(n):
+        for j in range(d):
+            span = hi[j] - lo[j]
+            x = lo[j] + span * u[i * d + j]
+            X[i, j] = x0[i, j] if i < x0.shape[0] else x
+            half[i, j] = 0.5 * span
+            mid[i, j] = lo[j] + 0.5 * span
+            LO[i, j] = lo[j]
+            HI[i, j] = hi[j]
+            U[i, j] = fmin(fmax((X[i, j] - mid[i, j]) / half[i, j], -1.0), 1.0)
+            V[i, j] = (2.0 * u[nd + i * d + j] - 1.0) * vm
+    p = np.empty(n)
+    _costs(X, cost_args, p)
+    b = 0
+    for i in range(n):
+        if p[i] < p[b]:
+            b = i
+    UB = np.empty((n, d))
+    xb = np.empty(d)
+    for j in range(d):
+        xb[j] = X[b, j]
+        for i in range(n):
+            UB[i, j] = U[b, j]
+    K_pull = np.empty(n)
+    K_cor = np.empty(n)
+    for i in range(n):
+        r = i + 1.0
+        K_pull[i] = abs(1.0 - 1.0 / r) * rt
+        K_cor[i] = c / r
+    R3 = R.reshape(T, n, d)
+    perms = np.zeros((T, n, d), dtype=np.intp)
+    if d == 2:
+        for t in range(T):
+            for i in range(n):
+                swap = R3[t, i, 1] < R3[t, i, 0]
+                perms[t, i, 0] = 1 if swap else 0
+                perms[t, i, 1] = 0 if swap else 1
+    hist = np.empty(T)
+    coefficients = (K_pull, K_cor, 1.0 - alpha, g, vm)
+    fb = _wdo_eq5(perms, U, V, UB, p, coefficients, half, mid, LO, HI, xb, hist, p[b], cost_args, X)
+    return xb, fb, hist
+
+
+WDO_EQ5_RUN = kernel(wdo_eq5_run_loops)
 
 
 # The largest pack :func:`apso_eq5_loops` takes: its row sums are one block of NumPy's
