@@ -11,22 +11,28 @@ import wolfnav as wn
 from wolfnav.planners import cost_kernel, swarm
 from wolfnav.planners.swarm import SwarmPlanner
 
-# (EQ5, EQ5_FUSED) pairs: the loops alone, compiled, and fused with the trig and products.
-KERNELS = [pytest.param((cost_kernel.eq5_loops, None), id="python-loops")]
+# (EQ5, EQ5_FUSED, EQ5_POINTS): the loops alone, compiled, and fused with the trig and
+# products; the points' set-up as plain Python and compiled.
+POINTS = cost_kernel.eq5_points_loops
+KERNELS = [pytest.param((cost_kernel.eq5_loops, None, POINTS), id="python-loops")]
 if cost_kernel.EQ5 is not None:
-    KERNELS.append(pytest.param((cost_kernel.EQ5, None), id="compiled"))
+    KERNELS.append(pytest.param((cost_kernel.EQ5, None, POINTS), id="compiled"))
+    if cost_kernel.EQ5_POINTS is not None:
+        KERNELS.append(pytest.param((cost_kernel.EQ5, None, cost_kernel.EQ5_POINTS), id="points"))
 if cost_kernel.EQ5_FUSED is not None:
-    KERNELS.append(pytest.param((cost_kernel.EQ5, cost_kernel.eq5_fused_loops), id="fused-python"))
-    KERNELS.append(pytest.param((cost_kernel.EQ5, cost_kernel.EQ5_FUSED), id="fused"))
+    fused = (cost_kernel.EQ5, cost_kernel.eq5_fused_loops, POINTS)
+    KERNELS.append(pytest.param(fused, id="fused-python"))
+    fused = (cost_kernel.EQ5, cost_kernel.EQ5_FUSED, cost_kernel.EQ5_POINTS)
+    KERNELS.append(pytest.param(fused, id="fused"))
 
 
 def _costs(planner, kernel, pose, carrot, carrot_cost, static, moving, velocity, x):
-    saved = swarm.EQ5, swarm.EQ5_FUSED
-    swarm.EQ5, swarm.EQ5_FUSED = (None, None) if kernel is None else kernel
+    saved = swarm.EQ5, swarm.EQ5_FUSED, swarm.EQ5_POINTS
+    swarm.EQ5, swarm.EQ5_FUSED, swarm.EQ5_POINTS = (None, None, None) if kernel is None else kernel
     try:
         return planner._cost_function(pose, carrot, carrot_cost, static, moving, velocity)(x)
     finally:
-        swarm.EQ5, swarm.EQ5_FUSED = saved
+        swarm.EQ5, swarm.EQ5_FUSED, swarm.EQ5_POINTS = saved
 
 
 def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:

@@ -7,6 +7,8 @@ without Numba. It takes the pack's headings (``cos``, ``sin``) and their product
 points (``matmul``) from NumPy. :data:`EQ5_FUSED` computes those too, where this machine's
 NumPy is checked to compute them as the loops do (``cos``/``sin`` as the C library's, the
 products as BLAS's FMA chains: :func:`wolfnav._jit.blas_is_fma_chain`), else it is ``None``.
+:data:`EQ5_POINTS` is :func:`eq5_points_loops` compiled, where ``einsum`` is checked to sum
+as it does, else ``None``.
 """
 
 from __future__ import annotations
@@ -133,6 +135,65 @@ def eq5_fused_loops(
     eq5(x, dirs, proj, r2, mproj, m2, frac, prm, out)
 
 
+def eq5_points_loops(
+    static_pts: np.ndarray,
+    moving_pts: np.ndarray,
+    moving_vel: np.ndarray,
+    px: float,
+    py: float,
+    taus: np.ndarray,
+    horizon: float,
+) -> tuple[np.ndarray, np.ndarray, float, np.ndarray, np.ndarray, np.ndarray, float]:
+    """The points part of :meth:`~wolfnav.planners.swarm.SwarmPlanner._cost_function`: the
+    static points relative to the robot ``(px, py)`` as ``(2, k)`` and their squared
+    distances with their minimum; the moving points predicted at each of ``taus`` (stacked
+    over the times) likewise, the move's fraction at each, and the smallest squared distance
+    of the moving points now. Squares are ``x*x + y*y``, as NumPy's ``einsum`` sums two
+    products (checked where this is used: :func:`_einsum_is_plain`)."""
+    k = static_pts.shape[0]
+    rel_t = np.empty((2, k))
+    r2 = np.empty(k)
+    r2_min = math.inf
+    for i in range(k):
+        x = static_pts[i, 0] - px
+        y = static_pts[i, 1] - py
+        rel_t[0, i] = x
+        rel_t[1, i] = y
+        r2[i] = x * x + y * y
+        r2_min = fmin(r2_min, r2[i])
+    m = moving_pts.shape[0]
+    count = taus.shape[0] * m
+    m_t = np.empty((2, count))
+    m2 = np.empty(count)
+    frac = np.empty(count)
+    now_min = math.inf
+    for i in range(m):
+        x = moving_pts[i, 0] - px
+        y = moving_pts[i, 1] - py
+        now_min = fmin(now_min, x * x + y * y)
+        for a in range(taus.shape[0]):
+            fx = x + moving_vel[i, 0] * taus[a]
+            fy = y + moving_vel[i, 1] * taus[a]
+            j = a * m + i
+            m_t[0, j] = fx
+            m_t[1, j] = fy
+            m2[j] = fx * fx + fy * fy
+            frac[j] = taus[a] / horizon
+    return rel_t, r2, r2_min, m_t, m2, frac, now_min
+
+
+def _einsum_is_plain() -> bool:
+    """Whether NumPy's ``einsum("ij,ij->i")`` of two columns is ``x*x + y*y`` here (no fused
+    multiply-add), on random rows of the sizes the planner sees."""
+    rng = np.random.default_rng(11)
+    for n in (1, 2, 3, 5, 8, 13, 64, 300, 4096):
+        rows = rng.normal(size=(n, 2)) * rng.choice((1e-3, 1.0, 40.0, 1e5), size=(n, 1))
+        plain = rows[:, 0] * rows[:, 0] + rows[:, 1] * rows[:, 1]
+        if not np.array_equal(np.einsum("ij,ij->i", rows, rows), plain):
+            return False
+    return True
+
+
 # The products were checked against OpenBLAS here (every size up to these, random
 # operands); beyond them the unfused kernel is used.
 FUSED_MAX_PACK = 128
@@ -150,6 +211,9 @@ __getattr__ = gated(
             kernel(eq5_fused_loops)
             if EQ5 is not None and blas_is_fma_chain() and _trig_matches_numpy()
             else None
-        )
+        ),
+        "EQ5_POINTS": lambda: (
+            kernel(eq5_points_loops) if EQ5 is not None and _einsum_is_plain() else None
+        ),
     },
 )

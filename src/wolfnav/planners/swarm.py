@@ -66,8 +66,10 @@ from wolfnav.planners.swarm_kernel import (
 )
 
 INFEASIBLE = 1.0e3
-# The fused eq (5) kernel, taken from cost_kernel at its first use (or set to None).
+# The fused eq (5) kernel and its points' set-up, taken from cost_kernel at their first use
+# (or set to None).
 EQ5_FUSED = LAZY
+EQ5_POINTS = LAZY
 GOAL_METRICS = ("geodesic", "euclidean")
 
 
@@ -227,27 +229,37 @@ class SwarmPlanner(Planner):
 
         # Static points: a move may not bring the disc closer than ``limit``; when the
         # robot is already closer (a wall seen late), it may not get any closer.
-        rel = static_pts - (px, py)
-        r2 = np.einsum("ij,ij->i", rel, rel)
-        static_limit2 = min(limit, math.sqrt(r2.min()) - 1e-9) ** 2 if r2.size else 0.0
         # Moving points at the predicted times tau_k, the robot at fraction tau_k / horizon
         # of its move: relative positions stacked over k.
-        if moving_pts.shape[0]:
-            taus = self._taus
-            fut = (moving_pts - (px, py))[None, :, :] + moving_vel[None, :, :] * taus[:, None, None]
-            frac = np.repeat(taus / self._horizon, moving_pts.shape[0])
-            mrel = fut.reshape(-1, 2)
-            m2 = np.einsum("ij,ij->i", mrel, mrel)
-            now = moving_pts - (px, py)
-            here = math.sqrt(float(np.einsum("ij,ij->i", now, now).min()))
-            moving_limit2 = min(limit, here - 1e-9) ** 2
+        points = resolve(EQ5_POINTS, cost_kernel, "EQ5_POINTS") if EQ5 is not None else None
+        if points is not None:  # the same in one compiled call
+            rel_t, r2, r2_min, mrel_t, m2, frac, now_min = points(
+                static_pts, moving_pts, moving_vel, px, py, self._taus, self._horizon
+            )
+            static_limit2 = min(limit, math.sqrt(r2_min) - 1e-9) ** 2 if r2.size else 0.0
+            moving_limit2 = min(limit, math.sqrt(now_min) - 1e-9) ** 2 if m2.size else 0.0
+            if not m2.size:
+                mrel_t = None
         else:
-            mrel = None
-            m2 = frac = np.empty(0)
-            moving_limit2 = 0.0
+            rel = static_pts - (px, py)
+            r2 = np.einsum("ij,ij->i", rel, rel)
+            static_limit2 = min(limit, math.sqrt(r2.min()) - 1e-9) ** 2 if r2.size else 0.0
+            if moving_pts.shape[0]:
+                taus = self._taus
+                now = moving_pts - (px, py)
+                fut = now[None, :, :] + moving_vel[None, :, :] * taus[:, None, None]
+                frac = np.repeat(taus / self._horizon, moving_pts.shape[0])
+                mrel = fut.reshape(-1, 2)
+                m2 = np.einsum("ij,ij->i", mrel, mrel)
+                here = math.sqrt(float(np.einsum("ij,ij->i", now, now).min()))
+                moving_limit2 = min(limit, here - 1e-9) ** 2
+            else:
+                mrel = None
+                m2 = frac = np.empty(0)
+                moving_limit2 = 0.0
+            rel_t = rel.T.copy()
+            mrel_t = None if mrel is None else mrel.T.copy()
         has_static = r2.size > 0
-        rel_t = rel.T.copy()
-        mrel_t = None if mrel is None else mrel.T.copy()
         floor = 1e-3 + radius
         # Scratch arrays for the (pack, points) products, reused across the evaluations of
         # this step (the optimizer's pack size is fixed within a run).
@@ -272,7 +284,12 @@ class SwarmPlanner(Planner):
             # up to the sizes checked against BLAS.
             m_t = np.empty((2, 0)) if mrel_t is None else mrel_t
             sizes = (rel_t.shape[1], m_t.shape[1])
-            fits = all(k != 1 and k <= FUSED_MAX_POINTS for k in sizes)
+            fits = (
+                sizes[0] != 1
+                and sizes[1] != 1
+                and sizes[0] <= FUSED_MAX_POINTS
+                and sizes[1] <= FUSED_MAX_POINTS
+            )
             fused = resolve(EQ5_FUSED, cost_kernel, "EQ5_FUSED") if fits else None
             mscratch: dict[int, np.ndarray] = {}
 
