@@ -18,6 +18,7 @@ import numpy as np
 
 from wolfnav.errors import ParameterError
 from wolfnav.world._util import ArrayEq, as_bounds, as_point, as_points, as_real, fmt, readonly
+from wolfnav.world.motion_kernel import LINEAR, WAYPOINTS
 
 BBox = tuple[float, float, float, float]
 
@@ -105,6 +106,10 @@ class _LinearKernel(_Kernel):
         self._span = np.where(self._has_room, span, 1.0)
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        if LINEAR is not None:
+            off, vel = np.empty(self._v.shape), np.empty(self._v.shape)
+            LINEAR(self._v, self._bounce, self._lo, self._span, self._has_room, t, off, vel)
+            return off, vel
         free = self._v * t
         if not self._bounce.any():
             return free, self._v.copy()
@@ -215,6 +220,11 @@ class _WaypointKernel(_Kernel):
         self._rows = np.arange(m)
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        if WAYPOINTS is not None:
+            off, vel = np.empty(self._origin.shape), np.empty(self._origin.shape)
+            arrays = (self._start, self._unit, self._arc, self._origin, self._total, self._speed)
+            WAYPOINTS(*arrays, self._loop, t, off, vel)
+            return off, vel
         travelled = self._speed * t
         along = np.where(
             self._loop, np.mod(travelled, self._total), np.clip(travelled, 0.0, self._total)

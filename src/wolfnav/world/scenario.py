@@ -61,6 +61,7 @@ from wolfnav.world.motion import (
     StaticMotion,
     WaypointMotion,
 )
+from wolfnav.world.motion_kernel import MOVED
 from wolfnav.world.validation import Reader, join, kind_of, suggestion
 
 TWO_PI = 2.0 * math.pi
@@ -179,6 +180,11 @@ class _ShapeSet:
 
     def moved(self, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Circles and segments with shape i translated by ``offsets[i]``."""
+        if MOVED is not None:
+            circles, segments = np.empty(self.circles.shape), np.empty(self.segments.shape)
+            owners = (self.circle_owner, self.segments, self.segment_owner)
+            MOVED(self.circles, *owners, offsets, circles, segments)
+            return circles, segments
         circles = self.circles.copy()
         circles[:, 0:2] += offsets[self.circle_owner]
         segments = self.segments + np.tile(offsets[self.segment_owner], 2)
