@@ -221,6 +221,9 @@ def test_a_resumed_sweep_repeats_from_the_recorded_seedless_episode(tmp_path, ti
     outcome = sweep(tiny, "apf", "0-4", out=out, max_steps=30, **FAST)
     assert (outcome.ran, outcome.repeated, outcome.already_done) == (0, 3, 2)
     assert [r["same_as_seed"] for r in outcome.records] == [None, 0, 0, 0, 0]
+    # Every record is accounted for in the run log, the repeated ones too.
+    runs = read_runs(out)
+    assert sum(r["episodes_run"] + r["episodes_repeated"] for r in runs) == 5
     # Records written before used_seed existed say nothing: the first new seed runs.
     old = [json.loads(line) for line in lines(out)][:1]
     for record in old:

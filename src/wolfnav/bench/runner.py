@@ -498,7 +498,7 @@ def sweep(
     interrupted = True
     entry: dict[str, Any] | None = None
 
-    def progress_counts() -> tuple[int, int, int]:
+    def run_counts() -> tuple[int, int, int]:
         return counts["ran"], counts["repeated"], already
 
     try:
@@ -536,8 +536,8 @@ def sweep(
 
                 run(first)
                 run(plan.rest)
-        if counts["ran"]:
-            entry = _run_entry(backend.name, progress_counts(), loop_started, True, speed_before)
+        if counts["ran"] or counts["repeated"]:
+            entry = _run_entry(backend.name, run_counts(), loop_started, True, speed_before)
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
         if figures:
@@ -547,11 +547,9 @@ def sweep(
         interrupted = False
     finally:
         # Logged also when interrupted: its episodes are in the results file.
-        if counts["ran"]:
+        if counts["ran"] or counts["repeated"]:
             if entry is None:
-                entry = _run_entry(
-                    backend.name, progress_counts(), loop_started, False, speed_before
-                )
+                entry = _run_entry(backend.name, run_counts(), loop_started, False, speed_before)
             log_run(folder, entry)
         backend.close(interrupted=interrupted)
 
