@@ -213,6 +213,11 @@ def test_a_seedless_episode_stands_for_the_other_seeds(tmp_path, tiny):
     assert compared(outcome.records) == compared(every.records)
     (run,) = read_runs(tmp_path / "reuse")
     assert (run["episodes_run"], run["episodes_repeated"]) == (4, 2)
+    # On the same folder, --every-seed runs the repeated seeds.
+    again = sweep(tiny, "apf,mgwo", 3, out=tmp_path / "reuse", every_seed=True, **kwargs)
+    assert (again.ran, again.repeated, again.already_done) == (2, 0, 4)
+    assert [r["same_as_seed"] for r in again.records] == [None] * 6
+    assert compared(again.records) == compared(every.records)
 
 
 def test_a_resumed_sweep_repeats_from_the_recorded_seedless_episode(tmp_path, tiny):

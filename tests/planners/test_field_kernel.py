@@ -8,6 +8,7 @@ from kernel_forms import forms
 
 from wolfnav.planners import field_kernel, geodesic
 from wolfnav.planners.geodesic import CostToGo
+from wolfnav.sensing import memory, segment_kernel
 from wolfnav.sensing.memory import OccupancyMemory
 
 KERNELS = forms(field_kernel.chain_broken_loops, field_kernel.CHAIN_BROKEN)
@@ -186,6 +187,16 @@ def _carrots(monkeypatch, kernels, seed):
     """Carrots and path marks of one field over a random memory, from random positions."""
     for name, value in zip(("CHAIN", "MARK_CHAIN", "CARROT"), kernels, strict=True):
         monkeypatch.setattr(geodesic, name, value)
+    if kernels == (None, None, None):  # the NumPy code throughout, no shared helper
+        monkeypatch.setattr(geodesic, "CHAIN_BROKEN", None)
+        monkeypatch.setattr(memory, "FIRST_BLOCKED_SAMPLED", None)
+        monkeypatch.setattr(memory, "SEGMENT_BLOCKED_SAMPLED", None)
+    else:
+        monkeypatch.setattr(geodesic, "CHAIN_BROKEN", field_kernel.CHAIN_BROKEN)
+        monkeypatch.setattr(memory, "FIRST_BLOCKED_SAMPLED", segment_kernel.FIRST_BLOCKED_SAMPLED)
+        monkeypatch.setattr(
+            memory, "SEGMENT_BLOCKED_SAMPLED", segment_kernel.SEGMENT_BLOCKED_SAMPLED
+        )
     rng = np.random.default_rng(seed)
     mem = OccupancyMemory((0.0, 0.0, 30.0, 20.0), 0.5, 0.0)
     blocked, pad = mem.padded_blocked

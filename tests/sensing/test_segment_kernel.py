@@ -132,7 +132,9 @@ def test_one_segment_kernel_is_segments_clear_of_it(monkeypatch, kernel):
     for _ in range(400):
         start = rng.uniform((-3, 0), (12, 11))
         end = start + rng.normal(0, 4, 2)
-        want = bool(mem.segments_clear(start, end[None, :])[0])
+        with monkeypatch.context() as numpy_only:  # the NumPy cell lists, no shared helper
+            numpy_only.setattr(memory, "FIRST_BLOCKED_SAMPLED", None)
+            want = bool(mem.segments_clear(start, end[None, :])[0])
         assert mem.segment_clear(start, end) == want
         answers.append(want)
     assert 0 < sum(answers) < len(answers)

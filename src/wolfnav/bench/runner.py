@@ -300,8 +300,9 @@ class _SeedPlan:
     every seed of its setting (:func:`repeated_record`). :meth:`first` gives the tasks to run
     at once: the first seed of each setting not known yet, and every seed of the settings
     known to use theirs. :attr:`rest` holds the other seeds of the settings whose first one
-    is still running, to run or repeat once it is known. With ``every_seed`` every episode
-    runs.
+    is still running, to run or repeat once it is known (after all of :meth:`first`'s: a
+    sweep's workers may idle for the longest first episode). With ``every_seed`` every
+    episode runs.
     """
 
     def __init__(self, done: Mapping[tuple, Mapping[str, Any]], every_seed: bool) -> None:
@@ -477,6 +478,8 @@ def sweep(
     done = latest(previous)
     if retry_errors:
         done = {k: r for k, r in done.items() if r.get("status") != "error"}
+    if every_seed:  # the repeated records are run now
+        done = {k: r for k, r in done.items() if r.get("same_as_seed") is None}
     fig_seed = figure_seed(seed_list)
     todo = [replace(t, keep=figures and t.seed == fig_seed) for t in tasks if t.key not in done]
     todo.sort(key=lambda t: t.seed)
