@@ -18,7 +18,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Run every scenario x planner x seed episode not yet in OUT/results.jsonl "
         "(one JSON line per episode), then write OUT/summary.md, OUT/summary.csv, "
         "OUT/enhancement.csv (the paper's Table 3) and OUT/figures/. A repeated or "
-        "interrupted run resumes: finished episodes are never run again. Exit status: 0 when "
+        "interrupted run resumes: finished episodes are never run again. An episode that drew "
+        "nothing from its seed (a deterministic planner, no sensor noise) is run for one seed "
+        "and recorded for the others (--every-seed runs them all). Exit status: 0 when "
         "every episode ran, 1 when some raised (recorded with status 'error'; "
         "--retry-errors runs them again), 2 on bad input.",
     )
