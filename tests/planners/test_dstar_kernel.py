@@ -55,8 +55,12 @@ def test_same_search_as_python(monkeypatch, kernels, seed):
     assert a.expansions > 100
 
 
-def test_heap_grows_and_drops_stale_entries():
-    """A big open grid: the heap outgrows its first arrays; stale entries are dropped."""
+@pytest.mark.parametrize("kernels", VARIANTS[-1:])
+def test_heap_grows_and_drops_stale_entries(monkeypatch, kernels):
+    """A big open grid: the heap outgrows its first arrays; stale entries are dropped (the
+    compiled loops, or as plain Python without Numba)."""
+    for name, fn in kernels.items():
+        monkeypatch.setattr(dk, name, fn)
     blocked = np.zeros((90, 110), dtype=bool)
     a, b = DStarLite(blocked, 0, 90 * 110 - 1), CompiledDStarLite(blocked, 0, 90 * 110 - 1)
     for k in range(4):
