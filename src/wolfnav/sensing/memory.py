@@ -490,7 +490,9 @@ class OccupancyMemory:
         """:meth:`segments_clear` of the one segment ``start`` -> ``end`` (2,) each (the
         goal-in-sight test of every control step: one compiled call on a memory that is
         not aligned)."""
-        if SEGMENT_BLOCKED_SAMPLED is not None and not self.aligned:
+        start = np.asarray(start, dtype=float)
+        end = np.asarray(end, dtype=float)
+        if SEGMENT_BLOCKED_SAMPLED is not None and not self.aligned and end.shape == (2,):
             first = SEGMENT_BLOCKED_SAMPLED(
                 start, end, self.origin, self.cell, self._blocked, self._pad
             )
