@@ -334,8 +334,8 @@ class _SeedPlan:
 
     def repeats(self, batch: Sequence[EpisodeTask]) -> Iterator[tuple[EpisodeTask, dict]]:
         """The tasks of ``batch`` whose setting has a seedless episode, with their records."""
-        for task in batch:
-            source = None if self.every_seed else self.sources.get(_setting(task.key))
+        for task in batch:  # (no sources with every_seed: see __init__ and learn)
+            source = self.sources.get(_setting(task.key))
             if source is not None:
                 yield task, repeated_record(source, task)
 

@@ -322,6 +322,9 @@ class SwarmPlanner(Planner):
                 out = np.empty(XX.shape[1])
                 return GWO_EQ5(H, C, W, B, XX, LO, HI, Q, cb, top3, hist, best, args, out)
 
+            def warm_start(x0: np.ndarray | None, d: int) -> np.ndarray:
+                return np.empty((0, d)) if x0 is None else x0
+
             def gwo_run(u0, R, lo, hi, x0, W):
                 n = u0.shape[0] // lo.shape[0]
                 args = fused_args(n)
@@ -329,9 +332,6 @@ class SwarmPlanner(Planner):
                     return None
                 rows = warm_start(x0, lo.shape[0])
                 return GWO_EQ5_RUN(u0, R, lo, hi, rows, W, args, np.empty(n))
-
-            def warm_start(x0: np.ndarray | None, d: int) -> np.ndarray:
-                return np.empty((0, d)) if x0 is None else x0
 
             def pso_run(u, R, lo, hi, x0, rates):
                 n = u.shape[0] // (2 * lo.shape[0])

@@ -118,6 +118,36 @@ _gwo_eq5 = GWO_EQ5 if GWO_EQ5 is not None else gwo_eq5_loops
 _top3 = TOP3 if TOP3 is not None else top3_loops
 
 
+def _initial_pack(
+    u: np.ndarray, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray, X: np.ndarray, box: tuple
+) -> None:
+    """``optim.base.initial_population`` into ``X`` (n, d): ``lo + (hi − lo)·u`` (as
+    ``rng.uniform(lo, hi)``), ``x0``'s rows first; and ``box`` = (LO, HI) filled with the
+    bounds, row by row."""
+    LO, HI = box
+    n, d = X.shape
+    for i in range(n):
+        for j in range(d):
+            X[i, j] = x0[i, j] if i < x0.shape[0] else lo[j] + (hi[j] - lo[j]) * u[i * d + j]
+            LO[i, j] = lo[j]
+            HI[i, j] = hi[j]
+
+
+_initial_pack = helper(_initial_pack)
+
+
+def _first_min(c: np.ndarray) -> int:
+    """``int(c.argmin())`` of costs without NaN: the first smallest."""
+    b = 0
+    for i in range(c.shape[0]):
+        if c[i] < c[b]:
+            b = i
+    return b
+
+
+_first_min = helper(_first_min)
+
+
 def gwo_eq5_run_loops(
     u0: np.ndarray,
     R: np.ndarray,
@@ -152,16 +182,12 @@ def gwo_eq5_run_loops(
     B = np.empty((6, n, d))
     LO = np.empty((3, n, d))
     HI = np.empty((3, n, d))
-    for i in range(n):
-        for j in range(d):
-            value = lo[j] + (hi[j] - lo[j]) * u0[i * d + j]  # rng.uniform(lo, hi)
-            if i < x0.shape[0]:
-                value = x0[i, j]
-            for k in range(3):
-                XX[k, i, j] = value
-                LO[k, i, j] = lo[j]
-                HI[k, i, j] = hi[j]
     X = XX[0]
+    _initial_pack(u0, lo, hi, x0, X, (LO[0], HI[0]))
+    for k in range(1, 3):
+        XX[k] = X
+        LO[k] = LO[0]
+        HI[k] = HI[0]
     _fused(X, *cost_args, out)
     top3 = np.empty(3, dtype=np.intp)
     _top3(out, top3)
@@ -240,23 +266,16 @@ def _swarm_start(
     X, V, P, GG, G, c, LO, HI, VMAX, VMIN = arrays
     n, d = X.shape
     nd = n * d
+    _initial_pack(u, lo, hi, x0, X, (LO, HI))
     for i in range(n):
         for j in range(d):
-            span = hi[j] - lo[j]
-            x = lo[j] + span * u[i * d + j]
-            X[i, j] = x0[i, j] if i < x0.shape[0] else x
-            vmax = v_max * span
+            vmax = v_max * (hi[j] - lo[j])
             V[i, j] = (2.0 * u[nd + i * d + j] - 1.0) * vmax
-            LO[i, j] = lo[j]
-            HI[i, j] = hi[j]
             VMAX[i, j] = vmax
             VMIN[i, j] = -vmax
             P[i, j] = X[i, j]
     _costs(X, cost_args, c)
-    g = 0
-    for i in range(n):
-        if c[i] < c[g]:
-            g = i
+    g = _first_min(c)
     for j in range(d):
         G[j] = P[g, j]
         for i in range(n):
@@ -398,23 +417,16 @@ def wdo_eq5_run_loops(
     mid = np.empty((n, d))
     LO = np.empty((n, d))
     HI = np.empty((n, d))
+    _initial_pack(u, lo, hi, x0, X, (LO, HI))
     for i in range(n):
         for j in range(d):
-            span = hi[j] - lo[j]
-            x = lo[j] + span * u[i * d + j]
-            X[i, j] = x0[i, j] if i < x0.shape[0] else x
-            half[i, j] = 0.5 * span
-            mid[i, j] = lo[j] + 0.5 * span
-            LO[i, j] = lo[j]
-            HI[i, j] = hi[j]
+            half[i, j] = 0.5 * (hi[j] - lo[j])
+            mid[i, j] = lo[j] + half[i, j]
             U[i, j] = fmin(fmax((X[i, j] - mid[i, j]) / half[i, j], -1.0), 1.0)
             V[i, j] = (2.0 * u[nd + i * d + j] - 1.0) * vm
     p = np.empty(n)
     _costs(X, cost_args, p)
-    b = 0
-    for i in range(n):
-        if p[i] < p[b]:
-            b = i
+    b = _first_min(p)
     UB = np.empty((n, d))
     xb = np.empty(d)
     for j in range(d):
