@@ -105,14 +105,23 @@ def test_blocked_dijkstra_is_the_free_grid_search(monkeypatch, kernel, height, w
 
 def test_queue_room_compacts_then_grows():
     keys, cells = np.arange(8.0), np.arange(8, dtype=np.int64)
-    k2, c2, head, tail = field_kernel._room(keys.copy(), cells.copy(), 5, 8, 4)
+    k2, c2, head, tail = field_kernel._room(keys.copy(), cells.copy(), 5, 8, 4, True)
     assert (head, tail, k2.shape[0]) == (0, 3, 8) and list(c2[:3]) == [5, 6, 7]
-    k3, c3, head, tail = field_kernel._room(keys.copy(), cells.copy(), 2, 8, 4)
+    k3, c3, head, tail = field_kernel._room(keys.copy(), cells.copy(), 2, 8, 4, True)
     assert (head, tail, k3.shape[0]) == (0, 6, 16) and list(k3[:6]) == [2, 3, 4, 5, 6, 7]
-    k4, _, head, tail = field_kernel._room(keys.copy(), cells.copy(), 0, 8, 40)
+    k4, _, head, tail = field_kernel._room(keys.copy(), cells.copy(), 0, 8, 40, True)
     assert (head, tail, k4.shape[0]) == (0, 8, 64) and c3.dtype == np.int64
-    k5, _, head, tail = field_kernel._room(keys, cells, 1, 3, 5)  # room enough: untouched
+    k5, _, head, tail = field_kernel._room(keys, cells, 1, 3, 5, True)  # room enough: untouched
     assert (head, tail) == (1, 3) and k5 is keys
+
+
+def test_a_recording_search_queue_only_grows():
+    """A recording search's log points into its queues: they keep every entry, in place."""
+    keys, cells = np.arange(8.0), np.arange(8, dtype=np.int64)
+    k2, c2, head, tail = field_kernel._room(keys.copy(), cells.copy(), 5, 8, 4, False)
+    assert (head, tail, k2.shape[0]) == (5, 8, 16) and list(c2[:8]) == list(range(8))
+    grown = field_kernel._grown(np.arange(4, dtype=np.int32), 3, 10)
+    assert grown.dtype == np.int32 and grown.shape[0] == 16 and list(grown[:3]) == [0, 1, 2]
 
 
 @pytest.mark.parametrize("kernel", DIJKSTRA)
@@ -142,7 +151,8 @@ def test_grid_dijkstra_large_open_grid(monkeypatch):
     assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
 
 
-def test_a_paused_search_settles_what_it_was_asked_for(monkeypatch):
+@pytest.mark.parametrize("record", [False, True])
+def test_a_paused_search_settles_what_it_was_asked_for(monkeypatch, record):
     """Stopping at target cells and going on pops the cells of one whole run in its order:
     at every pause the target's distance and its chain of predecessors are already final,
     and the finished field is the whole run's."""
@@ -151,13 +161,13 @@ def test_a_paused_search_settles_what_it_was_asked_for(monkeypatch):
     counts = (rng.random((h + 2 * pad, w + 2 * pad)) < 0.12).astype(np.int32)
     source = 20 * w + 17
     whole = field_kernel.blocked_dijkstra_loops(counts, pad, h, w, source, geodesic._WEIGHTS)
-    dist, pred, queues, at = field_kernel.start_search(h, w, source)
+    dist, pred, queues, log, at = field_kernel.start_search(h, w, source, record)
     grid = (counts, pad, h, w, source, geodesic._WEIGHTS)
     reachable = np.flatnonzero(np.isfinite(whole[0]))
     targets = [int(t) for t in rng.choice(reachable, 40)] + [int(np.argmax(~np.isfinite(whole[0])))]
     paused = 0
     for target in targets:
-        queues, finished = field_kernel.search_loops(grid, dist, pred, queues, at, target)
+        queues, log, finished = field_kernel.search_loops(grid, dist, pred, queues, log, at, target)
         paused += not finished
         assert dist[target] == whole[0][target]
         cell = target
@@ -165,8 +175,74 @@ def test_a_paused_search_settles_what_it_was_asked_for(monkeypatch):
             assert pred[cell] == whole[1][cell]
             cell = pred[cell]
     assert paused == 40 and finished  # an unreachable cell runs the search to its end
-    field_kernel.search_loops(grid, dist, pred, queues, at, -1)
+    field_kernel.search_loops(grid, dist, pred, queues, log, at, -1)
     assert np.array_equal(dist, whole[0]) and np.array_equal(pred, whole[1])
+    assert (log[4] >= 0).sum() == (at[7] if record else 0)  # every expansion logged
+
+
+REWIND = forms(
+    (field_kernel.search_loops, field_kernel.rewind_loops),
+    None if field_kernel.REWIND is None else (field_kernel.SEARCH, field_kernel.REWIND),
+)
+
+
+@pytest.mark.parametrize("kernels", REWIND)
+@pytest.mark.parametrize("seed", range(4))
+def test_a_rewound_search_is_a_new_search_over_the_changed_grid(kernels, seed):
+    """Paused anywhere (or finished), rewound to a grid with cells blocked or freed (near the
+    source, far from it, none, its own cell) and run on: every pause settles what a new search
+    over the new grid settles, with its sums, and the finished field is that search's."""
+    search, rewind = kernels
+    rng = np.random.default_rng(seed)
+    h, w, pad = 23 + seed, 31 - seed, 2
+    source = int(rng.integers(h * w))
+    rewound = 0
+    for trial in range(12):
+        counts = (rng.random((h + 2 * pad, w + 2 * pad)) < 0.15).astype(np.int32)
+        grid = (counts.copy(), pad, h, w, source, geodesic._WEIGHTS)
+        dist, pred, queues, log, at = field_kernel.start_search(h, w, source, record=True)
+        first = int(rng.integers(-1, h * w))
+        queues, log, done = search(grid, dist, pred, queues, log, at, first)
+        changed = counts.copy()
+        flips = rng.integers(0, changed.size, int(rng.integers(0, 12)))
+        if trial % 4 == 1:
+            flips = np.append(flips, (source // w + pad) * (w + 2 * pad) + source % w + pad)
+        changed.ravel()[flips] = 1 - changed.ravel()[flips]
+        changed.ravel()[flips[::3]] += 2  # a count change that keeps a cell blocked
+        went_back = rewind(grid, changed, dist, pred, log, at)
+        rewound += bool(went_back)
+        assert np.array_equal(grid[0], changed)
+        want = field_kernel.blocked_dijkstra_loops(changed, pad, h, w, source, geodesic._WEIGHTS)
+        for target in [int(t) for t in rng.integers(0, h * w, 5)] + [-1]:
+            queues, log, done = search(grid, dist, pred, queues, log, at, target)
+            if target >= 0 and np.isfinite(want[0][target]):
+                assert dist[target] == want[0][target]
+                cell = target
+                while cell >= 0:
+                    assert pred[cell] == want[1][cell]
+                    cell = pred[cell]
+        assert done and np.array_equal(dist, want[0]) and np.array_equal(pred, want[1])
+    assert rewound >= 6
+
+
+@pytest.mark.parametrize("kernels", REWIND)
+def test_a_change_no_expansion_read_keeps_the_search(kernels):
+    """Cells the search has not looked at yet change nothing: no step back."""
+    search, rewind = kernels
+    h, w, pad = 30, 30, 1
+    counts = np.zeros((h + 2 * pad, w + 2 * pad), dtype=np.int32)
+    grid = (counts.copy(), pad, h, w, 0, geodesic._WEIGHTS)
+    dist, pred, queues, log, at = field_kernel.start_search(h, w, 0, record=True)
+    queues, log, done = search(grid, dist, pred, queues, log, at, 3 * w + 3)
+    before = (dist.copy(), pred.copy(), at.copy())
+    changed = counts.copy()
+    changed[pad + 25, pad + 25] = 1  # far beyond the settled corner
+    assert not rewind(grid, changed, dist, pred, log, at) and not done
+    assert np.array_equal(dist, before[0]) and np.array_equal(pred, before[1])
+    assert np.array_equal(at, before[2]) and np.array_equal(grid[0], changed)
+    changed[pad + 1, pad + 1] = 1  # right by the source: back to the start
+    assert rewind(grid, changed, dist, pred, log, at)
+    assert at[6] == 0 and np.isinf(dist).sum() == h * w - 1 and (log[4] < 0).all()
 
 
 PATH_KERNELS = [
@@ -188,10 +264,12 @@ def _carrots(monkeypatch, kernels, seed):
     for name, value in zip(("CHAIN", "MARK_CHAIN", "CARROT"), kernels, strict=True):
         monkeypatch.setattr(geodesic, name, value)
     if kernels == (None, None, None):  # the NumPy code throughout, no shared helper
+        monkeypatch.setattr(geodesic, "SEARCH", None)  # SciPy's Dijkstra, never rewound
         monkeypatch.setattr(geodesic, "CHAIN_BROKEN", None)
         monkeypatch.setattr(memory, "FIRST_BLOCKED_SAMPLED", None)
         monkeypatch.setattr(memory, "SEGMENT_BLOCKED_SAMPLED", None)
     else:
+        monkeypatch.setattr(geodesic, "SEARCH", field_kernel.SEARCH)
         monkeypatch.setattr(geodesic, "CHAIN_BROKEN", field_kernel.CHAIN_BROKEN)
         monkeypatch.setattr(memory, "FIRST_BLOCKED_SAMPLED", segment_kernel.FIRST_BLOCKED_SAMPLED)
         monkeypatch.setattr(

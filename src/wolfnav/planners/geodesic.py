@@ -8,7 +8,10 @@ as far as the cells asked about need and goes on when asked for more), and it is
 *repaired lazily*: it is recomputed only when the memory change invalidates the path the
 robot is following (a newly blocked cell on it), when the goal moves to another cell, or
 when freed cells have accumulated. Obstacles that appear off the path cannot shorten it
-and leave its values exact, so most memory changes cost nothing.
+and leave its values exact, so most memory changes cost nothing. A recompute for the same
+goal cell *rewinds* the last search to just before it first looked at a changed cell and
+goes on from there (:func:`~wolfnav.planners.field_kernel.rewind_loops`), which gives a
+new search's field bit for bit for a fraction of its work.
 
 On an *aligned* memory (a grid world, see :mod:`wolfnav.sensing.memory`) the field is kept
 exact instead, and repaired *incrementally*: every newly blocked cell is remembered, and when
@@ -44,6 +47,7 @@ from wolfnav.planners.field_kernel import (
     CHAIN_BROKEN,
     GRID_DIJKSTRA,
     MARK_CHAIN,
+    REWIND,
     SEARCH,
     start_search,
 )
@@ -74,7 +78,11 @@ WALK_LEVELS = 64
 # predecessors; its queues hold about the frontier) and about 750 with SciPy's over NumPy's
 # edge list (which holds every move of the grid); a repair that labels the whole
 # predecessor forest (aligned memories) adds about 36 (SciPy's connected components).
+# The compiled search of a shape world records itself to be rewound (``_Search``): 51 to
+# 79 bytes held and up to 111 at the peak, measured on open and cluttered 600 x 600 and
+# 1000 x 1000 grids.
 FIELD_BYTES_PER_CELL = {True: 64, False: 800}
+RECORDING_BYTES_PER_CELL = 128
 FIELD_BUDGET_BYTES = 4 << 30
 
 
@@ -83,12 +91,16 @@ def _check_field_size(memory: OccupancyMemory) -> None:
     :data:`FIELD_BUDGET_BYTES`: better at the start than killed for memory mid-episode."""
     cells = memory.height * memory.width
     compiled = GRID_DIJKSTRA is not None
-    need = cells * FIELD_BYTES_PER_CELL[compiled]
+    if compiled and not memory.aligned:
+        per_cell = RECORDING_BYTES_PER_CELL
+    else:
+        per_cell = FIELD_BYTES_PER_CELL[compiled]
+    need = cells * per_cell
     if need <= FIELD_BUDGET_BYTES:
         return
-    fits = FIELD_BUDGET_BYTES // FIELD_BYTES_PER_CELL[compiled]
+    fits = FIELD_BUDGET_BYTES // per_cell
     width, height = memory.width * memory.cell, memory.height * memory.cell
-    hint = "" if compiled else "; with the fast extra (Numba) it needs 64 bytes a cell"
+    hint = "" if compiled else "; with the fast extra (Numba) it needs at most 128 bytes a cell"
     coarser = cell_for(width, height, fits)
     raise ParameterError(
         f"the cost-to-go over the planner's {memory.width} x {memory.height} memory grid would "
@@ -161,21 +173,31 @@ class _Search:
     """The cost-to-go's whole-grid Dijkstra from ``source`` over ``memory`` as it is now, run
     on demand (:func:`~wolfnav.planners.field_kernel.search_loops`): :meth:`settle` pops
     cells, in the order of one whole run, until the one asked for is final. It searches a
-    copy of the memory's grid (the memory changes, the field must not)."""
+    copy of the memory's grid (the memory changes, the field must not). A ``record``-ing
+    search can be :meth:`rewind`-ed to the memory as it is later."""
 
-    def __init__(self, memory: OccupancyMemory, source: int) -> None:
+    def __init__(self, memory: OccupancyMemory, source: int, record: bool = False) -> None:
         blocked, pad = memory.padded_blocked
+        self.source = source
         self._grid = (blocked.copy(), pad, memory.height, memory.width, source, _WEIGHTS)
-        self.dist, self.pred, self._queues, self._at = start_search(
-            memory.height, memory.width, source
+        self.dist, self.pred, self._queues, self._log, self._at = start_search(
+            memory.height, memory.width, source, record
         )
         self.done = False
 
     def settle(self, cell: int) -> None:
         """Search on until ``cell`` is settled, or to the end (``cell = -1``)."""
-        self._queues, self.done = SEARCH(
-            self._grid, self.dist, self.pred, self._queues, self._at, cell
+        self._queues, self._log, self.done = SEARCH(
+            self._grid, self.dist, self.pred, self._queues, self._log, self._at, cell
         )
+
+    def rewind(self, memory: OccupancyMemory) -> None:
+        """Become the search a new one over ``memory`` would be (same ``dist`` and ``pred``
+        arrays, changed in place), redoing only the part the memory's changes reach
+        (:func:`~wolfnav.planners.field_kernel.rewind_loops`)."""
+        blocked, _ = memory.padded_blocked
+        if REWIND(self._grid, blocked, self.dist, self.pred, self._log, self._at):
+            self.done = False
 
 
 class CostToGo:
@@ -237,10 +259,15 @@ class CostToGo:
     def _recompute(self, goal_cell: int) -> None:
         """A new field: on a shape world, searched only as far as the cells it is asked about
         (the robot's, then its path's) need, which gives their values as a whole search
-        would; an incremental field is searched to the end (its repairs need all of it)."""
+        would, and for the same goal cell rewound from the last search rather than started
+        anew; an incremental field is searched to the end (its repairs need all of it)."""
         if SEARCH is not None:
-            self._search = _Search(self.memory, goal_cell)
-            self._dist, self._pred = self._search.dist, self._search.pred
+            search = self._search
+            if not self.incremental and search is not None and search.source == goal_cell:
+                search.rewind(self.memory)
+            else:
+                self._search = search = _Search(self.memory, goal_cell, not self.incremental)
+            self._dist, self._pred = search.dist, search.pred
             if self.incremental:
                 self._settle(-1)
         else:
