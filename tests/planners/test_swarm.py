@@ -164,3 +164,76 @@ def test_swarm_planner_drives_when_the_goal_is_over_a_kilometre_away():
     result = simulate(scenario, planner="mgwo", seed=0, oracle=False)
     assert result.metrics.collisions == 0
     assert result.trajectory[-1, 0] > 30.0  # past the wall, still going
+
+
+def _episode(monkeypatch, optimizer, decide_speed, compiled):
+    """An episode among moving obstacles and walls, the run compiled whole or through
+    ``minimize``; the trajectory and how many runs took the compiled call."""
+    calls = []
+    run = SwarmPlanner._run_compiled
+
+    def counted(self, *args):
+        done = run(self, *args)
+        calls.append(done is not None)
+        return done
+
+    monkeypatch.setattr(SwarmPlanner, "_run_compiled", counted)
+    if not compiled:
+        monkeypatch.setattr(SwarmPlanner, "_compiled_run", lambda self: None)
+    planner = SwarmPlanner(optimizer, decide_speed=decide_speed)
+    result = simulate("paper-dynamic-target", planner, 3, oracle=False)
+    monkeypatch.undo()
+    return result.trajectory, sum(calls)
+
+
+@pytest.mark.parametrize("optimizer", ["mgwo", "gwo", "mgwo-a", "mgwo-w", "pso", "apso", "wdo"])
+@pytest.mark.parametrize("decide_speed", [False, True])
+def test_a_run_compiled_whole_is_the_optimizers_run(monkeypatch, optimizer, decide_speed):
+    """Running the optimizer's run-hook kernel straight from the planner (its RunSpec: the
+    same draws, warm start and costs) drives the very trajectory ``minimize`` does."""
+    if not _has_run_kernels():
+        pytest.skip("needs the fast extra")
+    want, none = _episode(monkeypatch, optimizer, decide_speed, compiled=False)
+    got, used = _episode(monkeypatch, optimizer, decide_speed, compiled=True)
+    assert none == 0 and used > 300
+    assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("optimizer", ["mgwo", "pso", "apso", "wdo"])
+def test_a_run_compiled_whole_clips_its_warm_start_as_minimize_does(spec, optimizer):
+    """Straight from the planner's step terms: a warm start outside the box, walls and a
+    moving point near; the same best point and cost as ``minimize`` with the same draws."""
+    if not _has_run_kernels():
+        pytest.skip("needs the fast extra")
+    p = SwarmPlanner(optimizer, decide_speed=True)
+    p.reset(spec, np.random.default_rng(0))
+    wall = np.column_stack([np.full(30, 6.0), np.linspace(3.0, 7.0, 30)])
+    terms = (
+        np.array([5.0, 5.0, 0.3]),
+        np.array([15.0, 5.0]),
+        2.5,
+        wall,
+        np.array([[5.5, 4.0], [5.0, 6.2]]),
+        np.array([[0.0, 1.0], [0.3, -0.2]]),
+    )
+    lower, upper = [0.3 - math.pi, -1.0], [0.3 + math.pi, 1.0]
+    x0 = np.array([5.0, 1.7])
+    p.rng, rng = np.random.default_rng(9), np.random.default_rng(9)
+    got = p._run_compiled(terms, lower, upper, x0)
+    res = p.optimizer.minimize(
+        p._cost_function(*terms),
+        np.array(lower),
+        np.array(upper),
+        n_agents=p.n_agents,
+        n_iter=p.n_iter,
+        rng=rng,
+        x0=x0,
+    )
+    assert got is not None and np.array_equal(got[0], res.x) and got[1] == res.fun
+    assert p.rng.bit_generator.state == rng.bit_generator.state  # the same draws
+
+
+def _has_run_kernels() -> bool:
+    from wolfnav.planners import swarm
+
+    return all(getattr(swarm, name) is not None for name in swarm.RUN_KERNELS.values())

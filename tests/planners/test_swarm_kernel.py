@@ -62,6 +62,9 @@ def test_fused_iterations_equal_the_optimizer(
 
     if hasattr(swarm, f"{name}_RUN"):  # the optimiser's own set-up, then the iterations
         monkeypatch.setattr(swarm, f"{name}_RUN", None)
+    # Through minimize and the cost's hooks (the planner's own call of the run kernel is
+    # tested against them in test_swarm.py).
+    monkeypatch.setattr(swarm.SwarmPlanner, "_compiled_run", lambda self: None)
     monkeypatch.setattr(swarm, name, loop)
     monkeypatch.setattr(cls, "_minimize", twice)
     steps = 40 if loop.__class__.__name__ == "function" else 250

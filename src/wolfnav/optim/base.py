@@ -34,6 +34,7 @@ __all__ = [
     "CostFunction",
     "OptimizeResult",
     "Optimizer",
+    "RunSpec",
     "check_bounds",
     "evaluate",
     "initial_population",
@@ -62,6 +63,23 @@ class OptimizeResult:
     n_evals: int
     history: np.ndarray
     algorithm: str
+
+
+@dataclass(frozen=True, slots=True)
+class RunSpec:
+    """How an optimizer hands a whole run to a cost function's compiled run hook (``hook``,
+    e.g. ``f.gwo_run``; see the optimizers' ``_minimize``): all of its ``head + per_iter *
+    T`` uniforms drawn by one ``rng.random`` call, the first ``head`` for the start, and the
+    optimizer's parameters ``params`` in the form the hook takes them.
+
+    A caller that holds such a hook's kernel itself (the swarm planner's eq (5)) runs it with
+    these draws and parameters, which is the optimizer's run without its Python around it.
+    """
+
+    hook: str
+    head: int
+    per_iter: int
+    params: Any
 
 
 def _count(name: str, value: object, minimum: int, why: str) -> int:
@@ -203,6 +221,16 @@ def initial_population(
 CHUNK_DOUBLES = 1 << 19
 
 
+def _chunk_iterations(per_iter: int, T: int) -> int:
+    """How many iterations' uniforms :func:`random_blocks` draws at once."""
+    return max(1, min(T, CHUNK_DOUBLES // max(per_iter, 1)))
+
+
+def drawn_at_once(per_iter: int, T: int) -> bool:
+    """Whether :func:`random_blocks` draws a run of ``T`` iterations in a single call."""
+    return _chunk_iterations(per_iter, T) == T
+
+
 def random_blocks(
     rng: np.random.Generator, head: int, per_iter: int, T: int
 ) -> tuple[np.ndarray, Iterator[tuple[int, int, np.ndarray]]]:
@@ -213,7 +241,7 @@ def random_blocks(
     single ``rng.random`` call; large ones draw chunk by chunk (lazily, in order), which
     bounds memory. The chunk length depends only on ``per_iter`` and ``T``.
     """
-    m = max(1, min(T, CHUNK_DOUBLES // max(per_iter, 1)))
+    m = _chunk_iterations(per_iter, T)
     if m == T:
         blk = rng.random(head + per_iter * T)
         return blk[:head], iter(((0, T, blk[head:]),))
@@ -359,6 +387,12 @@ class Optimizer(ABC):
         x0: np.ndarray | None,
     ) -> OptimizeResult:
         """Run on validated inputs (``lo``, ``hi`` float ``(d,)``; ``n``, ``T`` ints)."""
+
+    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
+        """How this optimizer hands a run of a pack of ``n`` over ``T`` iterations in ``d``
+        dimensions to a cost function's compiled run hook (:class:`RunSpec`), or None when
+        it would not (no such hook, no compiled kernels, or uniforms drawn in chunks)."""
+        return None
 
     def _result(
         self, n: int, T: int, x: np.ndarray, fun: float, hist: np.ndarray

@@ -44,8 +44,10 @@ from wolfnav.optim.base import (
     CostFunction,
     Optimizer,
     OptimizeResult,
+    RunSpec,
     as_costs,
     check_choice,
+    drawn_at_once,
     initial_population,
     random_blocks,
     sanitize,
@@ -147,6 +149,14 @@ class GWO(Optimizer):
 
     def __init__(self) -> None:
         self._k = 2.0
+
+    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
+        """The run of ``_minimize``'s ``gwo_run`` hook: ``n*d`` uniforms for the pack, then
+        ``6*n*d`` per iteration, and the per-update weights ``W``."""
+        nd = n * d
+        if MERGE_LEADERS is None or not drawn_at_once(6 * nd, T):
+            return None
+        return RunSpec("gwo_run", nd, 6 * nd, _schedule(self._control, self._adaptive, self._k, T))
 
     def _minimize(
         self,

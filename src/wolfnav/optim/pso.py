@@ -29,7 +29,9 @@ from wolfnav.optim.base import (
     CostFunction,
     Optimizer,
     OptimizeResult,
+    RunSpec,
     check_choice,
+    drawn_at_once,
     evaluate,
     initial_population,
     random_blocks,
@@ -118,6 +120,16 @@ def _kernels() -> tuple[Callable[..., None], Callable[..., int]]:
     return move, PERSONAL_BEST if PERSONAL_BEST is not None else personal_best
 
 
+def apso_slabs(
+    whole: np.ndarray, n: int, d: int, T: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """APSO's uniforms of a run drawn at once, ``(T, 2*n*d + 5)``, and the two ``(T, n, d)``
+    views of its ``r1`` and ``r2`` (what the ``apso_run`` hook takes after the head)."""
+    nd = n * d
+    R = whole.reshape(T, 2 * nd + 5)
+    return R, R[:, :nd].reshape(T, n, d), R[:, nd : 2 * nd].reshape(T, n, d)
+
+
 class PSO(Optimizer):
     """Global-best PSO with inertia weight falling linearly from ``w_start`` to ``w_end``.
 
@@ -154,6 +166,18 @@ class PSO(Optimizer):
             "v_max": self.v_max,
         }
 
+    def _rates(self) -> tuple[float, ...]:
+        """The parameters the ``pso_run`` hook takes."""
+        return (self.w_start, self.w_end, self.c1, self.c2, self.v_max)
+
+    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
+        """The run of ``_minimize``'s ``pso_run`` hook: ``2*n*d`` uniforms for the start,
+        then ``2*n*d`` per iteration, and the rates."""
+        nd = n * d
+        if SWARM_MOVE is None or not drawn_at_once(2 * nd, T):
+            return None
+        return RunSpec("pso_run", 2 * nd, 2 * nd, self._rates())
+
     def _minimize(
         self,
         f: CostFunction,
@@ -172,8 +196,7 @@ class PSO(Optimizer):
         run = getattr(f, "pso_run", None) if SWARM_MOVE is not None else None
         if run is not None:
             whole, blocks = single_block(blocks, T)
-            rates = (self.w_start, self.w_end, self.c1, self.c2, self.v_max)
-            done = None if whole is None else run(head, whole, lo, hi, x0, rates)
+            done = None if whole is None else run(head, whole, lo, hi, x0, self._rates())
             if done is not None:
                 return self._result(n, T, *done)
         X, V, c, vmax, _ = _start(f, lo, hi, n, head, self.v_max, x0)
@@ -385,6 +408,25 @@ class APSO(Optimizer):
             "v_max": self.v_max,
         }
 
+    def _apso_rates(self) -> tuple[float, ...]:
+        """The parameters the ``apso_run`` hook takes."""
+        return (
+            self.c_start,
+            self.delta_min,
+            self.delta_max,
+            self.sigma_max,
+            self.sigma_min,
+            self.v_max,
+        )
+
+    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
+        """The run of ``_minimize``'s ``apso_run`` hook: ``2*n*d`` uniforms for the start,
+        then ``2*n*d + 5`` per iteration (:func:`apso_slabs` splits them), and the rates."""
+        nd = n * d
+        if SWARM_MOVE is None or not drawn_at_once(2 * nd + 5, T):
+            return None
+        return RunSpec("apso_run", 2 * nd, 2 * nd + 5, self._apso_rates())
+
     def _minimize(
         self,
         f: CostFunction,
@@ -404,17 +446,8 @@ class APSO(Optimizer):
         if run is not None:
             whole, blocks = single_block(blocks, T)
             if whole is not None:
-                R = whole.reshape(T, per_iter)
-                slabs = (R[:, :nd].reshape(T, n, d), R[:, nd : 2 * nd].reshape(T, n, d))
-                rates = (
-                    self.c_start,
-                    self.delta_min,
-                    self.delta_max,
-                    self.sigma_max,
-                    self.sigma_min,
-                    self.v_max,
-                )
-                done = run(head, R, *slabs, lo, hi, x0, rates)
+                R, *slabs = apso_slabs(whole, n, d, T)
+                done = run(head, R, *slabs, lo, hi, x0, self._apso_rates())
                 if done is not None:
                     return self._result(n, T, *done)
         X, V, c, vmax, _ = _start(f, lo, hi, n, head, self.v_max, x0)

@@ -30,7 +30,9 @@ from wolfnav.optim.base import (
     CostFunction,
     Optimizer,
     OptimizeResult,
+    RunSpec,
     check_choice,
+    drawn_at_once,
     evaluate,
     initial_population,
     random_blocks,
@@ -113,6 +115,18 @@ class WDO(Optimizer):
         """The hyper-parameters of this instance."""
         return {"alpha": self.alpha, "g": self.g, "rt": self.rt, "c": self.c, "max_v": self.max_v}
 
+    def _rates(self) -> tuple[float, ...]:
+        """The parameters the ``wdo_run`` hook takes."""
+        return (self.rt, self.c, self.alpha, self.g, self.max_v)
+
+    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
+        """The run of ``_minimize``'s ``wdo_run`` hook: ``2*n*d`` uniforms for the start,
+        then ``n*d`` per iteration, and the rates."""
+        nd = n * d
+        if WIND_MOVE is None or not drawn_at_once(nd, T):
+            return None
+        return RunSpec("wdo_run", 2 * nd, nd, self._rates())
+
     def _minimize(
         self,
         f: CostFunction,
@@ -131,8 +145,7 @@ class WDO(Optimizer):
         run = getattr(f, "wdo_run", None) if WIND_MOVE is not None else None
         if run is not None:
             whole, blocks = single_block(blocks, T)
-            rates = (self.rt, self.c, self.alpha, self.g, self.max_v)
-            done = None if whole is None else run(head, whole, lo, hi, x0, rates)
+            done = None if whole is None else run(head, whole, lo, hi, x0, self._rates())
             if done is not None:
                 return self._result(n, T, *done)
         X = initial_population(head[:nd], lo, hi, n, x0)

@@ -41,6 +41,8 @@ import numpy as np
 from wolfnav import optim
 from wolfnav._jit import LAZY, resolve
 from wolfnav.errors import ParameterError
+from wolfnav.optim.base import RunSpec
+from wolfnav.optim.pso import apso_slabs
 from wolfnav.planners import cost_kernel
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.cost_kernel import EQ5, FUSED_MAX_PACK, FUSED_MAX_POINTS
@@ -66,6 +68,14 @@ from wolfnav.planners.swarm_kernel import (
 )
 
 INFEASIBLE = 1.0e3
+# The names of the optimizers' compiled run hooks' kernels in this module (each None where
+# not compiled), looked up when a planner is reset.
+RUN_KERNELS = {
+    "gwo_run": "GWO_EQ5_RUN",
+    "pso_run": "PSO_EQ5_RUN",
+    "apso_run": "APSO_EQ5_RUN",
+    "wdo_run": "WDO_EQ5_RUN",
+}
 # The fused eq (5) kernel and its points' set-up, taken from cost_kernel at their first use
 # (or set to None).
 EQ5_FUSED = LAZY
@@ -193,12 +203,30 @@ class SwarmPlanner(Planner):
         reach = self._lookahead + spec.radius + self._margin
         self._reach = reach
         self._taus = self._horizon * np.array([1 / 3, 2 / 3, 1.0])
+        self._run = self._compiled_run()
+
+    def _compiled_run(self) -> tuple[RunSpec, Callable[..., Any]] | None:
+        """The optimizer's :class:`~wolfnav.optim.base.RunSpec` and the kernel of its run
+        hook, when :meth:`_run_compiled` can run it (the compiled kernels are there and the
+        pack is one the fused cost takes), else None."""
+        spec_of = getattr(self.optimizer, "run_spec", None)
+        d = 2 if self.decide_speed else 1
+        spec = spec_of(self.n_agents, self.n_iter, d) if callable(spec_of) else None
+        if spec is None or not isinstance(spec, RunSpec) or EQ5 is None:
+            return None
+        run = globals().get(RUN_KERNELS.get(spec.hook, ""))
+        fused = resolve(EQ5_FUSED, cost_kernel, "EQ5_FUSED")
+        points = resolve(EQ5_POINTS, cost_kernel, "EQ5_POINTS")
+        most = APSO_MAX_PACK if spec.hook == "apso_run" else FUSED_MAX_PACK
+        if run is None or fused is None or points is None or not 2 <= self.n_agents <= most:
+            return None
+        return spec, run
 
     def sensed_points(self) -> np.ndarray:
         """Every obstacle point in the memory, (k, 2)."""
         return self.memory.occupied_points()
 
-    def _cost_function(
+    def _eq5_terms(
         self,
         pose: np.ndarray,
         carrot: np.ndarray,
@@ -206,15 +234,12 @@ class SwarmPlanner(Planner):
         static_pts: np.ndarray,
         moving_pts: np.ndarray,
         moving_vel: np.ndarray,
-    ) -> Callable[[np.ndarray], np.ndarray]:
-        """Eq (5) for this control step, vectorised over the pack.
-
-        Everything that does not depend on the candidate heading is computed once here;
-        the returned closure costs a handful of NumPy operations per pack evaluation.
-        Distances are handled squared: a point ``r`` (relative to the robot) is at
-        squared distance ``|r|^2 - 2 t (r.u) + t^2`` from the point ``t`` along the unit
-        direction ``u``.
-        """
+    ) -> tuple[Any, ...]:
+        """What eq (5) needs of this control step, once for the whole pack: the heading, the
+        carrot relative to the robot, the infeasibility penalty (kept as ``_infeasible``),
+        the static points relative to the robot ``(2, k)`` and their squared distances, the
+        moving points at the predicted times ``(2, 3m)`` (None when there are none) with
+        theirs and the move's fraction at each, and the two squared clearance limits."""
         px, py, heading = float(pose[0]), float(pose[1]), float(pose[2])
         radius = self.spec.radius
         limit = radius + self._margin
@@ -259,6 +284,52 @@ class SwarmPlanner(Planner):
                 moving_limit2 = 0.0
             rel_t = rel.T.copy()
             mrel_t = None if mrel is None else mrel.T.copy()
+        return (
+            heading,
+            wx,
+            wy,
+            penalty,
+            rel_t,
+            r2,
+            mrel_t,
+            m2,
+            frac,
+            static_limit2,
+            moving_limit2,
+        )
+
+    def _eq5_prm(self, terms: tuple[Any, ...], carrot_cost: float) -> np.ndarray:
+        """The compiled eq (5) kernels' parameter row for :meth:`_eq5_terms`' ``terms``."""
+        heading, wx, wy, penalty = terms[:4]
+        static_limit2, moving_limit2 = terms[9:]
+        radius = self.spec.radius
+        a1, a2, a3 = self.alpha_goal, self._alpha_obstacle, self._alpha_turn
+        floor = 1e-3 + radius
+        constants = (self._lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor)
+        return np.array((*constants, penalty, static_limit2, moving_limit2))
+
+    def _cost_function(
+        self,
+        pose: np.ndarray,
+        carrot: np.ndarray,
+        carrot_cost: float,
+        static_pts: np.ndarray,
+        moving_pts: np.ndarray,
+        moving_vel: np.ndarray,
+    ) -> Callable[[np.ndarray], np.ndarray]:
+        """Eq (5) for this control step, vectorised over the pack.
+
+        Everything that does not depend on the candidate heading is computed once here;
+        the returned closure costs a handful of NumPy operations per pack evaluation.
+        Distances are handled squared: a point ``r`` (relative to the robot) is at
+        squared distance ``|r|^2 - 2 t (r.u) + t^2`` from the point ``t`` along the unit
+        direction ``u``.
+        """
+        terms = self._eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel)
+        heading, wx, wy, penalty, rel_t, r2, mrel_t, m2, frac, static_limit2, moving_limit2 = terms
+        radius = self.spec.radius
+        lookahead = self._lookahead
+        a1, a2, a3 = self.alpha_goal, self._alpha_obstacle, self._alpha_turn
         has_static = r2.size > 0
         floor = 1e-3 + radius
         # Scratch arrays for the (pack, points) products, reused across the evaluations of
@@ -277,8 +348,7 @@ class SwarmPlanner(Planner):
             return bufs
 
         if eq5 is not None:
-            constants = (lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor)
-            prm = np.array((*constants, penalty, static_limit2, moving_limit2))
+            prm = self._eq5_prm(terms, carrot_cost)
             no_points = np.empty((0, 0))
             # The fused kernel reproduces NumPy's products of two or more rows and columns,
             # up to the sizes checked against BLAS.
@@ -476,7 +546,7 @@ class SwarmPlanner(Planner):
                 self._reach + np.linalg.norm(moving_vel, axis=1) * self._horizon
             )
             moving_pts, moving_vel = moving_pts[keep], moving_vel[keep]
-        f = self._cost_function(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel)
+        terms = (pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel)
 
         heading = pose[2]
         lower = [heading - math.pi]
@@ -488,22 +558,80 @@ class SwarmPlanner(Planner):
         if self._best is not None:
             x0 = self._best.copy()
             x0[0] = heading + math.remainder(x0[0] - heading, 2 * math.pi)
-        res = self.optimizer.minimize(
-            f,
-            np.array(lower),
-            np.array(upper),
-            n_agents=self.n_agents,
-            n_iter=self.n_iter,
-            rng=self.rng,
-            x0=x0,
-        )
-        if res.fun < self._infeasible:
-            self._best = np.asarray(res.x, dtype=float)
-            phi = float(res.x[0])
-            factor = float(res.x[1]) if self.decide_speed else 1.0
+        f = None
+        done = None if self._run is None else self._run_compiled(terms, lower, upper, x0)
+        if done is None:
+            f = self._cost_function(*terms)
+            res = self.optimizer.minimize(
+                f,
+                np.array(lower),
+                np.array(upper),
+                n_agents=self.n_agents,
+                n_iter=self.n_iter,
+                rng=self.rng,
+                x0=x0,
+            )
+            done = res.x, res.fun
+        x, fun = done
+        if fun < self._infeasible:
+            self._best = np.asarray(x, dtype=float)
+            phi = float(x[0])
+            factor = float(x[1]) if self.decide_speed else 1.0
             return self._command(pose, phi, factor, static_pts)
         self._best = None
+        if f is None:
+            f = self._cost_function(*terms)
         return self._fallback(pose, f, static_pts, moving_pts)
+
+    def _run_compiled(
+        self,
+        terms: tuple[Any, ...],
+        lower: list[float],
+        upper: list[float],
+        x0: np.ndarray | None,
+    ) -> tuple[np.ndarray, float] | None:
+        """The optimizer's run on eq (5) as one call of its compiled run hook's kernel
+        (:meth:`~wolfnav.optim.base.Optimizer.run_spec`): the same draws, warm start and
+        costs as ``minimize`` with :meth:`_cost_function`'s hooks, without the Python
+        around them. The best point and its cost, or None (nothing drawn) for the points'
+        counts the fused cost does not take."""
+        static_pts, moving_pts = terms[3], terms[4]
+        counts = (static_pts.shape[0], self._taus.shape[0] * moving_pts.shape[0])
+        if 1 in counts or max(counts) > FUSED_MAX_POINTS:
+            return None
+        if x0 is not None:
+            row = x0.tolist()
+            if not all(math.isfinite(v) for v in row):
+                return None  # minimize says what is wrong
+        eq5 = self._eq5_terms(*terms)
+        m_t = np.empty((2, 0)) if eq5[6] is None else eq5[6]
+        n, T = self.n_agents, self.n_iter
+        args = (
+            eq5[4],
+            eq5[5],
+            m_t,
+            eq5[7],
+            eq5[8],
+            self._eq5_prm(eq5, terms[2]),
+            np.empty((n, 2)),
+            np.empty((n, counts[0])),
+            np.empty((n, counts[1])),
+        )
+        lo, hi = np.array(lower), np.array(upper)
+        if x0 is None:
+            rows = np.empty((0, lo.shape[0]))
+        else:  # clipped into the box as minimize clips it
+            box = zip(row, lo.tolist(), hi.tolist(), strict=True)
+            rows = np.array([[min(max(v, a), b) for v, a, b in box]])
+        spec, run = self._run
+        u = self.rng.random(spec.head + spec.per_iter * T)
+        head, whole = u[: spec.head], u[spec.head :]
+        if spec.hook == "apso_run":
+            R, r1, r2 = apso_slabs(whole, n, lo.shape[0], T)
+            x, fun, _ = run(head, R, r1, r2, lo, hi, rows, spec.params, args)
+        else:
+            x, fun, _ = run(head, whole, lo, hi, rows, spec.params, args, np.empty(n))
+        return x, fun
 
     def _command(
         self, pose: np.ndarray, phi: float, factor: float, static_pts: np.ndarray
