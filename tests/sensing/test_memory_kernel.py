@@ -9,7 +9,7 @@ import pytest
 from kernel_forms import forms
 
 import wolfnav as wn
-from wolfnav.sensing import memory, memory_kernel
+from wolfnav.sensing import memory, memory_kernel, tracking
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
 
@@ -43,6 +43,7 @@ def test_fold_kernel_equals_numpy(monkeypatch, scenario_named, kernel, name):
         self.newly_blocked, self.newly_freed = [got[0]], got[1]
 
     monkeypatch.setattr(OccupancyMemory, "update", shadowed)
+    monkeypatch.setattr(tracking, "TRACK_AND_FOLD", None)  # through update, as without Numba
     scenario = scenario_named(name)
     wn.simulate(scenario, planner="mgwo", seed=2, max_steps=200, oracle=False)
     assert len(changes) > 100 and sum(changes) > 0

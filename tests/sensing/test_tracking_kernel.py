@@ -36,6 +36,7 @@ def test_tracker_kernel_equals_numpy(monkeypatch, scenario_named, kernel, name):
         return got
 
     monkeypatch.setattr(MotionTracker, "update", shadowed)
+    monkeypatch.setattr(tracking, "TRACK_AND_FOLD", None)  # through update, as without Numba
     scenario = scenario_named(name)
     wn.simulate(scenario, planner="mgwo", seed=1, max_steps=250, oracle=False)
     assert len(compared) > 100

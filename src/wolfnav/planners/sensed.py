@@ -143,8 +143,7 @@ class SensedObstacles:
         ``scan_points``: every hit of this scan, (h, 2), in beam order.
         """
         scan = obs.scan
-        tracked = self.tracker.update(scan, self.memory, obs.time)
-        self.memory.update(scan, tracked.static)
+        self.tracker.update_and_fold(scan, self.memory, obs.time)
         self.memory.take_changes()
         hits = scan.points()
         self.scan_points = hits

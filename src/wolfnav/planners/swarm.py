@@ -524,8 +524,7 @@ class SwarmPlanner(Planner):
         pose = np.asarray(obs.pose, dtype=float)
         p = pose[:2]
         goal = np.asarray(obs.goal, dtype=float)
-        tracked = self.tracker.update(obs.scan, self.memory, obs.time)
-        self.memory.update(obs.scan, tracked.static)
+        tracked = self.tracker.update_and_fold(obs.scan, self.memory, obs.time)
         if self.goal_metric == "geodesic":
             carrot, carrot_cost = self.field.carrot(p, goal)
             if not math.isfinite(carrot_cost):

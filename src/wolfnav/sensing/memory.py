@@ -21,6 +21,7 @@ corner itself closes that gap.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -253,6 +254,45 @@ class OccupancyMemory:
         xy *= self.cell
         return np.add(self.origin, xy, out=xy)
 
+    def _fold_prm(self, scan: Scan) -> np.ndarray:
+        """The scan's origin, the memory's origin and cell, and the scan's beam spacing: the
+        parameters of the compiled fold."""
+        ox, oy = float(scan.origin[0]), float(scan.origin[1])
+        spacing = (
+            abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
+            if scan.ranges.size > 1
+            else 0.0
+        )
+        return np.array((ox, oy, self.origin[0], self.origin[1], self.cell, spacing))
+
+    def _fold_inputs(self, scan: Scan) -> tuple[Any, ...]:
+        """What :func:`~wolfnav.sensing.sense_kernel.track_and_fold_loops` takes of the
+        memory to fold ``scan`` into it: its grids (changed in place) and parameters."""
+        grids = (self.evidence, self.seen_free, self.appeared, self.points, self._blocked)
+        return (
+            grids,
+            self._hit_prm,
+            self.aligned,
+            self._fold_prm(scan),
+            self._steps(scan),
+            _GAIN_LOSS_CAP,
+            self._pad,
+            self._stamp,
+        )
+
+    def _folded(
+        self, scan: Scan, cells: tuple[np.ndarray, ...], fresh: np.ndarray, freed: int, stamps: int
+    ) -> None:
+        """Book a compiled fold of ``scan``: its hit ``cells`` (kept for the scan, as
+        :meth:`scan_hit_cells` keeps them), the cells newly blocked, the count freed, and
+        how many times the blocked grid was stamped."""
+        self._last_scan = scan
+        self._last_cells = cells
+        self.stamps += stamps
+        if fresh.size:
+            self.newly_blocked.append(fresh)
+        self.newly_freed += freed
+
     def update(self, scan: Scan, keep: np.ndarray | None = None) -> None:
         """Fold one scan into the grid.
 
@@ -262,16 +302,10 @@ class OccupancyMemory:
         ranges = scan.ranges
         hits = scan.hits
         cos, sin = scan.directions
-        ox, oy = float(scan.origin[0]), float(scan.origin[1])
         steps = self._steps(scan)
-        spacing = (
-            abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
-            if ranges.size > 1
-            else 0.0
-        )
         if FOLD_SCAN is not None:
             r_hit, c_hit, void = self.scan_hit_cells(scan)
-            prm = np.array((ox, oy, self.origin[0], self.origin[1], self.cell, spacing))
+            prm = self._fold_prm(scan)
             added, freed = FOLD_SCAN(
                 ranges,
                 hits,
@@ -292,6 +326,7 @@ class OccupancyMemory:
             )
             self._stamp_changes(added, freed)
             return
+        ox, oy, _, _, _, spacing = self._fold_prm(scan).tolist()
         inv = 1.0 / self.cell
         # Samples one cell apart along every beam, in cell units, up to one cell short
         # of the hit (the hit cell itself is not crossed).

@@ -20,6 +20,7 @@ import numpy as np
 
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
+from wolfnav.sensing.sense_kernel import TRACK_AND_FOLD
 from wolfnav.sensing.tracking_kernel import TRACK
 
 
@@ -111,20 +112,50 @@ class MotionTracker:
         static[beams[moving_hit]] = False
         return TrackedScan(static, points[moving_hit], velocities[labels[moving_hit]])
 
+    def update_and_fold(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
+        """:meth:`update`, then ``memory.update(scan, static)`` with the static hits: what
+        the planners do with every scan, as one compiled call when it can be
+        (:func:`~wolfnav.sensing.sense_kernel.track_and_fold_loops`, the same loops on the
+        same arrays, so the same tracks and memory)."""
+        points = scan.points()
+        if TRACK_AND_FOLD is None or points.shape[0] == 0:
+            tracked = self.update(scan, memory, time)
+            memory.update(scan, tracked.static)
+            return tracked
+        cos, sin = scan.directions
+        dt, prm, join = self._track_inputs(scan, points, time)
+        tracks = (self._centroids, self._velocities, self._moving)
+        beams = (scan.ranges, scan.hits, cos, sin, points)
+        done = TRACK_AND_FOLD(beams, tracks, dt, prm, join, *memory._fold_inputs(scan))
+        row, col, void, static, _, centroids, velocities, moving, mpts, mvel, *changes = done
+        self._centroids, self._velocities, self._moving = centroids, velocities, moving
+        self._time = time
+        memory._folded(scan, (row, col, void), *changes)
+        return TrackedScan(static, mpts, mvel)
+
+    def _track_inputs(
+        self, scan: Scan, points: np.ndarray, time: float
+    ) -> tuple[float, np.ndarray, bool]:
+        """The compiled update's time since the last scan (-1 when none), parameters, and
+        whether a full circle's first and last hits join (``math.dist``, whose rounding a
+        loop would not reproduce)."""
+        dt = -1.0 if self._time is None else time - self._time
+        join = scan.full_circle and math.dist(points[0].tolist(), points[-1].tolist()) <= self.gap
+        prm = np.array((self.gap, self.max_speed, self.smoothing, self.min_speed))
+        return dt, prm, join
+
     def _update_compiled(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
         """:meth:`update` of a scan with hits, as one compiled loop (``tracking_kernel``)."""
         points = scan.points()
         h = points.shape[0]
         row, col, void = memory.scan_hit_cells(scan)
-        dt = -1.0 if self._time is None else time - self._time
-        join = scan.full_circle and math.dist(points[0].tolist(), points[-1].tolist()) <= self.gap
+        dt, prm, join = self._track_inputs(scan, points, time)
         static = np.empty(scan.hits.shape[0], dtype=bool)
         labels = np.empty(h, dtype=np.intp)
         centroids = np.empty((h, 2))
         velocities = np.empty((h, 2))
         moving = np.empty(h, dtype=bool)
         moving_hit = np.empty(h, dtype=bool)
-        prm = np.array((self.gap, self.max_speed, self.smoothing, self.min_speed))
         k = TRACK(
             scan.hits,
             points,
