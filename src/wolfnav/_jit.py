@@ -66,6 +66,16 @@ def fmin(a: float, b: float) -> float:
     return a if (a < b or a != a) else b
 
 
+def py_max(a: float, b: float) -> float:
+    """Python's ``max(a, b)`` of two floats: ``b`` only when it is greater."""
+    return b if b > a else a
+
+
+def py_min(a: float, b: float) -> float:
+    """Python's ``min(a, b)`` of two floats: ``b`` only when it is smaller."""
+    return b if b < a else a
+
+
 def helper(fn: Callable[..., Any], inline: bool = True) -> Callable[..., Any]:
     """``fn`` compiled for the kernels that call it (inlined into them, or as a function of
     its own when ``inline`` is false), or ``fn`` itself when kernels are off (the
@@ -77,6 +87,8 @@ def helper(fn: Callable[..., Any], inline: bool = True) -> Callable[..., Any]:
 
 fmax = helper(fmax)
 fmin = helper(fmin)
+py_max = helper(py_max)
+py_min = helper(py_min)
 
 
 def _fma_python(a: float, b: float, c: float) -> float:

@@ -45,6 +45,7 @@ from wolfnav.optim.base import RunSpec
 from wolfnav.optim.pso import apso_slabs
 from wolfnav.planners import cost_kernel
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
+from wolfnav.planners.command_kernel import COMMAND
 from wolfnav.planners.cost_kernel import EQ5, FUSED_MAX_PACK, FUSED_MAX_POINTS
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
@@ -204,6 +205,9 @@ class SwarmPlanner(Planner):
         self._reach = reach
         self._taus = self._horizon * np.array([1 / 3, 2 / 3, 1.0])
         self._run = self._compiled_run()
+        self._command_prm = np.array(
+            (spec.max_turn_rate, spec.dt, spec.max_speed, spec.radius, self._margin)
+        )
 
     def _compiled_run(self) -> tuple[RunSpec, Callable[..., Any]] | None:
         """The optimizer's :class:`~wolfnav.optim.base.RunSpec` and the kernel of its run
@@ -636,6 +640,9 @@ class SwarmPlanner(Planner):
         self, pose: np.ndarray, phi: float, factor: float, static_pts: np.ndarray
     ) -> Action:
         """Turn towards ``phi`` and drive, slower when misaligned; stop if the step is unsafe."""
+        if COMMAND is not None:  # the same in one compiled call
+            speed, turn_rate = COMMAND(pose, phi, factor, static_pts, self._command_prm)
+            return Action(speed=speed, turn_rate=turn_rate)
         spec = self.spec
         error = math.remainder(phi - pose[2], 2 * math.pi)
         turn_rate = max(-spec.max_turn_rate, min(spec.max_turn_rate, error / spec.dt))

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import chain_product_loops, fmax, fmin, helper, kernel
+from wolfnav._jit import chain_product_loops, fmax, fmin, helper, kernel, py_max, py_min
 from wolfnav.optim.gwo_kernel import (
     CLIP,
     MERGE_LEADERS,
@@ -493,20 +493,6 @@ def _pairwise_sum(a: np.ndarray, n: int) -> float:
 _pairwise_sum = helper(_pairwise_sum)
 
 
-def _py_max(a: float, b: float) -> float:
-    """Python's ``max(a, b)``: ``b`` only when it is greater."""
-    return b if b > a else a
-
-
-def _py_min(a: float, b: float) -> float:
-    """Python's ``min(a, b)``: ``b`` only when it is smaller."""
-    return b if b < a else a
-
-
-_py_max = helper(_py_max)
-_py_min = helper(_py_min)
-
-
 def _evolutionary_factor(X: np.ndarray, g: int) -> float:
     """:func:`wolfnav.optim.pso.evolutionary_factor` of a pack of one or two dimensions and
     at most 128 agents."""
@@ -525,12 +511,12 @@ def _evolutionary_factor(X: np.ndarray, g: int) -> float:
     lo = dm[0]
     hi = dm[0]
     for i in range(1, n):
-        lo = _py_min(lo, dm[i])
-        hi = _py_max(hi, dm[i])
+        lo = py_min(lo, dm[i])
+        hi = py_max(hi, dm[i])
     span = hi - lo
     if not span > 0.0:
         return 0.0
-    return _py_min(_py_max((dm[g] - lo) / span, 0.0), 1.0)
+    return py_min(py_max((dm[g] - lo) / span, 0.0), 1.0)
 
 
 _evolutionary_factor = helper(_evolutionary_factor, inline=False)
@@ -606,7 +592,7 @@ def apso_eq5_loops(
             for j in range(d):
                 X[worst, j] = G[j]
             xk = G[k] + span[k] * sigma[t] * z
-            X[worst, k] = _py_min(_py_max(xk, los[k]), his[k])
+            X[worst, k] = py_min(py_max(xk, los[k]), his[k])
         _costs(X, cost_args, c)
         g = _personal_best(c, pc, P, X)
         if pc[g] < gf:
