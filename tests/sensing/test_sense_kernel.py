@@ -33,11 +33,12 @@ def _same(a: object, b: object) -> bool:
         ("paper-map4-trap", "mgwo"),
         ("grid", "mgwo"),
         ("paper-dynamic-target", "dwa"),
+        ("paper-map1-free", "apf"),  # open space: many scans without a hit
     ],
 )
 def test_track_and_fold_equals_update_then_fold(monkeypatch, scenario_named, kernel, name, planner):
     fused = MotionTracker.update_and_fold
-    counts = {"moving": 0, "blocked": 0, "freed": 0}
+    counts = {"moving": 0, "blocked": 0, "freed": 0, "no hits": 0}
 
     def shadowed(self, scan, memory, time):
         tracker, twin = copy.deepcopy(self), copy.deepcopy(memory)
@@ -57,22 +58,38 @@ def test_track_and_fold_equals_update_then_fold(monkeypatch, scenario_named, ker
         for a, b in zip(memory.scan_hit_cells(scan), twin.scan_hit_cells(scan), strict=True):
             assert _same(a, b)
         counts["moving"] += want.moving_points.shape[0]
+        counts["no hits"] += not scan.hits.any()
         counts["blocked"] += sum(c.size for c in twin.newly_blocked)
         counts["freed"] += twin.newly_freed
         return got
 
     monkeypatch.setattr(MotionTracker, "update_and_fold", shadowed)
     wn.simulate(scenario_named(name), planner=planner, seed=2, max_steps=200, oracle=False)
-    assert counts["blocked"] > 0
+    if name == "paper-map1-free":
+        assert counts["no hits"] > 20
+    else:
+        assert counts["blocked"] > 0
     if name.startswith("paper-dynamic"):
         assert counts["moving"] > 0 and counts["freed"] > 0  # tracked, and cells cleared
 
 
-def test_a_scan_without_hits_takes_the_two_updates():
-    """No hits: the tracker forgets its tracks and the memory folds the free beams."""
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_a_scan_without_hits_forgets_the_tracks(monkeypatch, kernel):
+    """No hits: the tracker forgets its tracks and the memory folds the free beams, as the
+    two updates do."""
     memory = OccupancyMemory((0.0, 0.0, 10.0, 10.0), 0.5, 0.3)
+    lidar = Lidar(3.0, 2 * np.pi, 36)
+    wall = np.array([[6.0, 4.0, 6.0, 6.0]])
     tracker = MotionTracker()
-    scan = Lidar(3.0, 2 * np.pi, 36).scan((5.0, 5.0, 0.0), np.empty((0, 3)), np.empty((0, 4)))
-    tracked = tracker.update_and_fold(scan, memory, 0.0)
+    monkeypatch.setattr(tracking, "TRACK_AND_FOLD", kernel)
+    tracker.update_and_fold(lidar.scan((5.0, 5.0, 0.0), np.empty((0, 3)), wall), memory, 0.0)
+    twin, twin_memory = copy.deepcopy(tracker), copy.deepcopy(memory)
+    scan = lidar.scan((2.0, 2.0, 0.0), np.empty((0, 3)), np.empty((0, 4)))
+    tracked = tracker.update_and_fold(scan, memory, 0.1)
+    want = twin.update(scan, twin_memory, 0.1)
+    twin_memory.update(scan, want.static)
     assert not tracked.static.any() and tracked.moving_points.shape == (0, 2)
-    assert memory.seen_free.sum() > 20 and tracker._time == 0.0
+    for attr in TRACKS:
+        assert _same(getattr(tracker, attr), getattr(twin, attr)), attr
+    for attr in MEMORY:
+        assert _same(getattr(memory, attr), getattr(twin_memory, attr)), attr

@@ -48,11 +48,12 @@ def track_and_fold_loops(
     pad: int,
     stamp: np.ndarray,
 ) -> tuple:
-    """Track and fold one scan with hits.
+    """Track and fold one scan.
 
-    ``scan`` = (ranges, hits, cos, sin, points): the beams, their directions and the ``h >
-    0`` hit points; ``tracks`` the previous clusters' centroids, velocities and moving
-    flags, ``dt``, ``track_prm`` and ``join`` as :func:`track_loops` takes them; ``grids`` =
+    ``scan`` = (ranges, hits, cos, sin, points): the beams, their directions and the ``h``
+    hit points (none: the tracker forgets its tracks, as its update does); ``tracks`` the
+    previous clusters' centroids, velocities and moving flags, ``dt``, ``track_prm`` and
+    ``join`` as :func:`track_loops` takes them; ``grids`` =
     (evidence, seen_free, appeared, points, blocked) the memory's grids (``blocked`` its
     padded counts), updated in place; ``hit_prm``, ``aligned``, ``fold_prm``, ``steps``,
     ``gain_loss_cap``, ``pad`` and ``stamp`` the memory's parameters for the loops.
@@ -86,28 +87,33 @@ def track_and_fold_loops(
     moving = np.empty(h, dtype=np.bool_)
     moving_hit = np.empty(h, dtype=np.bool_)
     prev_centroids, prev_velocities, prev_moving = tracks
-    k = _track(
-        hits,
-        points,
-        rows,
-        cols,
-        void,
-        appeared,
-        seen_free,
-        evidence,
-        prev_centroids,
-        prev_velocities,
-        prev_moving,
-        dt,
-        track_prm,
-        join,
-        static,
-        labels,
-        centroids,
-        velocities,
-        moving,
-        moving_hit,
-    )
+    k = 0
+    if h == 0:  # no clusters: every track is forgotten
+        for b in range(hits.shape[0]):
+            static[b] = False
+    else:
+        k = _track(
+            hits,
+            points,
+            rows,
+            cols,
+            void,
+            appeared,
+            seen_free,
+            evidence,
+            prev_centroids,
+            prev_velocities,
+            prev_moving,
+            dt,
+            track_prm,
+            join,
+            static,
+            labels,
+            centroids,
+            velocities,
+            moving,
+            moving_hit,
+        )
     n_moving = 0
     for i in range(h):
         n_moving += moving_hit[i]

@@ -118,7 +118,7 @@ class MotionTracker:
         (:func:`~wolfnav.sensing.sense_kernel.track_and_fold_loops`, the same loops on the
         same arrays, so the same tracks and memory)."""
         points = scan.points()
-        if TRACK_AND_FOLD is None or points.shape[0] == 0:
+        if TRACK_AND_FOLD is None:
             tracked = self.update(scan, memory, time)
             memory.update(scan, tracked.static)
             return tracked
@@ -140,7 +140,11 @@ class MotionTracker:
         whether a full circle's first and last hits join (``math.dist``, whose rounding a
         loop would not reproduce)."""
         dt = -1.0 if self._time is None else time - self._time
-        join = scan.full_circle and math.dist(points[0].tolist(), points[-1].tolist()) <= self.gap
+        join = (
+            points.shape[0] > 0
+            and scan.full_circle
+            and math.dist(points[0].tolist(), points[-1].tolist()) <= self.gap
+        )
         prm = np.array((self.gap, self.max_speed, self.smoothing, self.min_speed))
         return dt, prm, join
 
