@@ -102,11 +102,21 @@ def test_hit_cells_kernel_equals_numpy(monkeypatch, kernel, aligned):
     assert want[2].any() == aligned
 
 
-@pytest.mark.parametrize(
-    "kernel", forms(memory_kernel.near_points_loops, memory_kernel.NEAR_POINTS)
+NEAR = forms(
+    (memory_kernel.near_points_around_loops, memory_kernel.near_points_loops),
+    None
+    if memory_kernel.NEAR_POINTS_AROUND is None
+    else (memory_kernel.NEAR_POINTS_AROUND, memory_kernel.NEAR_POINTS),
 )
+
+
+@pytest.mark.parametrize("kernels", NEAR)
 @pytest.mark.parametrize("aligned", [False, True])
-def test_near_points_kernel_equals_numpy(monkeypatch, kernel, aligned):
+def test_near_points_kernel_equals_numpy(monkeypatch, kernels, aligned):
+    """The window around the robot (found in the kernel, as ``_window`` finds it, near the
+    grid's edges and beyond them too) and the points gathered in it."""
+    kernel, inner = kernels
+    monkeypatch.setattr(memory_kernel, "_near_points", inner)
     rng = np.random.default_rng(12)
     mem = _random_memory(rng, aligned)
     sizes = []
@@ -121,9 +131,9 @@ def test_near_points_kernel_equals_numpy(monkeypatch, kernel, aligned):
         if d2.size and d2[-1] < reach2 and rng.random() < 0.5:
             reach2 = float(d2[-1])  # a bound met exactly: "at most" keeps the point
         args = (center, reach, reach2, extra, take, dense2)
-        monkeypatch.setattr(memory, "NEAR_POINTS", kernel)
+        monkeypatch.setattr(memory, "NEAR_POINTS_AROUND", kernel)
         got = mem.obstacles_near(*args)
-        monkeypatch.setattr(memory, "NEAR_POINTS", None)
+        monkeypatch.setattr(memory, "NEAR_POINTS_AROUND", None)
         want = mem.obstacles_near(*args)
         assert got.shape == want.shape and got.tobytes() == want.tobytes()
         sizes.append(want.shape[0])

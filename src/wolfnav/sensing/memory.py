@@ -27,7 +27,7 @@ import numpy as np
 
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan
-from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS, STAMP
+from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS_AROUND, STAMP
 from wolfnav.sensing.segment_kernel import (
     FIRST_BLOCKED,
     FIRST_BLOCKED_SAMPLED,
@@ -458,16 +458,10 @@ class OccupancyMemory:
         ``reach2`` and ``dense2`` (squared as the caller squares them).
         """
         px, py = float(center[0]), float(center[1])
-        if NEAR_POINTS is not None:
-            r0, r1, c0, c1 = self._window(center, reach)
-            room = (r1 - r0) * (c1 - c0) + extra.shape[0]
-            if self.aligned:
-                room += (r1 - r0 + 1) * (c1 - c0 + 1)
-            out = np.empty((room, 2))
-            prm = np.array((px, py, reach2, dense2, *self.origin.tolist(), self.cell))
-            window = np.array((r0, r1, c0, c1), dtype=np.intp)
-            k = NEAR_POINTS(self.evidence, self.points, window, self.aligned, prm, extra, take, out)
-            return out[:k]
+        if NEAR_POINTS_AROUND is not None:
+            x0, y0 = self.origin.tolist()
+            prm = np.array((px, py, reach, reach2, dense2, x0, y0, self.cell))
+            return NEAR_POINTS_AROUND(self.evidence, self.points, self.aligned, prm, extra, take)
         p = np.array((px, py))
         rel = extra - p
         near = take & (np.einsum("ij,ij->i", rel, rel) <= dense2)

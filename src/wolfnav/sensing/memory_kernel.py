@@ -12,10 +12,13 @@ stamps those cells into (or out of) the inflated grid of blocking counts
 cells of a scan's hits, nudged across lattice lines on an aligned memory), and
 :func:`near_points_loops` the gathering of the obstacle points around the robot that
 :meth:`~wolfnav.sensing.memory.OccupancyMemory.points_near` and the planners' filters do;
-:data:`HIT_CELLS` and :data:`NEAR_POINTS` are them compiled.
+:data:`HIT_CELLS` and :data:`NEAR_POINTS` are them compiled, :data:`NEAR_POINTS_AROUND`
+the gathering with its window found in the same call.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -243,6 +246,40 @@ def near_points_loops(
 
 
 NEAR_POINTS = kernel(near_points_loops)
+_near_points = NEAR_POINTS if NEAR_POINTS is not None else near_points_loops
+
+
+def near_points_around_loops(
+    evidence: np.ndarray,
+    points: np.ndarray,
+    corners: bool,
+    prm: np.ndarray,
+    extra: np.ndarray,
+    take: np.ndarray,
+) -> np.ndarray:
+    """:func:`near_points_loops` over the window of cells within ``reach`` of the robot
+    (plus a cell, clipped to the grid: :meth:`~wolfnav.sensing.memory.OccupancyMemory._window`
+    in the same operations), as a new ``(k, 2)`` array. ``prm`` holds the robot's position,
+    ``reach``, ``reach``², ``dense``², the memory origin and cell."""
+    px, py, reach, reach2, dense2 = prm[0], prm[1], prm[2], prm[3], prm[4]
+    x0, y0, cell = prm[5], prm[6], prm[7]
+    height, width = evidence.shape
+    cells = math.ceil(reach / cell) + 1
+    row = min(max(math.floor((py - y0) / cell), 0), height - 1)
+    col = min(max(math.floor((px - x0) / cell), 0), width - 1)
+    r0, r1 = max(0, row - cells), min(height, row + cells + 1)
+    c0, c1 = max(0, col - cells), min(width, col + cells + 1)
+    room = (r1 - r0) * (c1 - c0) + extra.shape[0]
+    if corners:
+        room += (r1 - r0 + 1) * (c1 - c0 + 1)
+    out = np.empty((room, 2))
+    window = np.array((r0, r1, c0, c1), dtype=np.intp)
+    near = np.array((px, py, reach2, dense2, x0, y0, cell))
+    k = _near_points(evidence, points, window, corners, near, extra, take, out)
+    return out[:k]
+
+
+NEAR_POINTS_AROUND = kernel(near_points_around_loops)
 
 
 def stamp_loops(
