@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from wolfnav.errors import ParameterError
 from wolfnav.optim import OptimizeResult, available, make
+from wolfnav.optim.base import Optimizer
 from wolfnav.optim.functions import get_function
 
 ALL = available()
@@ -376,3 +377,25 @@ def test_chunked_random_draws_keep_the_contract(name: str, monkeypatch: pytest.M
     assert np.array_equal(runs[0].history, runs[1].history)
     assert runs[0].history.shape == plain.history.shape
     assert np.all(np.diff(runs[0].history) <= 0)
+
+
+@pytest.mark.parametrize("name", ["gwo", "mgwo", "mgwo-a", "mgwo-w", "pso", "apso", "wdo"])
+@pytest.mark.parametrize(("n", "T", "d"), [(10, 10, 1), (7, 3, 2), (3, 1, 1)])
+def test_run_spec_draws_what_minimize_draws(name, n, T, d):
+    """A RunSpec's uniforms are the very ones the optimizer's run draws (one call, the same
+    count), so a caller that draws them itself leaves the generator where minimize would."""
+    opt = make(name)
+    spec = opt.run_spec(n, T, d)
+    if spec is None:
+        pytest.skip("needs the fast extra")
+    ran, drawn = np.random.default_rng(3), np.random.default_rng(3)
+    opt.minimize(
+        lambda x: (x * x).sum(axis=1), [-1.0] * d, [1.0] * d, n_agents=n, n_iter=T, rng=ran
+    )
+    drawn.random(spec.head + spec.per_iter * T)
+    assert ran.bit_generator.state == drawn.bit_generator.state
+
+
+def test_a_run_drawn_in_chunks_has_no_spec():
+    assert make("gwo").run_spec(5000, 200, 2) is None
+    assert Optimizer.run_spec(make("pso"), 10, 10, 1) is None  # the base declines

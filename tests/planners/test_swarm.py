@@ -201,14 +201,14 @@ def test_a_run_compiled_whole_is_the_optimizers_run(monkeypatch, optimizer, deci
 
 @pytest.mark.parametrize("optimizer", ["mgwo", "pso", "apso", "wdo"])
 def test_a_run_compiled_whole_clips_its_warm_start_as_minimize_does(spec, optimizer):
-    """Straight from the planner's step terms: a warm start outside the box, walls and a
+    """Straight from the planner's step: a warm start outside the box, walls and a
     moving point near; the same best point and cost as ``minimize`` with the same draws."""
     if not _has_run_kernels():
         pytest.skip("needs the fast extra")
     p = SwarmPlanner(optimizer, decide_speed=True)
     p.reset(spec, np.random.default_rng(0))
     wall = np.column_stack([np.full(30, 6.0), np.linspace(3.0, 7.0, 30)])
-    terms = (
+    step = (
         np.array([5.0, 5.0, 0.3]),
         np.array([15.0, 5.0]),
         2.5,
@@ -219,9 +219,9 @@ def test_a_run_compiled_whole_clips_its_warm_start_as_minimize_does(spec, optimi
     lower, upper = [0.3 - math.pi, -1.0], [0.3 + math.pi, 1.0]
     x0 = np.array([5.0, 1.7])
     p.rng, rng = np.random.default_rng(9), np.random.default_rng(9)
-    got = p._run_compiled(terms, lower, upper, x0)
+    got = p._run_compiled(step, lower, upper, x0)
     res = p.optimizer.minimize(
-        p._cost_function(*terms),
+        p._cost_function(*step),
         np.array(lower),
         np.array(upper),
         n_agents=p.n_agents,

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -69,6 +69,25 @@ from wolfnav.planners.swarm_kernel import (
 )
 
 INFEASIBLE = 1.0e3
+
+
+class Eq5Terms(NamedTuple):
+    """What eq (5) needs of one control step, once for the whole pack
+    (:meth:`SwarmPlanner._eq5_terms`)."""
+
+    heading: float
+    wx: float  # the carrot relative to the robot
+    wy: float
+    penalty: float  # the infeasibility penalty
+    rel_t: np.ndarray  # the static points relative to the robot, (2, k)
+    r2: np.ndarray  # their squared distances, (k,)
+    mrel_t: np.ndarray | None  # the moving points at the predicted times, (2, 3m), or None
+    m2: np.ndarray  # their squared distances
+    frac: np.ndarray  # the move's fraction at each prediction
+    static_limit2: float  # the squared clearance limits
+    moving_limit2: float
+
+
 # The names of the optimizers' compiled run hooks' kernels in this module (each None where
 # not compiled), looked up when a planner is reset.
 RUN_KERNELS = {
@@ -238,12 +257,9 @@ class SwarmPlanner(Planner):
         static_pts: np.ndarray,
         moving_pts: np.ndarray,
         moving_vel: np.ndarray,
-    ) -> tuple[Any, ...]:
-        """What eq (5) needs of this control step, once for the whole pack: the heading, the
-        carrot relative to the robot, the infeasibility penalty (kept as ``_infeasible``),
-        the static points relative to the robot ``(2, k)`` and their squared distances, the
-        moving points at the predicted times ``(2, 3m)`` (None when there are none) with
-        theirs and the move's fraction at each, and the two squared clearance limits."""
+    ) -> Eq5Terms:
+        """What eq (5) needs of this control step, once for the whole pack (:class:`Eq5Terms`;
+        the penalty is also kept as ``_infeasible``)."""
         px, py, heading = float(pose[0]), float(pose[1]), float(pose[2])
         radius = self.spec.radius
         limit = radius + self._margin
@@ -288,29 +304,18 @@ class SwarmPlanner(Planner):
                 moving_limit2 = 0.0
             rel_t = rel.T.copy()
             mrel_t = None if mrel is None else mrel.T.copy()
-        return (
-            heading,
-            wx,
-            wy,
-            penalty,
-            rel_t,
-            r2,
-            mrel_t,
-            m2,
-            frac,
-            static_limit2,
-            moving_limit2,
+        return Eq5Terms(
+            heading, wx, wy, penalty, rel_t, r2, mrel_t, m2, frac, static_limit2, moving_limit2
         )
 
-    def _eq5_prm(self, terms: tuple[Any, ...], carrot_cost: float) -> np.ndarray:
-        """The compiled eq (5) kernels' parameter row for :meth:`_eq5_terms`' ``terms``."""
-        heading, wx, wy, penalty = terms[:4]
-        static_limit2, moving_limit2 = terms[9:]
+    def _eq5_prm(self, terms: Eq5Terms, carrot_cost: float) -> np.ndarray:
+        """The compiled eq (5) kernels' parameter row for this step's ``terms``."""
         radius = self.spec.radius
         a1, a2, a3 = self.alpha_goal, self._alpha_obstacle, self._alpha_turn
         floor = 1e-3 + radius
-        constants = (self._lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor)
-        return np.array((*constants, penalty, static_limit2, moving_limit2))
+        lookahead, wx, wy, heading = self._lookahead, terms.wx, terms.wy, terms.heading
+        constants = (lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor)
+        return np.array((*constants, terms.penalty, terms.static_limit2, terms.moving_limit2))
 
     def _cost_function(
         self,
@@ -549,7 +554,7 @@ class SwarmPlanner(Planner):
                 self._reach + np.linalg.norm(moving_vel, axis=1) * self._horizon
             )
             moving_pts, moving_vel = moving_pts[keep], moving_vel[keep]
-        terms = (pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel)
+        step = (pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel)
 
         heading = pose[2]
         lower = [heading - math.pi]
@@ -562,9 +567,9 @@ class SwarmPlanner(Planner):
             x0 = self._best.copy()
             x0[0] = heading + math.remainder(x0[0] - heading, 2 * math.pi)
         f = None
-        done = None if self._run is None else self._run_compiled(terms, lower, upper, x0)
+        done = None if self._run is None else self._run_compiled(step, lower, upper, x0)
         if done is None:
-            f = self._cost_function(*terms)
+            f = self._cost_function(*step)
             res = self.optimizer.minimize(
                 f,
                 np.array(lower),
@@ -583,12 +588,12 @@ class SwarmPlanner(Planner):
             return self._command(pose, phi, factor, static_pts)
         self._best = None
         if f is None:
-            f = self._cost_function(*terms)
+            f = self._cost_function(*step)
         return self._fallback(pose, f, static_pts, moving_pts)
 
     def _run_compiled(
         self,
-        terms: tuple[Any, ...],
+        step: tuple[Any, ...],
         lower: list[float],
         upper: list[float],
         x0: np.ndarray | None,
@@ -596,9 +601,10 @@ class SwarmPlanner(Planner):
         """The optimizer's run on eq (5) as one call of its compiled run hook's kernel
         (:meth:`~wolfnav.optim.base.Optimizer.run_spec`): the same draws, warm start and
         costs as ``minimize`` with :meth:`_cost_function`'s hooks, without the Python
-        around them. The best point and its cost, or None (nothing drawn) for the points'
-        counts the fused cost does not take."""
-        static_pts, moving_pts = terms[3], terms[4]
+        around them. ``step`` holds :meth:`_cost_function`'s arguments. The best point and
+        its cost, or None (nothing drawn) for the points' counts the fused cost does not
+        take."""
+        static_pts, moving_pts = step[3], step[4]
         counts = (static_pts.shape[0], self._taus.shape[0] * moving_pts.shape[0])
         if 1 in counts or max(counts) > FUSED_MAX_POINTS:
             return None
@@ -606,16 +612,16 @@ class SwarmPlanner(Planner):
             row = x0.tolist()
             if not all(math.isfinite(v) for v in row):
                 return None  # minimize says what is wrong
-        eq5 = self._eq5_terms(*terms)
-        m_t = np.empty((2, 0)) if eq5[6] is None else eq5[6]
+        eq5 = self._eq5_terms(*step)
+        m_t = np.empty((2, 0)) if eq5.mrel_t is None else eq5.mrel_t
         n, T = self.n_agents, self.n_iter
         args = (
-            eq5[4],
-            eq5[5],
+            eq5.rel_t,
+            eq5.r2,
             m_t,
-            eq5[7],
-            eq5[8],
-            self._eq5_prm(eq5, terms[2]),
+            eq5.m2,
+            eq5.frac,
+            self._eq5_prm(eq5, step[2]),
             np.empty((n, 2)),
             np.empty((n, counts[0])),
             np.empty((n, counts[1])),
