@@ -219,7 +219,7 @@ def test_a_run_compiled_whole_clips_its_warm_start_as_minimize_does(spec, optimi
     lower, upper = [0.3 - math.pi, -1.0], [0.3 + math.pi, 1.0]
     x0 = np.array([5.0, 1.7])
     p.rng, rng = np.random.default_rng(9), np.random.default_rng(9)
-    got = p._run_compiled(step, lower, upper, x0)
+    got = p._run_compiled(p._compiled_run(), step, lower, upper, x0)
     res = p.optimizer.minimize(
         p._cost_function(*step),
         np.array(lower),
@@ -237,3 +237,52 @@ def _has_run_kernels() -> bool:
     from wolfnav.planners import swarm
 
     return all(getattr(swarm, name) is not None for name in swarm.RUN_KERNELS.values())
+
+
+def test_a_non_finite_heading_is_refused_as_before(spec):
+    """The compiled run takes only what minimize would: bounds from a NaN heading raise."""
+    from wolfnav.planners.base import Observation
+    from wolfnav.sensing import Lidar
+
+    p = SwarmPlanner("mgwo")
+    p.reset(spec, np.random.default_rng(0))
+    scan = Lidar(5.0, 2 * math.pi, 36).scan((5.0, 5.0, 0.0), np.empty((0, 3)), np.empty((0, 4)))
+    obs = Observation(
+        pose=np.array([5.0, 5.0, np.nan]), goal=np.array([9.0, 9.0]), scan=scan, time=0.0
+    )
+    with pytest.raises(ParameterError, match="bounds must be finite"):
+        p.act(obs)
+
+
+def test_an_optimizer_subclass_and_later_settings_are_honoured(monkeypatch):
+    """A subclass that overrides minimize is called; hyper-parameters and pack size set
+    after reset are used, as minimize would use them."""
+    from wolfnav.optim.pso import PSO
+
+    calls = []
+
+    class Counting(PSO):
+        def minimize(self, f, lower, upper, **kwargs):
+            calls.append(1)
+            return super().minimize(f, lower, upper, **kwargs)
+
+    simulate("paper-map2-narrow", SwarmPlanner(Counting()), 1, max_steps=20, oracle=False)
+    assert len(calls) == 20
+
+    def run(compiled):
+        planner = SwarmPlanner("pso")
+        if not compiled:
+            monkeypatch.setattr(SwarmPlanner, "_compiled_run", lambda self: None)
+        reset = planner.reset
+
+        def changed(spec, rng):
+            reset(spec, rng)
+            planner.optimizer.c1 = 0.3
+            planner.n_agents = 6
+
+        planner.reset = changed
+        result = simulate("paper-map2-narrow", planner, 1, max_steps=60, oracle=False)
+        monkeypatch.undo()
+        return result.trajectory
+
+    assert np.array_equal(run(compiled=True), run(compiled=False))

@@ -83,6 +83,7 @@ def test_a_scan_without_hits_forgets_the_tracks(monkeypatch, kernel):
     tracker = MotionTracker()
     monkeypatch.setattr(tracking, "TRACK_AND_FOLD", kernel)
     tracker.update_and_fold(lidar.scan((5.0, 5.0, 0.0), np.empty((0, 3)), wall), memory, 0.0)
+    assert tracker._centroids.shape[0] > 0  # a track to forget
     twin, twin_memory = copy.deepcopy(tracker), copy.deepcopy(memory)
     scan = lidar.scan((2.0, 2.0, 0.0), np.empty((0, 3)), np.empty((0, 4)))
     tracked = tracker.update_and_fold(scan, memory, 0.1)
@@ -93,3 +94,18 @@ def test_a_scan_without_hits_forgets_the_tracks(monkeypatch, kernel):
         assert _same(getattr(tracker, attr), getattr(twin, attr)), attr
     for attr in MEMORY:
         assert _same(getattr(memory, attr), getattr(twin_memory, attr)), attr
+
+
+def test_a_subclass_that_overrides_update_has_it_called(scenario_named):
+    """The fused call is for the classes' own updates: an override is honoured."""
+    calls = []
+
+    class Counting(MotionTracker):
+        def update(self, scan, memory, time):
+            calls.append(time)
+            return super().update(scan, memory, time)
+
+    memory = OccupancyMemory((0.0, 0.0, 10.0, 10.0), 0.5, 0.3)
+    scan = Lidar(3.0, 2 * np.pi, 36).scan((5.0, 5.0, 0.0), np.empty((0, 3)), np.empty((0, 4)))
+    Counting().update_and_fold(scan, memory, 0.5)
+    assert calls == [0.5] and memory.seen_free.sum() > 20

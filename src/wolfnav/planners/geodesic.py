@@ -100,7 +100,7 @@ def _check_field_size(memory: OccupancyMemory) -> None:
         return
     fits = FIELD_BUDGET_BYTES // per_cell
     width, height = memory.width * memory.cell, memory.height * memory.cell
-    hint = "" if compiled else "; with the fast extra (Numba) it needs at most 128 bytes a cell"
+    hint = "" if compiled else "; with the fast extra (Numba) it needs about 128 bytes a cell"
     coarser = cell_for(width, height, fits)
     raise ParameterError(
         f"the cost-to-go over the planner's {memory.width} x {memory.height} memory grid would "
@@ -173,8 +173,9 @@ class _Search:
     """The cost-to-go's whole-grid Dijkstra from ``source`` over ``memory`` as it is now, run
     on demand (:func:`~wolfnav.planners.field_kernel.search_loops`): :meth:`settle` pops
     cells, in the order of one whole run, until the one asked for is final. It searches a
-    copy of the memory's grid (the memory changes, the field must not). A ``record``-ing
-    search can be :meth:`rewind`-ed to the memory as it is later."""
+    copy of the memory's grid, so that the memory's changes do not reach a search under way.
+    A ``record``-ing search can be :meth:`rewind`-ed to the memory as it is later (its
+    ``dist`` and ``pred`` are then changed in place)."""
 
     def __init__(self, memory: OccupancyMemory, source: int, record: bool = False) -> None:
         blocked, pad = memory.padded_blocked
@@ -241,13 +242,15 @@ class CostToGo:
     @property
     def dist(self) -> np.ndarray | None:
         """Cost-to-go of every cell (``inf`` where unreachable), or None before the first
-        recompute."""
+        recompute. The field's own array, which later recomputes change in place: copy it
+        to keep it."""
         self._settle(-1)
         return self._dist
 
     @property
     def pred(self) -> np.ndarray | None:
-        """The next cell towards the goal from every cell (-9999 where none)."""
+        """The next cell towards the goal from every cell (-9999 where none); the field's
+        own array, as :attr:`dist` is."""
         self._settle(-1)
         return self._pred
 

@@ -96,6 +96,31 @@ RUN_KERNELS = {
     "apso_run": "APSO_EQ5_RUN",
     "wdo_run": "WDO_EQ5_RUN",
 }
+_RUNS_ITS_SPEC: dict[type, bool] = {}
+
+
+def _definer(cls: type, name: str) -> type | None:
+    """The class in ``cls``'s method order that defines ``name``."""
+    return next((c for c in cls.__mro__ if name in vars(c)), None)
+
+
+def _runs_its_spec(cls: type) -> bool:
+    """Whether optimizers of class ``cls`` run what their ``run_spec`` describes: the class
+    that defines ``run_spec`` defines the ``_minimize`` in use too, and ``minimize`` is the
+    base class's (cached per class)."""
+    known = _RUNS_ITS_SPEC.get(cls)
+    if known is None:
+        owner = _definer(cls, "run_spec")
+        known = (
+            owner is not None
+            and owner is not optim.Optimizer
+            and _definer(cls, "_minimize") is owner
+            and _definer(cls, "minimize") is optim.Optimizer
+        )
+        _RUNS_ITS_SPEC[cls] = known
+    return known
+
+
 # The fused eq (5) kernel and its points' set-up, taken from cost_kernel at their first use
 # (or set to None).
 EQ5_FUSED = LAZY
@@ -223,25 +248,34 @@ class SwarmPlanner(Planner):
         reach = self._lookahead + spec.radius + self._margin
         self._reach = reach
         self._taus = self._horizon * np.array([1 / 3, 2 / 3, 1.0])
-        self._run = self._compiled_run()
+        # Whether the fused eq (5) kernel and its points' set-up are compiled and checked
+        # here (found once per episode, the probes' answers cached).
+        self._fused_ready = EQ5 is not None and all(
+            resolve(value, cost_kernel, name) is not None
+            for value, name in ((EQ5_FUSED, "EQ5_FUSED"), (EQ5_POINTS, "EQ5_POINTS"))
+        )
         self._command_prm = np.array(
             (spec.max_turn_rate, spec.dt, spec.max_speed, spec.radius, self._margin)
         )
 
     def _compiled_run(self) -> tuple[RunSpec, Callable[..., Any]] | None:
-        """The optimizer's :class:`~wolfnav.optim.base.RunSpec` and the kernel of its run
-        hook, when :meth:`_run_compiled` can run it (the compiled kernels are there and the
-        pack is one the fused cost takes), else None."""
-        spec_of = getattr(self.optimizer, "run_spec", None)
+        """The optimizer's :class:`~wolfnav.optim.base.RunSpec` for the planner's settings
+        as they are now and the kernel of its run hook, when :meth:`_run_compiled` can run
+        it: the compiled kernels are there, the optimizer's class runs what its
+        ``run_spec`` describes (a subclass that overrides ``minimize`` or ``_minimize`` is
+        called as it is), the generator is a NumPy ``Generator`` and the pack is one the
+        fused cost takes. Else None, and ``minimize`` runs (and says what is wrong)."""
+        if not self._fused_ready or not _runs_its_spec(type(self.optimizer)):
+            return None
+        if type(self.rng) is not np.random.Generator:
+            return None
         d = 2 if self.decide_speed else 1
-        spec = spec_of(self.n_agents, self.n_iter, d) if callable(spec_of) else None
-        if spec is None or not isinstance(spec, RunSpec) or EQ5 is None:
+        spec = self.optimizer.run_spec(self.n_agents, self.n_iter, d)
+        if not isinstance(spec, RunSpec):
             return None
         run = globals().get(RUN_KERNELS.get(spec.hook, ""))
-        fused = resolve(EQ5_FUSED, cost_kernel, "EQ5_FUSED")
-        points = resolve(EQ5_POINTS, cost_kernel, "EQ5_POINTS")
         most = APSO_MAX_PACK if spec.hook == "apso_run" else FUSED_MAX_PACK
-        if run is None or fused is None or points is None or not 2 <= self.n_agents <= most:
+        if run is None or not 2 <= self.n_agents <= most:
             return None
         return spec, run
 
@@ -567,7 +601,8 @@ class SwarmPlanner(Planner):
             x0 = self._best.copy()
             x0[0] = heading + math.remainder(x0[0] - heading, 2 * math.pi)
         f = None
-        done = None if self._run is None else self._run_compiled(step, lower, upper, x0)
+        compiled = self._compiled_run()
+        done = None if compiled is None else self._run_compiled(compiled, step, lower, upper, x0)
         if done is None:
             f = self._cost_function(*step)
             res = self.optimizer.minimize(
@@ -593,6 +628,7 @@ class SwarmPlanner(Planner):
 
     def _run_compiled(
         self,
+        compiled: tuple[RunSpec, Callable[..., Any]],
         step: tuple[Any, ...],
         lower: list[float],
         upper: list[float],
@@ -601,13 +637,16 @@ class SwarmPlanner(Planner):
         """The optimizer's run on eq (5) as one call of its compiled run hook's kernel
         (:meth:`~wolfnav.optim.base.Optimizer.run_spec`): the same draws, warm start and
         costs as ``minimize`` with :meth:`_cost_function`'s hooks, without the Python
-        around them. ``step`` holds :meth:`_cost_function`'s arguments. The best point and
-        its cost, or None (nothing drawn) for the points' counts the fused cost does not
-        take."""
+        around them. ``compiled`` is :meth:`_compiled_run`'s answer and ``step`` holds
+        :meth:`_cost_function`'s arguments. The best point and its cost, or None (nothing
+        drawn) for the points' counts the fused cost does not take and for bounds or a warm
+        start that ``minimize`` refuses."""
         static_pts, moving_pts = step[3], step[4]
         counts = (static_pts.shape[0], self._taus.shape[0] * moving_pts.shape[0])
         if 1 in counts or max(counts) > FUSED_MAX_POINTS:
             return None
+        if not all(a < b and b - a < math.inf for a, b in zip(lower, upper, strict=True)):
+            return None  # minimize says what is wrong
         if x0 is not None:
             row = x0.tolist()
             if not all(math.isfinite(v) for v in row):
@@ -632,7 +671,7 @@ class SwarmPlanner(Planner):
         else:  # clipped into the box as minimize clips it
             box = zip(row, lo.tolist(), hi.tolist(), strict=True)
             rows = np.array([[min(max(v, a), b) for v, a, b in box]])
-        spec, run = self._run
+        spec, run = compiled
         u = self.rng.random(spec.head + spec.per_iter * T)
         head, whole = u[: spec.head], u[spec.head :]
         if spec.hook == "apso_run":

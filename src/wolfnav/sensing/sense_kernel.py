@@ -7,8 +7,8 @@
 (:func:`~wolfnav.sensing.memory_kernel.fold_scan_loops`) and the stamping of the cells that
 became occupied or free (:func:`~wolfnav.sensing.memory_kernel.stamp_loops`): the same loops
 on the same arrays, so the same answers, without the Python between them
-(:func:`wolfnav.sensing.sense.track_and_fold`). :data:`TRACK_AND_FOLD` is it compiled, or
-``None`` without Numba.
+(:meth:`wolfnav.sensing.tracking.MotionTracker.update_and_fold`). :data:`TRACK_AND_FOLD` is
+it compiled, or ``None`` without Numba.
 """
 
 from __future__ import annotations

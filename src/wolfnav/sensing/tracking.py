@@ -116,9 +116,15 @@ class MotionTracker:
         """:meth:`update`, then ``memory.update(scan, static)`` with the static hits: what
         the planners do with every scan, as one compiled call when it can be
         (:func:`~wolfnav.sensing.sense_kernel.track_and_fold_loops`, the same loops on the
-        same arrays, so the same tracks and memory)."""
+        same arrays, so the same tracks and memory); a subclass that overrides either
+        ``update`` has them called."""
         points = scan.points()
-        if TRACK_AND_FOLD is None:
+        overridden = type(self).update is not MotionTracker.update
+        if (
+            TRACK_AND_FOLD is None
+            or overridden
+            or type(memory).update is not OccupancyMemory.update
+        ):
             tracked = self.update(scan, memory, time)
             memory.update(scan, tracked.static)
             return tracked
