@@ -36,6 +36,7 @@ __all__ = [
     "Optimizer",
     "RunSpec",
     "check_bounds",
+    "check_x0",
     "evaluate",
     "initial_population",
     "random_blocks",
@@ -167,7 +168,7 @@ def check_bounds(lower: object, upper: object) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def _check_x0(x0: object, lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
+def check_x0(x0: object, lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
     """Warm-start positions as a ``(k, d)`` array clipped into the box, ``k <= n``."""
     d = lo.shape[0]
     if type(x0) is np.ndarray and x0.shape == lo.shape and x0.dtype == np.float64 and d <= 16:
@@ -372,7 +373,7 @@ class Optimizer(ABC):
         T = n_iter
         if type(T) is not int or T < 1:
             T = _count("n_iter", n_iter, 1, "")
-        xw = None if x0 is None else _check_x0(x0, lo, hi, n)
+        xw = None if x0 is None else check_x0(x0, lo, hi, n)
         return self._minimize(f, lo, hi, n, T, rng, xw)
 
     @abstractmethod

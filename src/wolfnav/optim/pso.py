@@ -408,7 +408,7 @@ class APSO(Optimizer):
             "v_max": self.v_max,
         }
 
-    def _apso_rates(self) -> tuple[float, ...]:
+    def _rates(self) -> tuple[float, ...]:
         """The parameters the ``apso_run`` hook takes."""
         return (
             self.c_start,
@@ -425,7 +425,7 @@ class APSO(Optimizer):
         nd = n * d
         if SWARM_MOVE is None or not drawn_at_once(2 * nd + 5, T):
             return None
-        return RunSpec("apso_run", 2 * nd, 2 * nd + 5, self._apso_rates())
+        return RunSpec("apso_run", 2 * nd, 2 * nd + 5, self._rates())
 
     def _minimize(
         self,
@@ -447,7 +447,7 @@ class APSO(Optimizer):
             whole, blocks = single_block(blocks, T)
             if whole is not None:
                 R, *slabs = apso_slabs(whole, n, d, T)
-                done = run(head, R, *slabs, lo, hi, x0, self._apso_rates())
+                done = run(head, R, *slabs, lo, hi, x0, self._rates())
                 if done is not None:
                     return self._result(n, T, *done)
         X, V, c, vmax, _ = _start(f, lo, hi, n, head, self.v_max, x0)

@@ -41,7 +41,7 @@ import numpy as np
 from wolfnav import optim
 from wolfnav._jit import LAZY, resolve
 from wolfnav.errors import ParameterError
-from wolfnav.optim.base import RunSpec
+from wolfnav.optim.base import RunSpec, check_x0
 from wolfnav.optim.pso import apso_slabs
 from wolfnav.planners import cost_kernel
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
@@ -639,18 +639,14 @@ class SwarmPlanner(Planner):
         costs as ``minimize`` with :meth:`_cost_function`'s hooks, without the Python
         around them. ``compiled`` is :meth:`_compiled_run`'s answer and ``step`` holds
         :meth:`_cost_function`'s arguments. The best point and its cost, or None (nothing
-        drawn) for the points' counts the fused cost does not take and for bounds or a warm
-        start that ``minimize`` refuses."""
+        drawn) for the points' counts the fused cost does not take and for bounds that
+        ``minimize`` refuses."""
         static_pts, moving_pts = step[3], step[4]
         counts = (static_pts.shape[0], self._taus.shape[0] * moving_pts.shape[0])
         if 1 in counts or max(counts) > FUSED_MAX_POINTS:
             return None
         if not all(a < b and b - a < math.inf for a, b in zip(lower, upper, strict=True)):
             return None  # minimize says what is wrong
-        if x0 is not None:
-            row = x0.tolist()
-            if not all(math.isfinite(v) for v in row):
-                return None  # minimize says what is wrong
         eq5 = self._eq5_terms(*step)
         m_t = np.empty((2, 0)) if eq5.mrel_t is None else eq5.mrel_t
         n, T = self.n_agents, self.n_iter
@@ -666,11 +662,8 @@ class SwarmPlanner(Planner):
             np.empty((n, counts[1])),
         )
         lo, hi = np.array(lower), np.array(upper)
-        if x0 is None:
-            rows = np.empty((0, lo.shape[0]))
-        else:  # clipped into the box as minimize clips it
-            box = zip(row, lo.tolist(), hi.tolist(), strict=True)
-            rows = np.array([[min(max(v, a), b) for v, a, b in box]])
+        # The warm start checked and clipped into the box as minimize does it.
+        rows = np.empty((0, lo.shape[0])) if x0 is None else check_x0(x0, lo, hi, n)
         spec, run = compiled
         u = self.rng.random(spec.head + spec.per_iter * T)
         head, whole = u[: spec.head], u[spec.head :]
