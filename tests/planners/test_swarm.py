@@ -167,17 +167,17 @@ def test_swarm_planner_drives_when_the_goal_is_over_a_kilometre_away():
 
 
 def _episode(monkeypatch, optimizer, decide_speed, compiled):
-    """An episode among moving obstacles and walls, the run compiled whole or through
-    ``minimize``; the trajectory and how many runs took the compiled call."""
+    """An episode among moving obstacles and walls, the path calculation compiled whole or
+    through ``minimize``; the trajectory and how many steps took the compiled call."""
     calls = []
-    run = SwarmPlanner._run_compiled
+    run = SwarmPlanner._step_compiled
 
     def counted(self, *args):
         done = run(self, *args)
         calls.append(done is not None)
         return done
 
-    monkeypatch.setattr(SwarmPlanner, "_run_compiled", counted)
+    monkeypatch.setattr(SwarmPlanner, "_step_compiled", counted)
     if not compiled:
         monkeypatch.setattr(SwarmPlanner, "_compiled_run", lambda self: None)
     planner = SwarmPlanner(optimizer, decide_speed=decide_speed)
@@ -188,10 +188,10 @@ def _episode(monkeypatch, optimizer, decide_speed, compiled):
 
 @pytest.mark.parametrize("optimizer", ["mgwo", "gwo", "mgwo-a", "mgwo-w", "pso", "apso", "wdo"])
 @pytest.mark.parametrize("decide_speed", [False, True])
-def test_a_run_compiled_whole_is_the_optimizers_run(monkeypatch, optimizer, decide_speed):
-    """Running the optimizer's run-hook kernel straight from the planner (its RunSpec: the
-    same draws, warm start and costs) drives the very trajectory ``minimize`` does."""
-    if not _has_run_kernels():
+def test_a_compiled_step_is_the_optimizers_run(monkeypatch, optimizer, decide_speed):
+    """The path calculation as one compiled call (the optimizer's RunSpec: the same draws,
+    warm start and costs, then the command) drives the very trajectory ``minimize`` does."""
+    if not _has_step_kernels():
         pytest.skip("needs the fast extra")
     want, none = _episode(monkeypatch, optimizer, decide_speed, compiled=False)
     got, used = _episode(monkeypatch, optimizer, decide_speed, compiled=True)
@@ -200,43 +200,57 @@ def test_a_run_compiled_whole_is_the_optimizers_run(monkeypatch, optimizer, deci
 
 
 @pytest.mark.parametrize("optimizer", ["mgwo", "pso", "apso", "wdo"])
-def test_a_run_compiled_whole_clips_its_warm_start_as_minimize_does(spec, optimizer):
-    """Straight from the planner's step: a warm start outside the box, walls and a
-    moving point near; the same best point and cost as ``minimize`` with the same draws."""
-    if not _has_run_kernels():
+@pytest.mark.parametrize("form", ["compiled", "python"])
+def test_a_compiled_step_clips_its_warm_start_and_filters_as_minimize_does(
+    monkeypatch, spec, optimizer, form
+):
+    """Straight from the planner's step: a warm start outside the box, walls, two moving
+    points near and one too far to matter; the same best point, cost and command as
+    ``minimize`` with the same draws on the points the planner's Python keeps. The step's
+    own lines are also run as plain Python (around the compiled run)."""
+    from wolfnav.planners import step_kernel, swarm
+    from wolfnav.sensing.tracking import TrackedScan
+
+    if not _has_step_kernels():
         pytest.skip("needs the fast extra")
+    if form == "python":
+        for hook, name in swarm.STEP_KERNELS.items():
+            monkeypatch.setattr(
+                swarm, name, getattr(step_kernel, hook.replace("run", "step_loops"))
+            )
     p = SwarmPlanner(optimizer, decide_speed=True)
     p.reset(spec, np.random.default_rng(0))
+    pose, carrot = np.array([5.0, 5.0, 0.3]), np.array([15.0, 5.0])
     wall = np.column_stack([np.full(30, 6.0), np.linspace(3.0, 7.0, 30)])
-    step = (
-        np.array([5.0, 5.0, 0.3]),
-        np.array([15.0, 5.0]),
-        2.5,
-        wall,
-        np.array([[5.5, 4.0], [5.0, 6.2]]),
-        np.array([[0.0, 1.0], [0.3, -0.2]]),
-    )
-    lower, upper = [0.3 - math.pi, -1.0], [0.3 + math.pi, 1.0]
-    x0 = np.array([5.0, 1.7])
+    moving = np.array([[5.5, 4.0], [5.0, 6.2], [30.0, 30.0]])
+    velocity = np.array([[0.0, 1.0], [0.3, -0.2], [0.1, 0.1]])
+    tracked = TrackedScan(np.empty(0, dtype=bool), moving, velocity)
+    p._best = np.array([5.0, 1.7])
     p.rng, rng = np.random.default_rng(9), np.random.default_rng(9)
-    got = p._run_compiled(p._compiled_run(), step, lower, upper, x0)
+    got = p._step_compiled(p._compiled_run(), pose, carrot, 2.5, wall, tracked)
+
+    x0 = np.array([0.3 + math.remainder(5.0 - 0.3, 2 * math.pi), 1.7])
+    keep = np.linalg.norm(moving - pose[:2], axis=1) <= (
+        p._reach + np.linalg.norm(velocity, axis=1) * p._horizon
+    )
+    assert keep.tolist() == [True, True, False]
+    f = p._cost_function(pose, carrot, 2.5, wall, moving[keep], velocity[keep])
+    lower, upper = np.array([0.3 - math.pi, -1.0]), np.array([0.3 + math.pi, 1.0])
     res = p.optimizer.minimize(
-        p._cost_function(*step),
-        np.array(lower),
-        np.array(upper),
-        n_agents=p.n_agents,
-        n_iter=p.n_iter,
-        rng=rng,
-        x0=x0,
+        f, lower, upper, n_agents=p.n_agents, n_iter=p.n_iter, rng=rng, x0=x0
     )
     assert got is not None and np.array_equal(got[0], res.x) and got[1] == res.fun
+    assert got[2] == p._command(pose, float(res.x[0]), float(res.x[1]), wall)
     assert p.rng.bit_generator.state == rng.bit_generator.state  # the same draws
+    # One static point is a product BLAS computes otherwise: left to minimize, nothing drawn.
+    assert p._step_compiled(p._compiled_run(), pose, carrot, 2.5, wall[:1], tracked) is None
+    assert p.rng.bit_generator.state == rng.bit_generator.state
 
 
-def _has_run_kernels() -> bool:
+def _has_step_kernels() -> bool:
     from wolfnav.planners import swarm
 
-    return all(getattr(swarm, name) is not None for name in swarm.RUN_KERNELS.values())
+    return all(getattr(swarm, name) is not None for name in swarm.STEP_KERNELS.values())
 
 
 def test_a_non_finite_heading_is_refused_as_before(spec):

@@ -77,13 +77,13 @@ def test_fused_iterations_equal_the_optimizer(
 def test_a_pack_the_fused_cost_does_not_take_falls_back(monkeypatch):
     """A pack of 200 (beyond the fused cost's 128) runs GWO's own loop."""
     calls = []
-    original = swarm.GWO_EQ5_RUN
+    original = swarm.GWO_EQ5_STEP
 
-    def counting(*args):
-        calls.append(args[-1].shape[0])
-        return original(*args)
+    def counting(u, head, W, step):
+        calls.append(step[8])  # the pack size
+        return original(u, head, W, step)
 
-    monkeypatch.setattr(swarm, "GWO_EQ5_RUN", counting)
+    monkeypatch.setattr(swarm, "GWO_EQ5_STEP", counting)
     big = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False, n_agents=200)
     small = wn.simulate("paper-map2-narrow", "mgwo", seed=1, max_steps=5, oracle=False)
     assert big.metrics.steps == small.metrics.steps == 5 and set(calls) == {10}

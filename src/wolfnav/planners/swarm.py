@@ -41,8 +41,7 @@ import numpy as np
 from wolfnav import optim
 from wolfnav._jit import LAZY, resolve
 from wolfnav.errors import ParameterError
-from wolfnav.optim.base import RunSpec, check_x0
-from wolfnav.optim.pso import apso_slabs
+from wolfnav.optim.base import RunSpec
 from wolfnav.planners import cost_kernel
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.command_kernel import COMMAND
@@ -56,6 +55,12 @@ from wolfnav.planners.sensed import (
     memory_for,
     segment_min_distances,
 )
+from wolfnav.planners.step_kernel import (  # noqa: F401 (looked up by STEP_KERNELS' names)
+    APSO_EQ5_STEP,
+    GWO_EQ5_STEP,
+    PSO_EQ5_STEP,
+    WDO_EQ5_STEP,
+)
 from wolfnav.planners.swarm_kernel import (
     APSO_EQ5,
     APSO_EQ5_RUN,
@@ -67,8 +72,10 @@ from wolfnav.planners.swarm_kernel import (
     WDO_EQ5,
     WDO_EQ5_RUN,
 )
+from wolfnav.sensing.tracking import TrackedScan
 
 INFEASIBLE = 1.0e3
+_NO_BEST = np.empty(0)  # the compiled step's warm start when there is none
 
 
 class Eq5Terms(NamedTuple):
@@ -88,13 +95,13 @@ class Eq5Terms(NamedTuple):
     moving_limit2: float
 
 
-# The names of the optimizers' compiled run hooks' kernels in this module (each None where
-# not compiled), looked up when a planner is reset.
-RUN_KERNELS = {
-    "gwo_run": "GWO_EQ5_RUN",
-    "pso_run": "PSO_EQ5_RUN",
-    "apso_run": "APSO_EQ5_RUN",
-    "wdo_run": "WDO_EQ5_RUN",
+# The names of the planner's compiled steps in this module, per optimizer run hook (each
+# None where not compiled), looked up every step.
+STEP_KERNELS = {
+    "gwo_run": "GWO_EQ5_STEP",
+    "pso_run": "PSO_EQ5_STEP",
+    "apso_run": "APSO_EQ5_STEP",
+    "wdo_run": "WDO_EQ5_STEP",
 }
 _RUNS_ITS_SPEC: dict[type, bool] = {}
 
@@ -260,11 +267,12 @@ class SwarmPlanner(Planner):
 
     def _compiled_run(self) -> tuple[RunSpec, Callable[..., Any]] | None:
         """The optimizer's :class:`~wolfnav.optim.base.RunSpec` for the planner's settings
-        as they are now and the kernel of its run hook, when :meth:`_run_compiled` can run
-        it: the compiled kernels are there, the optimizer's class runs what its
-        ``run_spec`` describes (a subclass that overrides ``minimize`` or ``_minimize`` is
-        called as it is), the generator is a NumPy ``Generator`` and the pack is one the
-        fused cost takes. Else None, and ``minimize`` runs (and says what is wrong)."""
+        as they are now and the compiled step that runs it (:mod:`~wolfnav.planners.step_kernel`),
+        when :meth:`_step_compiled` can run it: the compiled kernels are there, the
+        optimizer's class runs what its ``run_spec`` describes (a subclass that overrides
+        ``minimize`` or ``_minimize`` is called as it is), the generator is a NumPy
+        ``Generator`` and the pack is one the fused cost takes. Else None, and ``minimize``
+        runs (and says what is wrong)."""
         if not self._fused_ready or not _runs_its_spec(type(self.optimizer)):
             return None
         if type(self.rng) is not np.random.Generator:
@@ -273,11 +281,11 @@ class SwarmPlanner(Planner):
         spec = self.optimizer.run_spec(self.n_agents, self.n_iter, d)
         if not isinstance(spec, RunSpec):
             return None
-        run = globals().get(RUN_KERNELS.get(spec.hook, ""))
+        step = globals().get(STEP_KERNELS.get(spec.hook, ""))
         most = APSO_MAX_PACK if spec.hook == "apso_run" else FUSED_MAX_PACK
-        if run is None or not 2 <= self.n_agents <= most:
+        if step is None or not 2 <= self.n_agents <= most:
             return None
-        return spec, run
+        return spec, step
 
     def sensed_points(self) -> np.ndarray:
         """Every obstacle point in the memory, (k, 2)."""
@@ -297,14 +305,8 @@ class SwarmPlanner(Planner):
         px, py, heading = float(pose[0]), float(pose[1]), float(pose[2])
         radius = self.spec.radius
         limit = radius + self._margin
-        lookahead = self._lookahead
-        a1, a2, a3 = self.alpha_goal, self._alpha_obstacle, self._alpha_turn
         wx, wy = float(carrot[0]) - px, float(carrot[1]) - py
-        # No feasible move costs more than this (goal term at the look-ahead's far end, a
-        # half-turn, the clearance floor): infeasible ones cost more than that.
-        bound = a1 * (math.hypot(wx, wy) + lookahead + carrot_cost) + a3 * math.pi + a2 * 1e3
-        penalty = INFEASIBLE if bound < INFEASIBLE else 2.0 * bound
-        self._infeasible = penalty
+        penalty = self._penalty(wx, wy, carrot_cost)
 
         # Static points: a move may not bring the disc closer than ``limit``; when the
         # robot is already closer (a wall seen late), it may not get any closer.
@@ -341,6 +343,18 @@ class SwarmPlanner(Planner):
         return Eq5Terms(
             heading, wx, wy, penalty, rel_t, r2, mrel_t, m2, frac, static_limit2, moving_limit2
         )
+
+    def _penalty(self, wx: float, wy: float, carrot_cost: float) -> float:
+        """Eq (5)'s infeasibility penalty for the carrot at ``(wx, wy)`` from the robot (kept
+        as ``_infeasible``): no feasible move costs more than the goal term at the
+        look-ahead's far end, a half-turn and the clearance floor; infeasible ones cost
+        more than that."""
+        a1, a2, a3 = self.alpha_goal, self._alpha_obstacle, self._alpha_turn
+        reach = math.hypot(wx, wy) + self._lookahead + carrot_cost
+        bound = a1 * reach + a3 * math.pi + a2 * 1e3
+        penalty = INFEASIBLE if bound < INFEASIBLE else 2.0 * bound
+        self._infeasible = penalty
+        return penalty
 
     def _eq5_prm(self, terms: Eq5Terms, carrot_cost: float) -> np.ndarray:
         """The compiled eq (5) kernels' parameter row for this step's ``terms``."""
@@ -582,29 +596,33 @@ class SwarmPlanner(Planner):
         static_pts = self.memory.obstacles_near(
             p, self._reach, self._reach**2, scan.points(), close[scan.hits]
         )
+        compiled = self._compiled_run()
+        done = None
+        if compiled is not None:
+            done = self._step_compiled(compiled, pose, carrot, carrot_cost, static_pts, tracked)
+        if done is not None:
+            x, fun, action = done
+            if fun < self._infeasible:
+                self._best = x
+                return action
         moving_pts, moving_vel = tracked.moving_points, tracked.moving_velocities
         if moving_pts.shape[0]:
             keep = np.linalg.norm(moving_pts - p, axis=1) <= (
                 self._reach + np.linalg.norm(moving_vel, axis=1) * self._horizon
             )
             moving_pts, moving_vel = moving_pts[keep], moving_vel[keep]
-        step = (pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel)
-
-        heading = pose[2]
-        lower = [heading - math.pi]
-        upper = [heading + math.pi]
-        if self.decide_speed:
-            lower.append(-1.0)
-            upper.append(1.0)
-        x0 = None
-        if self._best is not None:
-            x0 = self._best.copy()
-            x0[0] = heading + math.remainder(x0[0] - heading, 2 * math.pi)
-        f = None
-        compiled = self._compiled_run()
-        done = None if compiled is None else self._run_compiled(compiled, step, lower, upper, x0)
+        f = self._cost_function(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel)
         if done is None:
-            f = self._cost_function(*step)
+            heading = pose[2]
+            lower = [heading - math.pi]
+            upper = [heading + math.pi]
+            if self.decide_speed:
+                lower.append(-1.0)
+                upper.append(1.0)
+            x0 = None
+            if self._best is not None:
+                x0 = self._best.copy()
+                x0[0] = heading + math.remainder(x0[0] - heading, 2 * math.pi)
             res = self.optimizer.minimize(
                 f,
                 np.array(lower),
@@ -614,65 +632,59 @@ class SwarmPlanner(Planner):
                 rng=self.rng,
                 x0=x0,
             )
-            done = res.x, res.fun
-        x, fun = done
-        if fun < self._infeasible:
-            self._best = np.asarray(x, dtype=float)
-            phi = float(x[0])
-            factor = float(x[1]) if self.decide_speed else 1.0
-            return self._command(pose, phi, factor, static_pts)
+            if res.fun < self._infeasible:
+                self._best = np.asarray(res.x, dtype=float)
+                phi = float(res.x[0])
+                factor = float(res.x[1]) if self.decide_speed else 1.0
+                return self._command(pose, phi, factor, static_pts)
         self._best = None
-        if f is None:
-            f = self._cost_function(*step)
         return self._fallback(pose, f, static_pts, moving_pts)
 
-    def _run_compiled(
+    def _step_compiled(
         self,
         compiled: tuple[RunSpec, Callable[..., Any]],
-        step: tuple[Any, ...],
-        lower: list[float],
-        upper: list[float],
-        x0: np.ndarray | None,
-    ) -> tuple[np.ndarray, float] | None:
-        """The optimizer's run on eq (5) as one call of its compiled run hook's kernel
-        (:meth:`~wolfnav.optim.base.Optimizer.run_spec`): the same draws, warm start and
-        costs as ``minimize`` with :meth:`_cost_function`'s hooks, without the Python
-        around them. ``compiled`` is :meth:`_compiled_run`'s answer and ``step`` holds
-        :meth:`_cost_function`'s arguments. The best point and its cost, or None (nothing
-        drawn) for the points' counts the fused cost does not take and for bounds that
-        ``minimize`` refuses."""
-        static_pts, moving_pts = step[3], step[4]
-        counts = (static_pts.shape[0], self._taus.shape[0] * moving_pts.shape[0])
-        if 1 in counts or max(counts) > FUSED_MAX_POINTS:
+        pose: np.ndarray,
+        carrot: np.ndarray,
+        carrot_cost: float,
+        static_pts: np.ndarray,
+        tracked: TrackedScan,
+    ) -> tuple[np.ndarray, float, Action] | None:
+        """The path calculation after the sensing, as one call of the optimizer's compiled
+        step (:mod:`~wolfnav.planners.step_kernel`): the moving points kept, eq (5) set up,
+        the warm start, the optimizer's run (its :class:`~wolfnav.optim.base.RunSpec`: the
+        same draws and costs as ``minimize`` with :meth:`_cost_function`'s hooks) and the
+        command, without the Python around them. ``compiled`` is :meth:`_compiled_run`'s
+        answer. The best point, its cost and the command for it; or None, nothing drawn,
+        for points' counts the fused cost does not take, and for bounds or a warm start
+        that ``minimize`` refuses."""
+        spec, kernel = compiled
+        moving_pts = tracked.moving_points
+        k = static_pts.shape[0]
+        m = self._taus.shape[0] * moving_pts.shape[0]
+        if k == 1 or k > FUSED_MAX_POINTS or m > FUSED_MAX_POINTS:
             return None
-        if not all(a < b and b - a < math.inf for a, b in zip(lower, upper, strict=True)):
+        px, py, heading = pose.tolist()
+        lower, upper = heading - math.pi, heading + math.pi
+        if not (lower < upper and upper - lower < math.inf):
             return None  # minimize says what is wrong
-        eq5 = self._eq5_terms(*step)
-        m_t = np.empty((2, 0)) if eq5.mrel_t is None else eq5.mrel_t
-        n, T = self.n_agents, self.n_iter
-        args = (
-            eq5.rel_t,
-            eq5.r2,
-            m_t,
-            eq5.m2,
-            eq5.frac,
-            self._eq5_prm(eq5, step[2]),
-            np.empty((n, 2)),
-            np.empty((n, counts[0])),
-            np.empty((n, counts[1])),
-        )
-        lo, hi = np.array(lower), np.array(upper)
-        # The warm start checked and clipped into the box as minimize does it.
-        rows = np.empty((0, lo.shape[0])) if x0 is None else check_x0(x0, lo, hi, n)
-        spec, run = compiled
-        u = self.rng.random(spec.head + spec.per_iter * T)
-        head, whole = u[: spec.head], u[spec.head :]
-        if spec.hook == "apso_run":
-            R, r1, r2 = apso_slabs(whole, n, lo.shape[0], T)
-            x, fun, _ = run(head, R, r1, r2, lo, hi, rows, spec.params, args)
-        else:
-            x, fun, _ = run(head, whole, lo, hi, rows, spec.params, args, np.empty(n))
-        return x, fun
+        d = 2 if self.decide_speed else 1
+        best = self._best
+        if best is None:
+            best = _NO_BEST
+        elif best.shape != (d,) or not all(math.isfinite(v) for v in best.tolist()):
+            return None
+        wx, wy = float(carrot[0]) - px, float(carrot[1]) - py
+        penalty = self._penalty(wx, wy, carrot_cost)
+        radius = self.spec.radius
+        limit = radius + self._margin
+        terms = (wx, wy, float(carrot_cost), penalty, self._reach, self._horizon, limit)
+        alphas = (self.alpha_goal, self._alpha_obstacle, self._alpha_turn)
+        prm = np.array((*terms, self._lookahead, *alphas, radius))
+        u = self.rng.random(spec.head + spec.per_iter * self.n_iter)
+        step = (pose, static_pts, moving_pts, tracked.moving_velocities, best, prm)
+        step += (self._taus, self._command_prm, self.n_agents, d)
+        x, fun, speed, turn_rate = kernel(u, spec.head, spec.params, step)
+        return x, fun, Action(speed=speed, turn_rate=turn_rate)
 
     def _command(
         self, pose: np.ndarray, phi: float, factor: float, static_pts: np.ndarray
