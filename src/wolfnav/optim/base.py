@@ -24,7 +24,7 @@ import operator
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -66,8 +66,7 @@ class OptimizeResult:
     algorithm: str
 
 
-@dataclass(frozen=True, slots=True)
-class RunSpec:
+class RunSpec(NamedTuple):
     """How an optimizer hands a whole run to a cost function's compiled run hook (``hook``,
     e.g. ``f.gwo_run``; see the optimizers' ``_minimize``): all of its ``head + per_iter *
     T`` uniforms drawn by one ``rng.random`` call, the first ``head`` for the start, and the
@@ -75,6 +74,7 @@ class RunSpec:
 
     A caller that holds such a hook's kernel itself (the swarm planner's eq (5)) runs it with
     these draws and parameters, which is the optimizer's run without its Python around it.
+    (A named tuple: the planner asks for one every control step.)
     """
 
     hook: str
@@ -228,8 +228,9 @@ def _chunk_iterations(per_iter: int, T: int) -> int:
 
 
 def drawn_at_once(per_iter: int, T: int) -> bool:
-    """Whether :func:`random_blocks` draws a run of ``T`` iterations in a single call."""
-    return _chunk_iterations(per_iter, T) == T
+    """Whether :func:`random_blocks` draws a run of ``T`` iterations in a single call
+    (:func:`_chunk_iterations` is ``T``, written out: asked every control step)."""
+    return 1 <= T <= max(1, CHUNK_DOUBLES // max(per_iter, 1))
 
 
 def random_blocks(

@@ -671,8 +671,8 @@ class SwarmPlanner(Planner):
         best = self._best
         if best is None:
             best = _NO_BEST
-        elif best.shape != (d,) or not all(math.isfinite(v) for v in best.tolist()):
-            return None
+        elif best.shape != (d,) or not math.isfinite(best @ best):
+            return None  # (or just too large to square: then minimize's check passes it)
         wx, wy = float(carrot[0]) - px, float(carrot[1]) - py
         penalty = self._penalty(wx, wy, carrot_cost)
         radius = self.spec.radius

@@ -494,11 +494,7 @@ class Scan:
     @cached_property
     def _points(self) -> NDArray[np.float64]:
         if HIT_POINTS is not None:
-            out = np.empty((self.ranges.shape[0], 2))
-            n = HIT_POINTS(self.origin, self.ranges, self.hits, self.directions, out)
-            out = out[:n]
-            out.setflags(write=False)
-            return out
+            return _hit_points(self.origin, self.ranges, self.hits, self.directions)
         cos, sin = self.directions
         rng = self.ranges[self.hits]
         out = np.empty((rng.shape[0], 2))
@@ -511,6 +507,36 @@ class Scan:
         """World coordinates (h, 2) of the hit points, in beam order (computed once,
         read-only: every consumer of a scan shares them)."""
         return self._points
+
+
+def _hit_points(
+    origin: NDArray[np.float64],
+    ranges: NDArray[np.float64],
+    hits: NDArray[np.bool_],
+    directions: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """:meth:`Scan.points` as the compiled loop computes them (read-only)."""
+    out = np.empty((ranges.shape[0], 2))
+    n = HIT_POINTS(origin, ranges, hits, directions, out)
+    out = out[:n]
+    out.setflags(write=False)
+    return out
+
+
+def _known_full_circle(relative: NDArray[np.float64]) -> bool | None:
+    """:attr:`Scan.full_circle` of every scan with these relative beam angles and a heading
+    in [-2π, 2π], or None when a scan's own angles must tell. Such a scan's beam spacing is
+    the relative one to within a few units in the last place of 4π, so the answer is the
+    same for every such heading unless the beams times the spacing fall within
+    ``n * 1e-12`` of the bound."""
+    n = relative.shape[0]
+    if n < 2:
+        return False
+    span = abs(math.remainder(float(relative[1] - relative[0]), _TWO_PI)) * n
+    bound = 2 * math.pi - 1e-6
+    if abs(span - bound) <= n * 1e-12:
+        return None
+    return span >= bound
 
 
 class Lidar:
@@ -553,6 +579,7 @@ class Lidar:
             rel = np.linspace(-0.5 * fov_f, 0.5 * fov_f, self._beams)
         rel.setflags(write=False)
         self._relative = rel
+        self._full_circle = _known_full_circle(rel)
 
     @property
     def range(self) -> float:
@@ -624,7 +651,8 @@ class Lidar:
         noisy = self._noise_std > 0.0
         if noisy and not isinstance(rng, np.random.Generator):
             raise ParameterError("a numpy Generator rng is required when noise_std > 0")
-        angles = wrap_shifted(self._relative, float(pose[2]))
+        heading = float(pose[2])
+        angles = wrap_shifted(self._relative, heading)
         origin = pose[:2].copy()
         dirs = _directions(angles)
         hits = np.empty(self._beams, dtype=bool)
@@ -642,4 +670,8 @@ class Lidar:
         directions = dirs[:2]
         directions.setflags(write=False)
         scan.__dict__["directions"] = directions
+        if self._full_circle is not None and abs(heading) <= _TWO_PI:
+            scan.__dict__["full_circle"] = self._full_circle
+        if HIT_POINTS is not None:  # every consumer of a scan asks for them
+            scan.__dict__["_points"] = _hit_points(origin, scan.ranges, hits, directions)
         return scan

@@ -389,7 +389,8 @@ class World:
         and from the moving ones at time t: :meth:`static_clearance` and
         :meth:`moving_clearance` of it, without their input checks (the simulator's)."""
         pts = point.reshape(1, 2)
-        return float(self._static_flat(pts)[0]), float(self._moving_flat(pts, t)[0])
+        moving = float(self._moving_flat(pts, t)[0]) if self._moving else math.inf
+        return float(self._static_flat(pts)[0]), moving
 
     def clearance(self, points: Any, t: float = 0.0) -> np.ndarray:
         """Clearance (...,) of points (..., 2) from every obstacle at time t and the walls."""
