@@ -27,6 +27,7 @@ Set the environment variable ``WOLFNAV_JIT=0`` to use the NumPy code alone.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable
 from fractions import Fraction
@@ -208,3 +209,35 @@ def blas_is_fma_chain() -> bool:
                     ok = ok and np.array_equal(np.signbit(out), np.signbit(got))
         _BLAS_PROBE.append(ok)
     return _BLAS_PROBE[0]
+
+
+def trig_loops(angles: np.ndarray, out: np.ndarray) -> None:
+    """``out[i] = (cos, sin)`` of ``angles[i]`` with the C library's functions."""
+    for i in range(angles.shape[0]):
+        out[i, 0] = math.cos(angles[i])
+        out[i, 1] = math.sin(angles[i])
+
+
+TRIG = kernel(trig_loops)
+trig = helper(trig_loops) if TRIG is not None else trig_loops
+_TRIG_PROBE: list[bool] = []
+
+
+def trig_matches_numpy() -> bool:
+    """Whether the compiled :func:`trig_loops` rounds as NumPy's ``cos``/``sin`` do here
+    (contiguous and strided arrays, headings, beam angles and beyond), checked once: on
+    some CPUs NumPy's SIMD versions round differently from the C library."""
+    if not _TRIG_PROBE:
+        ok = TRIG is not None
+        if ok:
+            rng = np.random.default_rng(5)
+            angles = np.concatenate((rng.uniform(-7.0, 7.0, 20000), rng.uniform(-1e3, 1e3, 2000)))
+            pack = np.stack((angles, angles), axis=1)[:, 0]  # strided, as the pack's headings
+            out = np.empty((angles.shape[0], 2))
+            TRIG(angles, out)
+            ok = all(
+                np.array_equal(out[:, 0], np.cos(a)) and np.array_equal(out[:, 1], np.sin(a))
+                for a in (angles, pack)
+            )
+        _TRIG_PROBE.append(ok)
+    return _TRIG_PROBE[0]

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, gated, kernel
+from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, gated, kernel, trig, trig_matches_numpy
 
 
 def eq5_loops(
@@ -83,30 +83,6 @@ def eq5_loops(
 
 
 EQ5 = kernel(eq5_loops)
-
-
-def trig_loops(angles: np.ndarray, out: np.ndarray) -> None:
-    """``out[i] = (cos, sin)`` of ``angles[i]`` with the C library's functions."""
-    for i in range(angles.shape[0]):
-        out[i, 0] = math.cos(angles[i])
-        out[i, 1] = math.sin(angles[i])
-
-
-def _trig_matches_numpy() -> bool:
-    """Whether the compiled :func:`trig_loops` rounds as NumPy's ``cos``/``sin`` do here
-    (contiguous and strided arrays, headings and beyond): on some CPUs NumPy's SIMD
-    versions round differently from the C library."""
-    if TRIG is None:
-        return False
-    rng = np.random.default_rng(5)
-    angles = np.concatenate((rng.uniform(-7.0, 7.0, 20000), rng.uniform(-1e3, 1e3, 2000)))
-    pack = np.stack((angles, angles), axis=1)[:, 0]  # strided, as the pack's headings are
-    out = np.empty((angles.shape[0], 2))
-    TRIG(angles, out)
-    return all(
-        np.array_equal(out[:, 0], np.cos(a)) and np.array_equal(out[:, 1], np.sin(a))
-        for a in (angles, pack)
-    )
 
 
 def eq5_fused_loops(
@@ -201,15 +177,13 @@ FUSED_MAX_POINTS = 8192
 
 # What the fused loops call: compiled when they are, plain Python in the tests' loops.
 eq5 = EQ5 if EQ5 is not None else eq5_loops
-TRIG = kernel(trig_loops)
-trig = TRIG if TRIG is not None else trig_loops
 # EQ5_FUSED is made at its first access (the probes run then).
 __getattr__ = gated(
     globals(),
     {
         "EQ5_FUSED": lambda: (
             kernel(eq5_fused_loops)
-            if EQ5 is not None and blas_is_fma_chain() and _trig_matches_numpy()
+            if EQ5 is not None and blas_is_fma_chain() and trig_matches_numpy()
             else None
         ),
         "EQ5_POINTS": lambda: (

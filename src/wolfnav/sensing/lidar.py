@@ -66,15 +66,18 @@ from numpy.typing import ArrayLike, NDArray
 from wolfnav._jit import LAZY, resolve
 from wolfnav.errors import ParameterError
 from wolfnav.robot.kinematics import wrap_shifted
-from wolfnav.sensing import ray_kernel
+from wolfnav.sensing import ray_kernel, read_kernel
+from wolfnav.sensing.ray_kernel import MAX_BEAMS, MAX_CIRCLES
 from wolfnav.sensing.scan_kernel import HIT_POINTS, RANGES
 from wolfnav.world.maps.grid import OccupancyGrid
 
 __all__ = ["Lidar", "Scan", "cast_rays", "cast_rays_grid"]
 
-# The compiled obstacle kernels, taken from ray_kernel at the first cast (or set to None).
+# The compiled obstacle kernels, taken from ray_kernel at the first cast, and the whole
+# read, from read_kernel at the first read (or set to None).
 SEGMENTS_INVERSE = LAZY
 CIRCLES_INVERSE = LAZY
+READ_SHAPES = LAZY
 
 _U_TOL = 1e-10
 _SHARP = 50.0 / _U_TOL
@@ -123,6 +126,7 @@ _SEG_MAP_T = np.ascontiguousarray(_segment_map().T)
 _CIRC_MAP_T = np.ascontiguousarray(_circle_map().T)
 _CIRC_KAPPA = np.array([1.0, 1.0, -1.0])
 _ORIGIN_3 = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, 0.0]])
+_NO_CIRCLES = (np.empty((3, 0)), np.empty(0))
 
 
 def _all_finite(x: NDArray) -> bool:
@@ -231,10 +235,10 @@ def _circles_inverse(o: NDArray, dirs3: NDArray, circ: NDArray) -> NDArray | Non
 
     ``dirs3`` is (3, b): the beam directions with a row of ones for the constant terms.
     """
-    rel = circ.T - (_ORIGIN_3 @ o)[:, None]
-    kappa = _CIRC_KAPPA @ np.square(rel)
-    if np.minimum.reduce(kappa) <= 0.0:
+    relative = _circles_relative(o, circ)
+    if relative is None:
         return None
+    rel, kappa = relative
     circles_inverse = resolve(CIRCLES_INVERSE, ray_kernel, "CIRCLES_INVERSE")
     if circles_inverse is not None:
         inv = np.empty(dirs3.shape[1])
@@ -264,10 +268,7 @@ def _cast(
 ) -> NDArray[np.float64]:
     """Ranges for the unit directions in rows 0-1 of ``dirs3`` (3, b); inputs validated.
     With ``hits`` (b,), also writes ``ranges < max_range`` there."""
-    # The smallest inverse range that still means "nothing", chosen so 1/floor ≥ max_range.
-    floor = 1.0 / max_range
-    if 1.0 / floor < max_range:
-        floor = math.nextafter(floor, 0.0)
+    floor = _inverse_floor(max_range)
     inv_t = _largest_inverse(o, dirs3, max_range, circles, segments)
     if inv_t is None:  # in contact
         ranges = np.zeros(dirs3.shape[1])
@@ -283,6 +284,24 @@ def _cast(
     if hits is not None:
         np.less(ranges, max_range, out=hits)
     return ranges
+
+
+def _inverse_floor(max_range: float) -> float:
+    """The smallest inverse range that still means "nothing", chosen so 1/floor ≥ max_range."""
+    floor = 1.0 / max_range
+    if 1.0 / floor < max_range:
+        floor = math.nextafter(floor, 0.0)
+    return floor
+
+
+def _circles_relative(o: NDArray, circ: NDArray) -> tuple[NDArray, NDArray] | None:
+    """The circles' centres relative to the origin with their radii (3, m) and their
+    ``kappa = |c|² − r²`` (m,), as the circle kernel takes them; None when in contact."""
+    rel = circ.T - (_ORIGIN_3 @ o)[:, None]
+    kappa = _CIRC_KAPPA @ np.square(rel)
+    if np.minimum.reduce(kappa) <= 0.0:
+        return None
+    return rel, kappa
 
 
 def _largest_inverse(
@@ -580,6 +599,7 @@ class Lidar:
         rel.setflags(write=False)
         self._relative = rel
         self._full_circle = _known_full_circle(rel)
+        self._limits = (self._range, _inverse_floor(self._range), _CONTACT_TOL * self._range)
 
     @property
     def range(self) -> float:
@@ -652,6 +672,10 @@ class Lidar:
         if noisy and not isinstance(rng, np.random.Generator):
             raise ParameterError("a numpy Generator rng is required when noise_std > 0")
         heading = float(pose[2])
+        if not noisy and grid is None:
+            scan = self._read_shapes(pose, heading, circles, segments)
+            if scan is not None:
+                return scan
         angles = wrap_shifted(self._relative, heading)
         origin = pose[:2].copy()
         dirs = _directions(angles)
@@ -665,13 +689,63 @@ class Lidar:
             noise += ranges
             np.clip(noise, 0.0, math.nextafter(self._range, 0.0), out=noise)
             ranges = np.where(hits, noise, ranges)
+        points = None
+        if HIT_POINTS is not None:  # every consumer of a scan asks for them
+            points = _hit_points(origin, ranges, hits, dirs)
+        return self._scan(origin, heading, angles, dirs, ranges, hits, points)
+
+    def _scan(
+        self,
+        origin: NDArray[np.float64],
+        heading: float,
+        angles: NDArray[np.float64],
+        dirs: NDArray[np.float64],
+        ranges: NDArray[np.float64],
+        hits: NDArray[np.bool_],
+        points: NDArray[np.float64] | None,
+    ) -> Scan:
+        """The scan of a read, with what it computed that the scan would compute again: the
+        beam directions, the hit points (if given) and, where the heading cannot change
+        it, whether the beams close the circle."""
         scan = Scan(origin=origin, angles=angles, ranges=ranges, hits=hits, max_range=self._range)
-        # The beam directions just computed are those Scan.directions would compute again.
         directions = dirs[:2]
         directions.setflags(write=False)
         scan.__dict__["directions"] = directions
         if self._full_circle is not None and abs(heading) <= _TWO_PI:
             scan.__dict__["full_circle"] = self._full_circle
-        if HIT_POINTS is not None:  # every consumer of a scan asks for them
-            scan.__dict__["_points"] = _hit_points(origin, scan.ranges, hits, directions)
+        if points is not None:
+            points.setflags(write=False)
+            scan.__dict__["_points"] = points
         return scan
+
+    def _read_shapes(
+        self, pose: NDArray[np.float64], heading: float, circles: NDArray, segments: NDArray
+    ) -> Scan | None:
+        """:meth:`read` without noise or a grid as one compiled call
+        (:mod:`~wolfnav.sensing.read_kernel`), or None where the compiled parts leave the
+        answer to NumPy (and in contact with a circle)."""
+        read = resolve(READ_SHAPES, read_kernel, "READ_SHAPES")
+        m = circles.shape[0]
+        if read is None or m == 1 or m > MAX_CIRCLES or self._beams > MAX_BEAMS:
+            return None
+        origin = pose[:2].copy()
+        crel, kappa = _NO_CIRCLES
+        if m:
+            relative = _circles_relative(origin, circles)
+            if relative is None:
+                return None
+            crel, kappa = relative
+        cull = segments.shape[0] >= _CULL_MIN
+        done, angles, dirs, ranges, hits, points = read(
+            self._relative,
+            heading,
+            origin,
+            self._limits,
+            segments,
+            _SEG_MAP_T,
+            cull,
+            (crel, kappa, _CIRC_MAP_T),
+        )
+        if not done:
+            return None
+        return self._scan(origin, heading, angles, dirs, ranges, hits, points)

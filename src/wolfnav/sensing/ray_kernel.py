@@ -74,20 +74,21 @@ def segments_inverse_loops(
                 x[r, j] = x[r, j] / w
     if kept < 2 or nb < 2:
         return False
-    for b in range(nb):
-        dx = dirs[0, b]
-        dy = dirs[1, b]
-        best = 0.0
-        first = True
-        for j in range(k):
-            if not keep[j]:
-                continue
-            low = fma(x[1, j], dy, fma(x[0, j], dx, 0.0))
-            low = fmin(low, fma(x[3, j], dy, fma(x[2, j], dx, 0.0)))
-            low = fmin(low, fma(x[5, j], dy, fma(x[4, j], dx, 0.0)))
-            best = low if first else fmax(best, low)
-            first = False
-        inv_t[b] = best
+    # Segment by segment, every beam in an inner loop (which the compiler vectorises): each
+    # beam's maximum still runs over the segments in order.
+    first = True
+    for j in range(k):
+        if not keep[j]:
+            continue
+        x0, x1, x2, x3, x4, x5 = x[0, j], x[1, j], x[2, j], x[3, j], x[4, j], x[5, j]
+        for b in range(nb):
+            dx = dirs[0, b]
+            dy = dirs[1, b]
+            low = fma(x1, dy, fma(x0, dx, 0.0))
+            low = fmin(low, fma(x3, dy, fma(x2, dx, 0.0)))
+            low = fmin(low, fma(x5, dy, fma(x4, dx, 0.0)))
+            inv_t[b] = low if first else fmax(inv_t[b], low)
+        first = False
     return True
 
 
