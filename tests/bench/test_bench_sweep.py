@@ -155,6 +155,29 @@ def test_local_processes_give_the_sequential_results(tmp_path, tiny):
     assert [r["same_as_seed"] for r in parallel[3:]] == [None, 0, 0]
 
 
+def test_path_figures_drawn_beside_the_workers_are_the_sequential_ones(monkeypatch, tmp_path, tiny):
+    """With worker processes the path figures are drawn while the other seeds run (the
+    figure seed's episodes all ran first); the figures are the sequential sweep's, byte for
+    byte."""
+    drawn = []
+    start = bench_runner._Background.start
+
+    def counting(self):
+        drawn.append(self._call[0].__name__)
+        start(self)
+
+    monkeypatch.setattr(bench_runner._Background, "start", counting)
+    kwargs = {"max_steps": 30, "progress": False}
+    sequential = sweep(tiny, "mgwo,apf", 3, out=tmp_path / "seq", **kwargs)
+    assert drawn == []
+    parallel = sweep(tiny, "mgwo,apf", 3, out=tmp_path / "par", workers=2, **kwargs)
+    assert drawn == ["path_figures"]
+    names = [p.name for p in sequential.figures]
+    assert names == [p.name for p in parallel.figures] and any("paths" in n for n in names)
+    for a, b in zip(sequential.figures, parallel.figures, strict=True):
+        assert a.read_bytes() == b.read_bytes()
+
+
 def test_bad_configurations_fail_before_any_episode(tmp_path, tiny):
     out = tmp_path / "out"
     with pytest.raises(ParameterError, match="bogus"):

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from wolfnav.errors import ParameterError
+from wolfnav.planners import geodesic
 from wolfnav.planners.geodesic import CostToGo, GridGraph
 from wolfnav.sensing.lidar import Lidar
 from wolfnav.sensing.memory import OccupancyMemory
@@ -84,3 +85,28 @@ def test_a_field_too_large_for_memory_is_refused_at_the_start(monkeypatch):
         CostToGo(mem, lookahead=5.0)
     suggested = float(str(err.value).split("at least ")[1].split(" m")[0])
     CostToGo(OccupancyMemory((0.0, 0.0, 100.0, 100.0), suggested, 0.5), lookahead=5.0)
+
+
+@pytest.mark.skipif(geodesic.SEARCH is None, reason="the paused search is the compiled one")
+def test_a_settled_cell_skips_the_search_call_exactly_when_the_call_would_do_nothing():
+    """``_Search._settled`` answers the search's own first test: where it says settled, a
+    call leaves the state as it is; elsewhere (queues left) the call pops something."""
+    memory = memory_with_wall()
+    paused = 0
+
+    def search() -> geodesic._Search:
+        s = geodesic._Search(memory, memory.width * 20 + 50, record=True)
+        s.settle(memory.width * 30 + 10)
+        return s
+
+    s = search()
+    for cell in range(0, memory.height * memory.width, 7):
+        before = (s._at.copy(), s.dist.copy())
+        settled = s._settled(cell)
+        geodesic.SEARCH(s._grid, s.dist, s.pred, s._queues, s._log, s._at, cell)
+        unchanged = np.array_equal(before[0], s._at) and np.array_equal(before[1], s.dist)
+        assert settled == unchanged, cell
+        if not settled:  # back to the paused search for the next cell
+            paused += 1
+            s = search()
+    assert 0 < paused < memory.height * memory.width // 7

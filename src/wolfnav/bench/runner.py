@@ -12,6 +12,7 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
@@ -346,6 +347,50 @@ class _SeedPlan:
             self.sources.setdefault(_setting(task.key), record)
 
 
+def _drawn_now(
+    tasks: Sequence[EpisodeTask],
+    done: Mapping[tuple, Mapping[str, Any]],
+    kept: Mapping[tuple, EpisodeResult],
+    seed: int,
+    backend: Backend,
+) -> bool:
+    """Whether the path figures can be drawn while workers run the other seeds: episodes
+    run elsewhere than in this process, and this sweep has every episode the figures draw
+    (``seed``'s, each run now), so drawing them reruns nothing."""
+    if isinstance(backend, SequentialBackend):
+        return False
+    return all(
+        t.key in kept
+        for t in tasks
+        if t.seed == seed and done.get(t.key, {}).get("status") not in (None, "error")
+    )
+
+
+class _Background(threading.Thread):
+    """``fn(*args)`` in a thread of its own; :meth:`result` waits for it and returns its
+    value or raises its exception. A daemon: an interrupted sweep does not wait for it."""
+
+    def __init__(self, fn: Any, *args: Any) -> None:
+        super().__init__(daemon=True)
+        self._call = (fn, args)
+        self._value: Any = None
+        self._error: BaseException | None = None
+        self.start()
+
+    def run(self) -> None:
+        fn, args = self._call
+        try:
+            self._value = fn(*args, progress=False)
+        except BaseException as exc:  # handed to the caller of result()
+            self._error = exc
+
+    def result(self) -> Any:
+        self.join()
+        if self._error is not None:
+            raise self._error
+        return self._value
+
+
 @dataclass
 class SweepOutcome:
     """What :func:`sweep` did: the sweep's records and how many were run, repeated from
@@ -500,6 +545,7 @@ def sweep(
     counts = {"ran": 0, "errors": 0, "repeated": 0}
     interrupted = True
     entry: dict[str, Any] | None = None
+    drawing: _Background | None = None
 
     def run_counts() -> tuple[int, int, int]:
         return counts["ran"], counts["repeated"], already
@@ -538,15 +584,22 @@ def sweep(
                             bar.set_postfix(errors=counts["errors"], refresh=False)
 
                 run(first)
+                if figures and plan.rest and _drawn_now(tasks, done, kept, fig_seed, backend):
+                    drawing = _Background(
+                        path_figures, folder / FIGURES_DIR, tasks, done, kept, fig_seed, backend
+                    )
                 run(plan.rest)
         if counts["ran"] or counts["repeated"]:
             entry = _run_entry(backend.name, run_counts(), loop_started, True, speed_before)
+        # (Matplotlib in one thread at a time: the path figures first.)
+        paths = drawing.result() if drawing is not None else None
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
-        if figures:
-            written += path_figures(
+        if figures and paths is None:
+            paths = path_figures(
                 folder / FIGURES_DIR, tasks, done, kept, fig_seed, backend, progress=progress
             )
+        written += paths or []
         interrupted = False
     finally:
         # Logged also when interrupted: its episodes are in the results file.

@@ -188,9 +188,23 @@ class _Search:
 
     def settle(self, cell: int) -> None:
         """Search on until ``cell`` is settled, or to the end (``cell = -1``)."""
+        if cell >= 0 and self._settled(cell):
+            return  # what the search's first test would find, without the call
         self._queues, self._log, self.done = SEARCH(
             self._grid, self.dist, self.pred, self._queues, self._log, self._at, cell
         )
+
+    def _settled(self, cell: int) -> bool:
+        """Whether the paused search has settled ``cell``: its distance is at most the next
+        key of a queue that is not empty (the search's own test)."""
+        head0, tail0, head1, tail1 = self._at[:4].tolist()
+        if head0 >= tail0 and head1 >= tail1:
+            return False  # the search itself finds out that it is over
+        keys0, _, keys1, _, _ = self._queues
+        key = keys0[head0] if head0 < tail0 else math.inf
+        if head1 < tail1 and keys1[head1] < key:
+            key = keys1[head1]
+        return bool(self.dist[cell] <= key)
 
     def rewind(self, memory: OccupancyMemory) -> None:
         """Become the search a new one over ``memory`` would be (same ``dist`` and ``pred``
