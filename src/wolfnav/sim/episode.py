@@ -22,7 +22,7 @@ from wolfnav.planners.grid_oracle import grid_shortest_path
 from wolfnav.planners.oracle import OraclePath, shortest_path
 from wolfnav.robot.kinematics import Unicycle
 from wolfnav.sensing.lidar import Lidar
-from wolfnav.sim.episode_kernel import stayed
+from wolfnav.sim.episode_kernel import MOVE_AND_CHECK, stayed
 from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, total_turn
 from wolfnav.world import Scenario, load_scenario
 from wolfnav.world._util import as_count
@@ -204,6 +204,11 @@ def simulate(
     static_collision = 0
     steps = 0
     noise = noise_rng if sensor.noise_std > 0 else None
+    # The motion, the static clearance and the stuck rule as one compiled call where the
+    # world's static clearance is one (a world of shapes).
+    shapes = world.static_distance_inputs() if MOVE_AND_CHECK is not None else None
+    motion = (body.max_speed, body.max_turn_rate, dt, robot.radius)
+    stuck_rule = (window, sim.stuck_progress)
     for k in range(steps_cap):
         t = k * dt
         goal = goals[k]
@@ -223,13 +228,21 @@ def simulate(
         speed, turn_rate = float(action.speed), float(action.turn_rate)
         if not (math.isfinite(speed) and math.isfinite(turn_rate)):
             raise WolfnavError(f"planner {name!r} returned a non-finite action {action}")
-        pose = body.advance(pose, speed, turn_rate, dt)
         steps = k + 1
         t_next = steps * dt
-        trajectory[steps] = pose
+        stuck = None
+        if shapes is not None:
+            move = MOVE_AND_CHECK(
+                pose, speed, turn_rate, motion, trajectory, steps, shapes, stuck_rule
+            )
+            pose, static_gap, stuck = move
+            moving_gap = world.moving_gap(pose[:2], t_next)
+        else:
+            pose = body.advance(pose, speed, turn_rate, dt)
+            trajectory[steps] = pose
+            static_gap, moving_gap = world.gaps(pose[:2], t_next)
+            static_gap -= robot.radius
         goals[steps] = scenario.goal.position_at(t_next) if fixed_goal is None else fixed_goal
-        static_gap, moving_gap = world.gaps(pose[:2], t_next)
-        static_gap -= robot.radius
         moving_gap -= robot.radius
         clearances[steps] = min(static_gap, moving_gap)
         if moving_gap < 0:
@@ -242,7 +255,11 @@ def simulate(
             static_collision = 1
             status = "collision"
             break
-        if steps >= window and stayed(trajectory, steps - window, steps + 1, sim.stuck_progress):
+        if stuck is None:
+            stuck = steps >= window and stayed(
+                trajectory, steps - window, steps + 1, sim.stuck_progress
+            )
+        if stuck:
             status = "stuck"
             break
     else:

@@ -389,8 +389,21 @@ class World:
         and from the moving ones at time t: :meth:`static_clearance` and
         :meth:`moving_clearance` of it, without their input checks (the simulator's)."""
         pts = point.reshape(1, 2)
-        moving = float(self._moving_flat(pts, t)[0]) if self._moving else math.inf
-        return float(self._static_flat(pts)[0]), moving
+        return float(self._static_flat(pts)[0]), self.moving_gap(point, t)
+
+    def moving_gap(self, point: np.ndarray, t: float) -> float:
+        """:meth:`moving_clearance` of one point (2,) at time t, without its input checks."""
+        return float(self._moving_flat(point.reshape(1, 2), t)[0]) if self._moving else math.inf
+
+    def static_distance_inputs(self) -> tuple[np.ndarray, ...] | None:
+        """What a compiled signed distance takes to give :meth:`static_clearance` (the
+        stacked shapes' circles, segments and ring starts, the bounds' centre and half
+        sizes; :func:`~wolfnav.world.distance_kernel.signed_distance_loops`), or None for
+        a world with a grid (whose distance is not one of them) or without the kernel."""
+        if self._grid is not None or SIGNED_DISTANCE is None:
+            return None
+        shapes = self._static_set
+        return (shapes.circles, shapes.segments, shapes.ring_starts, self._center, self._half)
 
     def clearance(self, points: Any, t: float = 0.0) -> np.ndarray:
         """Clearance (...,) of points (..., 2) from every obstacle at time t and the walls."""
