@@ -86,7 +86,10 @@ def main(argv: list[str] | None = None) -> int:
             f"{cpu / 60:.0f} CPU-minutes in all (mean {cpu / max(ran, 1):.2f} CPU-s per "
             f"episode run).{_repeats(ran, repeated)} "
             "The issue's goal of at most 3 minutes with `--workers 2` is "
-            + ("met." if minutes <= 3.0 else "not met.")
+            + ("met" if minutes <= 3.0 else "not met")
+            + " in this run. This machine's speed drifts over minutes, by up to twice; the "
+            "sweep's time follows the probe's reading, so a run in a slower period takes "
+            'longer (`docs/design-notes.md`, "Where the sweep\'s time goes now").'
         )
     else:
         speed = (
