@@ -3,14 +3,15 @@
     python benchmarks/step_breakdown.py [--scenario paper-map4-trap] [--planner mgwo]
                                         [--seeds 1,2]
 
-Wraps the step's main parts (the lidar read, the tracker, the memory fold, the cost-to-go,
-the near obstacle points, eq (5)'s set-up, the optimiser, the command, the simulator's
-collision check and motion) with a timer, runs the episodes after an untimed warm-up one,
-and prints microseconds per control step for each part and for the whole step. Timing parts
-inside episodes matters: the same Python lines run two to three times faster in a loop of
-their own, where the interpreter's code and data stay in the CPU's caches. Each wrapper adds
-a fraction of a microsecond per call. The machine's speed at the time (one small NumPy call,
-``wolfnav.bench.runner.numpy_call_ns``) is printed with the figures, since it drifts.
+Wraps the step's main parts (the lidar read, tracking and folding the scan, the cost-to-go,
+the near obstacle points, the compiled path calculation or the optimiser through
+``minimize``, the simulator's motion and collision checks) with a timer, runs the episodes
+after an untimed warm-up one, and prints microseconds per control step for each part and
+for the whole step. Timing parts inside episodes matters: the same Python lines run two to
+three times faster in a loop of their own, where the interpreter's code and data stay in the
+CPU's caches. Each wrapper adds a fraction of a microsecond per call. The machine's speed at
+the time (one small NumPy call, ``wolfnav.bench.runner.numpy_call_ns``) is printed with the
+figures, since it drifts.
 """
 
 from __future__ import annotations
@@ -28,22 +29,24 @@ from wolfnav.robot.kinematics import Unicycle
 from wolfnav.sensing.lidar import Lidar
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.sensing.tracking import MotionTracker
-from wolfnav.sim import simulate
+from wolfnav.sim import episode, simulate
 from wolfnav.world import load_scenario
 from wolfnav.world.scenario import World
 
 PARTS = (
     (Lidar, "read", "lidar read"),
-    (MotionTracker, "update", "tracker"),
-    (OccupancyMemory, "update", "memory fold"),
+    (MotionTracker, "update_and_fold", "tracking and memory fold"),
     (CostToGo, "carrot", "cost-to-go and carrot"),
     (OccupancyMemory, "obstacles_near", "near obstacle points"),
-    (swarm.SwarmPlanner, "_cost_function", "eq (5) set-up"),
-    (Optimizer, "minimize", "optimiser"),
-    (swarm.SwarmPlanner, "_command", "command and safety check"),
-    (World, "gaps", "collision check"),
+    (swarm.SwarmPlanner, "_compiled_run", "optimiser's run spec"),
+    (swarm.SwarmPlanner, "_step_compiled", "path calculation (one compiled call)"),
+    (Optimizer, "minimize", "optimiser through minimize"),
+    (swarm.SwarmPlanner, "_command", "command (after minimize)"),
+    (episode, "MOVE_AND_CHECK", "motion, static gap and stuck rule"),
+    (World, "moving_gap", "moving obstacles' gap"),
+    (World, "gaps", "collision check (grid worlds)"),
     (World, "primitives", "obstacles' primitives"),
-    (Unicycle, "advance", "motion"),
+    (Unicycle, "advance", "motion (grid worlds)"),
     (swarm.SwarmPlanner, "act", "planner step (tracker to command)"),
     (dwa.DWAPlanner, "act", "dwa planner step"),
 )
@@ -72,7 +75,9 @@ def main(argv: list[str] | None = None) -> int:
     simulate(scenario, args.planner, 0, oracle=False)  # compiles and warms up, untimed
     spent: dict[str, float] = defaultdict(float)
     for owner, name, label in PARTS:
-        setattr(owner, name, _timed(getattr(owner, name), label, spent))
+        method = getattr(owner, name)
+        if method is not None:  # (a kernel is None without Numba)
+            setattr(owner, name, _timed(method, label, spent))
     speed = numpy_call_ns()
     steps = 0
     started = time.perf_counter()
