@@ -178,6 +178,23 @@ def test_path_figures_drawn_beside_the_workers_are_the_sequential_ones(monkeypat
         assert a.read_bytes() == b.read_bytes()
 
 
+def test_a_path_figure_error_beside_the_workers_comes_after_the_summary(
+    monkeypatch, tmp_path, tiny
+):
+    """The figures drawn beside the workers fail: the summary is written all the same, then
+    the sweep raises their error (as when they are drawn after the summary)."""
+    from wolfnav.bench import figures
+
+    def broken(*args, **kwargs):
+        raise ParameterError("cannot draw")
+
+    monkeypatch.setattr(figures, "path_figures", broken)
+    out = tmp_path / "out"
+    with pytest.raises(ParameterError, match="cannot draw"):
+        sweep(tiny, "mgwo,apf", 3, out=out, workers=2, max_steps=30, progress=False)
+    assert (out / "summary.md").is_file() and len(lines(out)) == 6
+
+
 def test_bad_configurations_fail_before_any_episode(tmp_path, tiny):
     out = tmp_path / "out"
     with pytest.raises(ParameterError, match="bogus"):

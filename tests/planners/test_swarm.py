@@ -268,6 +268,25 @@ def test_a_non_finite_heading_is_refused_as_before(spec):
         p.act(obs)
 
 
+def test_a_planner_subclass_that_overrides_a_step_method_has_it_called():
+    """The compiled step stands for the planner's own methods: a subclass that overrides one
+    (here the command, at half the speed) has every step go through it."""
+    from wolfnav.world import load_scenario
+
+    calls = []
+
+    class Halved(SwarmPlanner):
+        def _command(self, pose, phi, factor, static_pts):
+            calls.append(1)
+            return super()._command(pose, phi, 0.5 * factor, static_pts)
+
+    scenario = load_scenario("paper-map3-local-minima")
+    result = simulate(scenario, Halved("mgwo"), 1, max_steps=20, oracle=False)
+    assert len(calls) == 20
+    moves = np.linalg.norm(np.diff(result.trajectory[:, :2], axis=0), axis=1)
+    assert 0 < moves.max() <= 0.5 * scenario.robot.max_speed * scenario.sim.dt + 1e-12
+
+
 def test_an_optimizer_subclass_and_later_settings_are_honoured(monkeypatch):
     """A subclass that overrides minimize is called; hyper-parameters and pack size set
     after reset are used, as minimize would use them."""
@@ -300,3 +319,39 @@ def test_an_optimizer_subclass_and_later_settings_are_honoured(monkeypatch):
         return result.trajectory
 
     assert np.array_equal(run(compiled=True), run(compiled=False))
+
+
+def test_the_compiled_step_sets_up_eq5_as_the_planner_does(spec):
+    """Random steps (walls near and far, moving points): the compiled step's eq
+    (5) arrays and parameters are the planner's own, bit for bit (the clearance limits
+    squared alike: ``s * s``, which the C library's ``pow`` behind ``** 2`` is not always)."""
+    from wolfnav.planners import step_kernel
+
+    if not _has_step_kernels():
+        pytest.skip("needs the fast extra")
+    p = SwarmPlanner("mgwo")
+    p.reset(spec, np.random.default_rng(0))
+    rng = np.random.default_rng(4)
+    for _ in range(4000):  # (the two squares differ on about one input in a thousand)
+        pose = np.array([*rng.uniform(3.0, 7.0, 2), rng.uniform(-3.0, 3.0)])
+        carrot, cost = rng.uniform(0.0, 10.0, 2), float(rng.uniform(0.0, 5.0))
+        k, m = int(rng.integers(2, 40)), int(rng.integers(0, 6))
+        static_pts = pose[:2] + rng.uniform(-1.5, 1.5, (k, 2))
+        moving = pose[:2] + rng.uniform(-3.0, 3.0, (m, 2))
+        velocity = rng.uniform(-1.0, 1.0, (m, 2))
+        keep = np.linalg.norm(moving - pose[:2], axis=1) <= (
+            p._reach + np.linalg.norm(velocity, axis=1) * p._horizon
+        )
+        terms = p._eq5_terms(pose, carrot, cost, static_pts, moving[keep], velocity[keep])
+        want = p._eq5_prm(terms, cost)
+        wx, wy = float(carrot[0]) - pose[0], float(carrot[1]) - pose[1]
+        radius = p.spec.radius
+        limits = (p._reach, p._horizon, radius + p._margin, p._lookahead)
+        alphas = (p.alpha_goal, p._alpha_obstacle, p._alpha_turn)
+        prm = np.array((wx, wy, cost, terms.penalty, *limits, *alphas, radius))
+        step = (pose, static_pts, moving, velocity, np.empty(0), prm, p._taus)
+        args = step_kernel._setup((*step, p._command_prm, p.n_agents, 1))[0]
+        assert args[5].tobytes() == want.tobytes()
+        assert (
+            args[0].tobytes() == terms.rel_t.tobytes() and args[3].tobytes() == terms.m2.tobytes()
+        )

@@ -191,3 +191,17 @@ def test_figures_from_worker_threads(tmp_path, dynamic, moving_target):
     for _, out in jobs:
         with Image.open(out) as im:
             assert im.format == "PNG"
+
+
+@pytest.mark.parametrize("count", [2, 4, 5, 8])
+def test_grid_labels_each_column_under_its_lowest_panel(dynamic, count):
+    """Shared axes: x labels under the lowest panel of each column (above an empty slot of
+    an unfinished last row too), y labels in the first column only."""
+    fig = plot_paths([dynamic] * count, layout="grid")
+    ncols = min(count, 3)
+    drawn = [ax for ax in fig.axes if ax.axison][:count]
+    for i, ax in enumerate(drawn):
+        lowest = i + ncols >= count
+        assert (ax.get_xlabel() == "x [m]") == lowest, i
+        assert all(t.get_visible() for t in ax.get_xticklabels()) or not lowest
+        assert (ax.get_ylabel() == "y [m]") == (i % ncols == 0), i

@@ -81,3 +81,19 @@ def test_clearance_equals_numpy_with_non_finite_points(monkeypatch, kernel):
         got = _clearances(monkeypatch, kernel, world, pts, 0.0)
     for a, b in zip(got, want, strict=True):
         assert np.array_equal(a, b, equal_nan=True)
+
+
+def test_static_distance_inputs_are_read_only_copies():
+    """What the simulator's compiled step takes of a world cannot change the world."""
+    from wolfnav.world import load_scenario
+
+    world = load_scenario("paper-map2-narrow").world
+    inputs = world.static_distance_inputs()
+    if inputs is None:
+        pytest.skip("needs the compiled signed distance")
+    before = world.static_clearance([[1.0, 1.0]])
+    for arr in inputs:
+        assert not arr.flags.writeable
+        with pytest.raises(ValueError):
+            arr[...] = 0.0
+    assert world.static_clearance([[1.0, 1.0]]) == before

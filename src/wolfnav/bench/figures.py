@@ -12,6 +12,7 @@ not drawn again.
 from __future__ import annotations
 
 import json
+import os
 import re
 import sys
 from collections.abc import Iterable, Mapping, Sequence
@@ -110,9 +111,14 @@ def length_ratio_figure(label: str, by_planner: Mapping[str, Sequence[Mapping[st
 
 
 def _save(fig: Any, path: Path) -> Path:
+    """Write ``fig`` to ``path`` whole or not at all (a temporary file renamed over it): a
+    sweep stopped while it draws never leaves a truncated figure."""
+    part = path.with_name(path.name + ".part")
     try:
-        fig.savefig(path, dpi=DPI, facecolor="white")
+        fig.savefig(part, dpi=DPI, facecolor="white", format=path.suffix.lstrip(".") or "png")
+        os.replace(part, path)
     except OSError as exc:
+        part.unlink(missing_ok=True)
         raise ParameterError(f"{path}: cannot write the figure ({exc.strerror})") from None
     return path
 

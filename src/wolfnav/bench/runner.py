@@ -368,7 +368,8 @@ def _drawn_now(
 
 class _Background(threading.Thread):
     """``fn(*args)`` in a thread of its own; :meth:`result` waits for it and returns its
-    value or raises its exception. A daemon: an interrupted sweep does not wait for it."""
+    value or raises its exception. A daemon: a sweep stopped by Ctrl-C does not wait for
+    it (the figures are written whole or not at all)."""
 
     def __init__(self, fn: Any, *args: Any) -> None:
         super().__init__(daemon=True)
@@ -591,17 +592,25 @@ def sweep(
                 run(plan.rest)
         if counts["ran"] or counts["repeated"]:
             entry = _run_entry(backend.name, run_counts(), loop_started, True, speed_before)
-        # (Matplotlib in one thread at a time: the path figures first.)
-        paths = drawing.result() if drawing is not None else None
+        # (Matplotlib in one thread at a time: the path figures are finished first; an
+        # error of theirs is raised once the summary is written.)
+        if drawing is not None:
+            drawing.join()
         summary = summarize(folder, figures=figures)
         written = list(summary.figures)
+        paths = drawing.result() if drawing is not None else None
         if figures and paths is None:
             paths = path_figures(
                 folder / FIGURES_DIR, tasks, done, kept, fig_seed, backend, progress=progress
             )
         written += paths or []
         interrupted = False
+    except KeyboardInterrupt:
+        drawing = None  # not waited for: it writes each figure whole or not at all
+        raise
     finally:
+        if drawing is not None:
+            drawing.join()  # an error stopped the sweep: no drawing outlives it
         # Logged also when interrupted: its episodes are in the results file.
         if counts["ran"] or counts["repeated"]:
             if entry is None:

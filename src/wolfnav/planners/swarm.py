@@ -106,6 +106,15 @@ STEP_KERNELS = {
 _RUNS_ITS_SPEC: dict[type, bool] = {}
 
 
+def _limit2(limit: float, nearest: float) -> float:
+    """The squared clearance a move must keep from points whose nearest is ``nearest`` away:
+    ``limit``, or just under ``nearest`` when that is closer. Squared as ``s * s``, the
+    correctly rounded square the compiled step computes (``** 2`` calls the C library's
+    ``pow``, which is not always)."""
+    s = min(limit, nearest - 1e-9)
+    return s * s
+
+
 def _definer(cls: type, name: str) -> type | None:
     """The class in ``cls``'s method order that defines ``name``."""
     return next((c for c in cls.__mro__ if name in vars(c)), None)
@@ -125,6 +134,23 @@ def _runs_its_spec(cls: type) -> bool:
             and _definer(cls, "minimize") is optim.Optimizer
         )
         _RUNS_ITS_SPEC[cls] = known
+    return known
+
+
+# The planner's methods the compiled step stands for: a subclass that overrides one of them
+# has its steps go through them (checked once per class).
+_STEP_METHODS = ("_cost_function", "_eq5_terms", "_eq5_prm", "_penalty", "_command", "_step_safe")
+_STEPS_COMPILED: dict[type, bool] = {}
+
+
+def _steps_compiled(cls: type) -> bool:
+    """Whether planners of class ``cls`` may take the compiled step: ``cls`` overrides none
+    of the methods it stands for (cached per class)."""
+    known = _STEPS_COMPILED.get(cls)
+    if known is None:
+        known = _STEPS_COMPILED[cls] = all(
+            _definer(cls, name) is SwarmPlanner for name in _STEP_METHODS
+        )
     return known
 
 
@@ -270,10 +296,13 @@ class SwarmPlanner(Planner):
         as they are now and the compiled step that runs it (:mod:`~wolfnav.planners.step_kernel`),
         when :meth:`_step_compiled` can run it: the compiled kernels are there, the
         optimizer's class runs what its ``run_spec`` describes (a subclass that overrides
-        ``minimize`` or ``_minimize`` is called as it is), the generator is a NumPy
+        ``minimize`` or ``_minimize`` is called as it is), the planner's class overrides
+        none of the methods the compiled step stands for, the generator is a NumPy
         ``Generator`` and the pack is one the fused cost takes. Else None, and ``minimize``
         runs (and says what is wrong)."""
         if not self._fused_ready or not _runs_its_spec(type(self.optimizer)):
+            return None
+        if not _steps_compiled(type(self)):
             return None
         if type(self.rng) is not np.random.Generator:
             return None
@@ -317,14 +346,14 @@ class SwarmPlanner(Planner):
             rel_t, r2, r2_min, mrel_t, m2, frac, now_min = points(
                 static_pts, moving_pts, moving_vel, px, py, self._taus, self._horizon
             )
-            static_limit2 = min(limit, math.sqrt(r2_min) - 1e-9) ** 2 if r2.size else 0.0
-            moving_limit2 = min(limit, math.sqrt(now_min) - 1e-9) ** 2 if m2.size else 0.0
+            static_limit2 = _limit2(limit, math.sqrt(r2_min)) if r2.size else 0.0
+            moving_limit2 = _limit2(limit, math.sqrt(now_min)) if m2.size else 0.0
             if not m2.size:
                 mrel_t = None
         else:
             rel = static_pts - (px, py)
             r2 = np.einsum("ij,ij->i", rel, rel)
-            static_limit2 = min(limit, math.sqrt(r2.min()) - 1e-9) ** 2 if r2.size else 0.0
+            static_limit2 = _limit2(limit, math.sqrt(r2.min())) if r2.size else 0.0
             if moving_pts.shape[0]:
                 taus = self._taus
                 now = moving_pts - (px, py)
@@ -333,7 +362,7 @@ class SwarmPlanner(Planner):
                 mrel = fut.reshape(-1, 2)
                 m2 = np.einsum("ij,ij->i", mrel, mrel)
                 here = math.sqrt(float(np.einsum("ij,ij->i", now, now).min()))
-                moving_limit2 = min(limit, here - 1e-9) ** 2
+                moving_limit2 = _limit2(limit, here)
             else:
                 mrel = None
                 m2 = frac = np.empty(0)
@@ -655,8 +684,8 @@ class SwarmPlanner(Planner):
         same draws and costs as ``minimize`` with :meth:`_cost_function`'s hooks) and the
         command, without the Python around them. ``compiled`` is :meth:`_compiled_run`'s
         answer. The best point, its cost and the command for it; or None, nothing drawn,
-        for points' counts the fused cost does not take, and for bounds or a warm start
-        that ``minimize`` refuses."""
+        for points' counts the fused cost may not take (the moving points counted before
+        the filter), and for bounds or a warm start that ``minimize`` refuses."""
         spec, kernel = compiled
         moving_pts = tracked.moving_points
         k = static_pts.shape[0]

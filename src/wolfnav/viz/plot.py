@@ -511,13 +511,19 @@ def _overlay(fig: Figure, runs: list[EpisodeResult], show_sensed: bool, show_ora
 def _grid(fig: Figure, runs: list[EpisodeResult], show_sensed: bool, show_oracle: bool) -> None:
     ncols = min(len(runs), 3)
     nrows = math.ceil(len(runs) / ncols)
-    # One map in every panel: shared axes, tick labels on the outer panels only (which also
-    # spares the layout engine measuring a hundred inner labels).
+    # One map in every panel: shared axes, the x labels only under the lowest panel of each
+    # column and the y labels left of the first (which also spares the layout engine
+    # measuring a hundred inner labels).
     axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
     for i, r in enumerate(runs):
         ax = axes[i // ncols][i % ncols]
         _draw_episode(ax, r, show_sensed=show_sensed, show_oracle=show_oracle, by_time=False)
-        ax.label_outer()
+        if i + ncols < len(runs):
+            ax.tick_params(labelbottom=False)
+            ax.set_xlabel("")
+        if i % ncols:
+            ax.tick_params(labelleft=False)
+            ax.set_ylabel("")
         m = r.metrics
         ax.set_title(
             f"({chr(ord('a') + i % 26)}) {r.planner}, seed {r.seed}\n{m.status}, "

@@ -403,7 +403,8 @@ class World:
         if self._grid is not None or SIGNED_DISTANCE is None:
             return None
         shapes = self._static_set
-        return (shapes.circles, shapes.segments, shapes.ring_starts, self._center, self._half)
+        arrays = (shapes.circles, shapes.segments, shapes.ring_starts, self._center, self._half)
+        return tuple(readonly(a.copy()) for a in arrays)  # the world's own stay its own
 
     def clearance(self, points: Any, t: float = 0.0) -> np.ndarray:
         """Clearance (...,) of points (..., 2) from every obstacle at time t and the walls."""
