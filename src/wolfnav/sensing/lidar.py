@@ -85,6 +85,7 @@ _TANGENT_TOL = 1e-10
 _CONTACT_TOL = 1e-10
 _CULL_MIN = 64
 _FULL_CIRCLE_TOL = 1e-4
+_FULL_CIRCLE_BOUND = 2 * math.pi - 1e-6  # beams times their spacing, for a full circle
 _TWO_PI = 2.0 * math.pi
 _LATTICE_TOL = 1e-9
 
@@ -495,11 +496,7 @@ class Scan:
     @cached_property
     def full_circle(self) -> bool:
         """Whether the beams are evenly spread over the whole circle (the last beside the first)."""
-        n = self.angles.shape[0]
-        if n < 2:
-            return False
-        spacing = abs(math.remainder(float(self.angles[1] - self.angles[0]), 2 * math.pi))
-        return spacing * n >= 2 * math.pi - 1e-6
+        return beam_spacing(self.angles) * self.angles.shape[0] >= _FULL_CIRCLE_BOUND
 
     @cached_property
     def directions(self) -> NDArray[np.float64]:
@@ -542,6 +539,14 @@ def _hit_points(
     return out
 
 
+def beam_spacing(angles: NDArray[np.float64]) -> float:
+    """The angle between the first two beams, wrapped into [0, π] (0 for fewer than two):
+    what :attr:`Scan.full_circle` and the memory's fold take of a scan's angles."""
+    if angles.shape[0] < 2:
+        return 0.0
+    return abs(math.remainder(float(angles[1] - angles[0]), _TWO_PI))
+
+
 def _known_full_circle(relative: NDArray[np.float64]) -> bool | None:
     """:attr:`Scan.full_circle` of every scan with these relative beam angles and a heading
     in [-2π, 2π], or None when a scan's own angles must tell. Such a scan's beam spacing is
@@ -549,13 +554,10 @@ def _known_full_circle(relative: NDArray[np.float64]) -> bool | None:
     same for every such heading unless the beams times the spacing fall within
     ``n * 1e-12`` of the bound."""
     n = relative.shape[0]
-    if n < 2:
-        return False
-    span = abs(math.remainder(float(relative[1] - relative[0]), _TWO_PI)) * n
-    bound = 2 * math.pi - 1e-6
-    if abs(span - bound) <= n * 1e-12:
+    span = beam_spacing(relative) * n
+    if abs(span - _FULL_CIRCLE_BOUND) <= n * 1e-12:
         return None
-    return span >= bound
+    return span >= _FULL_CIRCLE_BOUND
 
 
 class Lidar:

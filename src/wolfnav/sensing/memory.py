@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from wolfnav.errors import ParameterError
-from wolfnav.sensing.lidar import Scan
+from wolfnav.sensing.lidar import Scan, beam_spacing
 from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS_AROUND, STAMP
 from wolfnav.sensing.segment_kernel import (
     FIRST_BLOCKED,
@@ -258,11 +258,7 @@ class OccupancyMemory:
         """The scan's origin, the memory's origin and cell, and the scan's beam spacing: the
         parameters of the compiled fold."""
         ox, oy = float(scan.origin[0]), float(scan.origin[1])
-        spacing = (
-            abs(math.remainder(float(scan.angles[1] - scan.angles[0]), 2 * math.pi))
-            if scan.ranges.size > 1
-            else 0.0
-        )
+        spacing = beam_spacing(scan.angles)
         return np.array((ox, oy, self.origin[0], self.origin[1], self.cell, spacing))
 
     def _fold_inputs(self, scan: Scan) -> tuple[Any, ...]:

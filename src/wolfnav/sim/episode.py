@@ -232,10 +232,9 @@ def simulate(
         t_next = steps * dt
         stuck = None
         if shapes is not None:
-            move = MOVE_AND_CHECK(
+            pose, static_gap, stuck = MOVE_AND_CHECK(
                 pose, speed, turn_rate, motion, trajectory, steps, shapes, stuck_rule
             )
-            pose, static_gap, stuck = move
             moving_gap = world.moving_gap(pose[:2], t_next)
         else:
             pose = body.advance(pose, speed, turn_rate, dt)

@@ -16,11 +16,11 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import helper, kernel, py_max, py_min
+from wolfnav._jit import kernel, py_max, py_min
+from wolfnav.robot.angle_kernel import wrap_one
 from wolfnav.world.distance_kernel import SIGNED_DISTANCE, signed_distance_loops
 
 _signed_distance = SIGNED_DISTANCE if SIGNED_DISTANCE is not None else signed_distance_loops
-_TWO_PI = 2.0 * math.pi
 
 
 def stayed_loops(trajectory: np.ndarray, start: int, stop: int, progress: float) -> bool:
@@ -48,22 +48,6 @@ def stayed(trajectory: np.ndarray, start: int, stop: int, progress: float) -> bo
     return bool(np.linalg.norm(recent - recent[0], axis=1).max() < progress)
 
 
-def _wrap_float(v: float) -> float:
-    """:func:`wolfnav.robot.kinematics._wrap_float` (``fmod`` into (-pi, pi], NaN if not
-    finite) with NumPy's ``fmod`` for ``math.fmod``: both are exact, so equal."""
-    if not math.isfinite(v):
-        return math.nan
-    v = np.fmod(v, _TWO_PI)
-    if v > math.pi:
-        v -= _TWO_PI
-    elif v <= -math.pi:
-        v += _TWO_PI
-    return v
-
-
-_wrap_float = helper(_wrap_float)
-
-
 def move_and_check_loops(
     pose: np.ndarray,
     speed: float,
@@ -84,7 +68,7 @@ def move_and_check_loops(
     max_speed, max_turn, dt, radius = motion
     v = py_min(py_max(speed, -max_speed), max_speed)
     w = py_min(py_max(turn_rate, -max_turn), max_turn)
-    heading = _wrap_float(pose[2] + w * dt)
+    heading = wrap_one(pose[2] + w * dt)
     dist = v * dt
     new = np.empty(3)
     new[0] = pose[0] + dist * math.cos(heading)
