@@ -140,6 +140,39 @@ def test_near_points_kernel_equals_numpy(monkeypatch, kernels, aligned):
     assert min(sizes) == 0 and max(sizes) > 20
 
 
+@pytest.mark.parametrize(
+    "kernel", forms(memory_kernel.near_points_scan_loops, memory_kernel.NEAR_POINTS_SCAN)
+)
+@pytest.mark.parametrize("aligned", [False, True])
+def test_near_points_of_a_scan_kernel_equals_numpy(monkeypatch, kernel, aligned):
+    """The scan's static hits within a range, picked in the kernel, and the points gathered
+    with them: as the mask built by NumPy and :meth:`obstacles_near`. Ranges equal to the
+    bound are kept."""
+    rng = np.random.default_rng(13)
+    mem = _random_memory(rng, aligned)
+    sizes = []
+    for _ in range(60):
+        center = rng.uniform(-1.0, 13.0, 2)
+        beams = int(rng.integers(1, 50))
+        angles = np.sort(rng.uniform(-np.pi, np.pi, beams))
+        ranges = rng.uniform(0.0, 5.0, beams)
+        within = float(rng.uniform(0.5, 4.0))
+        ranges[rng.random(beams) < 0.2] = within
+        hits = rng.random(beams) < 0.8
+        ranges[~hits] = 5.0
+        scan = Scan(center.copy(), angles, ranges, hits, 5.0)
+        static = rng.random(beams) < 0.7
+        reach = float(rng.uniform(0.3, 4.0))
+        args = (center, reach, reach * reach, scan, static, within)
+        monkeypatch.setattr(memory, "NEAR_POINTS_SCAN", kernel)
+        got = mem.obstacles_near_scan(*args)
+        monkeypatch.setattr(memory, "NEAR_POINTS_SCAN", None)
+        want = mem.obstacles_near_scan(*args)
+        assert got.shape == want.shape and got.tobytes() == want.tobytes()
+        sizes.append(want.shape[0])
+    assert min(sizes) == 0 and max(sizes) > 20
+
+
 @pytest.mark.parametrize("kernel", forms(memory_kernel.stamp_loops, memory_kernel.STAMP))
 @pytest.mark.parametrize("aligned", [False, True])
 def test_stamp_kernel_equals_numpy(monkeypatch, kernel, aligned):

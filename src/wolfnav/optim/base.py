@@ -338,6 +338,13 @@ class Optimizer(ABC):
     name: ClassVar[str] = ""
     min_agents: ClassVar[int] = 2
     _min_agents_why: ClassVar[str] = ""
+    settings_version: int = 0
+
+    def __setattr__(self, name: str, value: object) -> None:
+        """Set an attribute and count it in ``settings_version``: what caches a run
+        description of these settings (the swarm planner's compiled step) checks."""
+        object.__setattr__(self, name, value)
+        object.__setattr__(self, "settings_version", self.settings_version + 1)
 
     def minimize(
         self,

@@ -278,6 +278,7 @@ class SwarmPlanner(Planner):
             else None
         )
         self._best: np.ndarray | None = None
+        self._stepped: np.ndarray | None = None  # the compiled step's last best point
         reach = self._lookahead + spec.radius + self._margin
         self._reach = reach
         self._taus = self._horizon * np.array([1 / 3, 2 / 3, 1.0])
@@ -290,11 +291,26 @@ class SwarmPlanner(Planner):
         self._command_prm = np.array(
             (spec.max_turn_rate, spec.dt, spec.max_speed, spec.radius, self._margin)
         )
+        self._compiled_key: tuple | None = None
+        self._compiled = None
+
+    def _compiled_for_now(self) -> tuple[RunSpec, Callable[..., Any]] | None:
+        """:meth:`_compiled_run`, found again only when a setting it depends on has changed
+        (the optimizer or its ``settings_version``, the pack, the iterations, the decision
+        variables, the generator's type): a step does not describe the same run anew."""
+        opt = self.optimizer
+        key = (opt, getattr(opt, "settings_version", None), self.n_agents, self.n_iter)
+        key += (self.decide_speed, type(self.rng))
+        if key != self._compiled_key:
+            self._compiled = self._compiled_run()
+            self._compiled_key = key
+        return self._compiled
 
     def _compiled_run(self) -> tuple[RunSpec, Callable[..., Any]] | None:
         """The optimizer's :class:`~wolfnav.optim.base.RunSpec` for the planner's settings
-        as they are now and the compiled step that runs it (:mod:`~wolfnav.planners.step_kernel`),
-        when :meth:`_step_compiled` can run it: the compiled kernels are there, the
+        as they are now and the compiled step that runs it
+        (:mod:`~wolfnav.planners.step_kernel`), when :meth:`_step_compiled` can run it: the
+        compiled kernels are there, the
         optimizer's class runs what its ``run_spec`` describes (a subclass that overrides
         ``minimize`` or ``_minimize`` is called as it is), the planner's class overrides
         none of the methods the compiled step stands for, the generator is a NumPy
@@ -620,19 +636,18 @@ class SwarmPlanner(Planner):
         self.last_carrot = carrot
         # The memory keeps one point per cell; the current scan is denser near the robot
         # (where corners matter), so both are used for the clearance test.
-        scan = obs.scan
-        close = tracked.static & (scan.ranges <= self._reach)
-        static_pts = self.memory.obstacles_near(
-            p, self._reach, self._reach**2, scan.points(), close[scan.hits]
+        reach = self._reach
+        static_pts = self.memory.obstacles_near_scan(
+            p, reach, reach**2, obs.scan, tracked.static, reach
         )
-        compiled = self._compiled_run()
+        compiled = self._compiled_for_now()
         done = None
         if compiled is not None:
             done = self._step_compiled(compiled, pose, carrot, carrot_cost, static_pts, tracked)
         if done is not None:
             x, fun, action = done
             if fun < self._infeasible:
-                self._best = x
+                self._best = self._stepped = x  # a point of the box: finite
                 return action
         moving_pts, moving_vel = tracked.moving_points, tracked.moving_velocities
         if moving_pts.shape[0]:
@@ -700,7 +715,7 @@ class SwarmPlanner(Planner):
         best = self._best
         if best is None:
             best = _NO_BEST
-        elif best.shape != (d,) or not math.isfinite(best @ best):
+        elif best.shape != (d,) or (best is not self._stepped and not math.isfinite(best @ best)):
             return None  # (or just too large to square: then minimize's check passes it)
         wx, wy = float(carrot[0]) - px, float(carrot[1]) - py
         penalty = self._penalty(wx, wy, carrot_cost)

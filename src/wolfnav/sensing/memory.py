@@ -27,7 +27,13 @@ import numpy as np
 
 from wolfnav.errors import ParameterError
 from wolfnav.sensing.lidar import Scan, beam_spacing
-from wolfnav.sensing.memory_kernel import FOLD_SCAN, HIT_CELLS, NEAR_POINTS_AROUND, STAMP
+from wolfnav.sensing.memory_kernel import (
+    FOLD_SCAN,
+    HIT_CELLS,
+    NEAR_POINTS_AROUND,
+    NEAR_POINTS_SCAN,
+    STAMP,
+)
 from wolfnav.sensing.segment_kernel import (
     FIRST_BLOCKED,
     FIRST_BLOCKED_SAMPLED,
@@ -60,6 +66,8 @@ HIT_GAIN = 3
 MISS_LOSS = 1
 EVIDENCE_CAP = 6
 _GAIN_LOSS_CAP = np.array((HIT_GAIN, MISS_LOSS, EVIDENCE_CAP))
+_NO_CELLS = np.empty(0, dtype=np.intp)  # take_changes' answer when no cell was blocked
+_NO_CELLS.setflags(write=False)
 # An aligned memory: a hit coordinate this close (in map cells) to a whole number is on a
 # lattice line of the map, and is moved this far (in map cells) past it along the beam.
 LATTICE_TOL = 1e-6
@@ -103,6 +111,8 @@ class OccupancyMemory:
                 f"{fix}smaller world bounds"
             )
         self.origin = np.array([xmin, ymin])
+        self.origin.setflags(write=False)
+        self._origin_xy: tuple[float, float] = tuple(self.origin.tolist())
         self.cell = float(cell)
         self.width = max(1, math.ceil((xmax - xmin) / cell))
         self.height = max(1, math.ceil((ymax - ymin) / cell))
@@ -180,7 +190,7 @@ class OccupancyMemory:
         """Row and column of the cell holding one point, clipped (:meth:`cells` in plain
         floats, for the many single-point lookups of a control step)."""
         x, y = point[0], point[1]
-        ox, oy = self.origin.tolist()
+        ox, oy = self._origin_xy
         col = math.floor((float(x) - ox) / self.cell)
         row = math.floor((float(y) - oy) / self.cell)
         return min(max(row, 0), self.height - 1), min(max(col, 0), self.width - 1)
@@ -257,9 +267,8 @@ class OccupancyMemory:
     def _fold_prm(self, scan: Scan) -> np.ndarray:
         """The scan's origin, the memory's origin and cell, and the scan's beam spacing: the
         parameters of the compiled fold."""
-        ox, oy = float(scan.origin[0]), float(scan.origin[1])
-        spacing = beam_spacing(scan.angles)
-        return np.array((ox, oy, self.origin[0], self.origin[1], self.cell, spacing))
+        ox, oy = scan.origin.tolist()
+        return np.array((ox, oy, *self._origin_xy, self.cell, beam_spacing(scan.angles)))
 
     def _fold_inputs(self, scan: Scan) -> tuple[Any, ...]:
         """What :func:`~wolfnav.sensing.sense_kernel.track_and_fold_loops` takes of the
@@ -276,14 +285,11 @@ class OccupancyMemory:
             self._stamp,
         )
 
-    def _folded(
-        self, scan: Scan, cells: tuple[np.ndarray, ...], fresh: np.ndarray, freed: int, stamps: int
-    ) -> None:
-        """Book a compiled fold of ``scan``: its hit ``cells`` (kept for the scan, as
-        :meth:`scan_hit_cells` keeps them), the cells newly blocked, the count freed, and
-        how many times the blocked grid was stamped."""
-        self._last_scan = scan
-        self._last_cells = cells
+    def _folded(self, fresh: np.ndarray, freed: int, stamps: int) -> None:
+        """Book a compiled fold: the cells newly blocked, the count freed, and how many times
+        the blocked grid was stamped. (Its hit cells are not kept: :meth:`scan_hit_cells`
+        computes them again, the same, if asked.)"""
+        self._last_scan = None
         self.stamps += stamps
         if fresh.size:
             self.newly_blocked.append(fresh)
@@ -419,9 +425,8 @@ class OccupancyMemory:
 
     def take_changes(self) -> tuple[np.ndarray, int]:
         """Cells newly blocked and the count of cells freed since the last call; resets both."""
-        blocked = (
-            np.concatenate(self.newly_blocked) if self.newly_blocked else np.empty(0, dtype=np.intp)
-        )
+        fresh = self.newly_blocked
+        blocked = fresh[0] if len(fresh) == 1 else np.concatenate(fresh) if fresh else _NO_CELLS
         freed = self.newly_freed
         self.newly_blocked = []
         self.newly_freed = 0
@@ -455,7 +460,7 @@ class OccupancyMemory:
         """
         px, py = float(center[0]), float(center[1])
         if NEAR_POINTS_AROUND is not None:
-            x0, y0 = self.origin.tolist()
+            x0, y0 = self._origin_xy
             prm = np.array((px, py, reach, reach2, dense2, x0, y0, self.cell))
             return NEAR_POINTS_AROUND(self.evidence, self.points, self.aligned, prm, extra, take)
         p = np.array((px, py))
@@ -464,6 +469,28 @@ class OccupancyMemory:
         pts = np.concatenate([self.points_near(p, reach), extra[near]])
         keep = np.einsum("ij,ij->i", pts - p, pts - p) <= reach2
         return pts[keep]
+
+    def obstacles_near_scan(
+        self,
+        center: np.ndarray,
+        reach: float,
+        reach2: float,
+        scan: Scan,
+        static: np.ndarray,
+        within: float,
+    ) -> np.ndarray:
+        """:meth:`obstacles_near` with the hits of ``scan`` added: those of its beams that are
+        ``static`` (b,) and no longer than ``within`` (one compiled call where it can be)."""
+        if NEAR_POINTS_SCAN is not None:
+            px, py = float(center[0]), float(center[1])
+            x0, y0 = self._origin_xy
+            prm = np.array((px, py, reach, reach2, math.inf, x0, y0, self.cell))
+            extra, ranges, hits = scan.points(), scan.ranges, scan.hits
+            return NEAR_POINTS_SCAN(
+                self.evidence, self.points, self.aligned, prm, extra, static, ranges, hits, within
+            )
+        take = (static & (scan.ranges <= within))[scan.hits]
+        return self.obstacles_near(center, reach, reach2, scan.points(), take)
 
     def points_near(self, center: np.ndarray, radius: float) -> np.ndarray:
         """Remembered obstacle points around ``center``: those of the cells within
@@ -580,7 +607,7 @@ class OccupancyMemory:
         """Whether the segment ``start`` -> ``end`` passes through the interior of cell
         ``flat`` (a slab test: then every exact test of the segment's cells finds it)."""
         row, col = divmod(int(flat), self.width)
-        ox, oy = self.origin.tolist()
+        ox, oy = self._origin_xy
         ax, ay = (float(start[0]) - ox) / self.cell, (float(start[1]) - oy) / self.cell
         dx = (float(end[0]) - ox) / self.cell - ax
         dy = (float(end[1]) - oy) / self.cell - ay

@@ -13,7 +13,8 @@ cells of a scan's hits, nudged across lattice lines on an aligned memory), and
 :func:`near_points_loops` the gathering of the obstacle points around the robot that
 :meth:`~wolfnav.sensing.memory.OccupancyMemory.points_near` and the planners' filters do;
 :data:`HIT_CELLS` and :data:`NEAR_POINTS` are them compiled, :data:`NEAR_POINTS_AROUND`
-the gathering with its window found in the same call.
+the gathering with its window found in the same call, and :data:`NEAR_POINTS_SCAN` that
+with the scan hits to add picked in it too.
 """
 
 from __future__ import annotations
@@ -280,6 +281,35 @@ def near_points_around_loops(
 
 
 NEAR_POINTS_AROUND = kernel(near_points_around_loops)
+_near_points_around = (
+    NEAR_POINTS_AROUND if NEAR_POINTS_AROUND is not None else near_points_around_loops
+)
+
+
+def near_points_scan_loops(
+    evidence: np.ndarray,
+    points: np.ndarray,
+    corners: bool,
+    prm: np.ndarray,
+    extra: np.ndarray,
+    static: np.ndarray,
+    ranges: np.ndarray,
+    hits: np.ndarray,
+    within: float,
+) -> np.ndarray:
+    """:func:`near_points_around_loops` with ``extra`` a scan's hit points (in beam order)
+    and ``take`` those of its beams that are ``static`` and reach at most ``within``
+    (``ranges[b] <= within``): the mask built here rather than by three NumPy calls."""
+    take = np.empty(extra.shape[0], dtype=np.bool_)
+    j = 0
+    for b in range(hits.shape[0]):
+        if hits[b]:
+            take[j] = static[b] and ranges[b] <= within
+            j += 1
+    return _near_points_around(evidence, points, corners, prm, extra, take)
+
+
+NEAR_POINTS_SCAN = kernel(near_points_scan_loops)
 
 
 def stamp_loops(

@@ -50,20 +50,25 @@ def track_and_fold_loops(
 ) -> tuple:
     """Track and fold one scan.
 
-    ``scan`` = (ranges, hits, cos, sin, points): the beams, their directions and the ``h``
-    hit points (none: the tracker forgets its tracks, as its update does); ``tracks`` the
-    previous clusters' centroids, velocities and moving flags, ``dt``, ``track_prm`` and
-    ``join`` as :func:`track_loops` takes them; ``grids`` =
-    (evidence, seen_free, appeared, points, blocked) the memory's grids (``blocked`` its
-    padded counts), updated in place; ``hit_prm``, ``aligned``, ``fold_prm``, ``steps``,
-    ``gain_loss_cap``, ``pad`` and ``stamp`` the memory's parameters for the loops.
+    ``scan`` = (ranges, hits, directions, points): the beams, their directions ((2, b):
+    ``cos``, ``sin``) and the ``h`` hit points (none: the tracker forgets its tracks, as
+    its update does); ``tracks`` the previous clusters' centroids, velocities and moving
+    flags, ``dt``, ``track_prm`` and ``join`` as :func:`track_loops` takes them;
+    ``grids`` = (evidence, seen_free, appeared, points, blocked) the memory's grids
+    (``blocked`` its padded counts), updated in place; ``hit_prm``, ``aligned``,
+    ``fold_prm``, ``steps``, ``gain_loss_cap``, ``pad`` and ``stamp`` the memory's
+    parameters for the loops.
 
-    Returns the hit cells (rows, cols, void), the static flags (b,), the clusters (their
-    count, centroids, velocities, moving flags), the moving hits' points and their
-    cluster's velocities, the cells newly blocked by the stamping, the number of cells
-    freed, and how many times the blocked grid was stamped (0 to 2).
+    Returns the static flags (b,), the clusters (their count, centroids, velocities,
+    moving flags), the moving hits' points and their cluster's velocities, the cells newly
+    blocked by the stamping, the number of cells freed, and how many times the blocked
+    grid was stamped (0 to 2). (The hit cells are not returned: boxing arrays for Python
+    costs more than :meth:`~wolfnav.sensing.memory.OccupancyMemory.scan_hit_cells` asked
+    again, which nothing on the planners' path does.)
     """
-    ranges, hits, cos, sin, points = scan
+    ranges, hits, directions, points = scan
+    cos = directions[0]
+    sin = directions[1]
     evidence, seen_free, appeared, grid_points, blocked = grids
     height, width = evidence.shape
     h = points.shape[0]
@@ -156,9 +161,6 @@ def track_and_fold_loops(
         stamps += 1
         _stamp(freed, width, height, pad, stamp, blocked, -1, fresh[:0])
     return (
-        rows,
-        cols,
-        void,
         static,
         k,
         centroids[:k].copy(),

@@ -128,15 +128,14 @@ class MotionTracker:
             tracked = self.update(scan, memory, time)
             memory.update(scan, tracked.static)
             return tracked
-        cos, sin = scan.directions
         dt, prm, join = self._track_inputs(scan, points, time)
         tracks = (self._centroids, self._velocities, self._moving)
-        beams = (scan.ranges, scan.hits, cos, sin, points)
+        beams = (scan.ranges, scan.hits, scan.directions, points)
         done = TRACK_AND_FOLD(beams, tracks, dt, prm, join, *memory._fold_inputs(scan))
-        row, col, void, static, _, centroids, velocities, moving, mpts, mvel, *changes = done
+        static, _, centroids, velocities, moving, mpts, mvel, *changes = done
         self._centroids, self._velocities, self._moving = centroids, velocities, moving
         self._time = time
-        memory._folded(scan, (row, col, void), *changes)
+        memory._folded(*changes)
         return TrackedScan(static, mpts, mvel)
 
     def _track_inputs(
