@@ -247,23 +247,37 @@ def test_a_change_no_expansion_read_keeps_the_search(kernels):
 
 PATH_KERNELS = [
     pytest.param(
-        (field_kernel.chain_loops, field_kernel.mark_chain_loops, field_kernel.carrot_loops),
+        (field_kernel.chain_loops, field_kernel.mark_chain_loops, field_kernel.carrot_loops, None),
         id="python-loops",
-    )
+    ),
+    pytest.param((None, None, None, field_kernel.carrot_path_loops), id="python-loops-fused"),
 ]
 if field_kernel.CARROT is not None:
-    PATH_KERNELS.append(
+    PATH_KERNELS += [
         pytest.param(
-            (field_kernel.CHAIN, field_kernel.MARK_CHAIN, field_kernel.CARROT), id="compiled"
-        )
-    )
+            (field_kernel.CHAIN, field_kernel.MARK_CHAIN, field_kernel.CARROT, None), id="compiled"
+        ),
+        pytest.param((None, None, None, field_kernel.CARROT_PATH), id="compiled-fused"),
+    ]
+PATH_NAMES = ("CHAIN", "MARK_CHAIN", "CARROT", "CARROT_PATH")
 
 
-def _carrots(monkeypatch, kernels, seed):
-    """Carrots and path marks of one field over a random memory, from random positions."""
-    for name, value in zip(("CHAIN", "MARK_CHAIN", "CARROT"), kernels, strict=True):
+def _carrots(monkeypatch, kernels, seed, answers=None):
+    """Carrots and path marks of one field over a random memory, from random positions and
+    again from the same one after a wall on its path; the fused kernel's answers (their
+    first value) appended to ``answers``."""
+    for name, value in zip(PATH_NAMES, kernels, strict=True):
         monkeypatch.setattr(geodesic, name, value)
-    if kernels == (None, None, None):  # the NumPy code throughout, no shared helper
+    fused = kernels[3]
+    if fused is not None:
+
+        def counted(*args):
+            got = fused(*args)
+            answers.append(got[0])
+            return got
+
+        monkeypatch.setattr(geodesic, "CARROT_PATH", counted)
+    if kernels == (None, None, None, None):  # the NumPy code throughout, no shared helper
         monkeypatch.setattr(geodesic, "SEARCH", None)  # SciPy's Dijkstra, never rewound
         monkeypatch.setattr(geodesic, "CHAIN_BROKEN", None)
         monkeypatch.setattr(memory, "FIRST_BLOCKED_SAMPLED", None)
@@ -282,11 +296,18 @@ def _carrots(monkeypatch, kernels, seed):
     field = CostToGo(mem, lookahead=4.0)
     goal = np.array([27.3, 17.9])
     out = []
-    for _ in range(60):
-        position = rng.uniform((0.3, 0.3), (29.7, 19.7))
-        if rng.random() < 0.2:  # a new wall: the path may break
-            blocked[pad + int(rng.integers(mem.height)), pad + int(rng.integers(mem.width))] = 1
+    position = None
+    for _ in range(80):
+        ahead = [] if position is None else field._chain(field._entry(position), 2)
+        if len(ahead) > 2 and rng.random() < 0.25:  # the same place, a wall on its path
+            row, col = divmod(int(ahead[2]), mem.width)
+            blocked[pad + row, pad + col] = 1
             mem.newly_blocked.append(np.array([0]))
+        else:
+            position = rng.uniform((0.3, 0.3), (29.7, 19.7))
+            if rng.random() < 0.2:  # a new wall: the path may break
+                blocked[pad + int(rng.integers(mem.height)), pad + int(rng.integers(mem.width))] = 1
+                mem.newly_blocked.append(np.array([0]))
         point, cost = field.carrot(position, goal)
         out.append((point.tobytes(), cost, field._on_path.copy()))
     return out
@@ -295,8 +316,13 @@ def _carrots(monkeypatch, kernels, seed):
 @pytest.mark.parametrize("kernels", PATH_KERNELS)
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_path_and_carrot_kernels_equal_numpy(monkeypatch, kernels, seed):
-    want = _carrots(monkeypatch, (None, None, None), seed)
-    got = _carrots(monkeypatch, kernels, seed)
+    """The carrots, costs and path marks of the path kernels, apart or fused, are the NumPy
+    code's; the fused one also finds paths broken by a new wall (and says so, -2)."""
+    want = _carrots(monkeypatch, (None, None, None, None), seed)
+    answers = []
+    got = _carrots(monkeypatch, kernels, seed, answers)
+    if kernels[3] is not None:
+        assert -2 in answers and max(answers) >= 0
     assert [w[:2] for w in want] == [g[:2] for g in got]
     assert all(np.array_equal(w[2], g[2]) for w, g in zip(want, got, strict=True))
     assert len({w[0] for w in want}) > 20 and any(np.isfinite(w[1]) and w[1] > 0 for w in want)

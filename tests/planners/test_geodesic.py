@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -88,15 +89,24 @@ def test_a_field_too_large_for_memory_is_refused_at_the_start(monkeypatch):
 
 
 @pytest.mark.skipif(geodesic.SEARCH is None, reason="the paused search is the compiled one")
-def test_a_settled_cell_skips_the_search_call_exactly_when_the_call_would_do_nothing():
+@pytest.mark.parametrize("rewound", [False, True])
+def test_a_settled_cell_skips_the_search_call_exactly_when_the_call_would_do_nothing(rewound):
     """``_Search._settled`` answers the search's own first test: where it says settled, a
-    call leaves the state as it is; elsewhere (queues left) the call pops something."""
+    call leaves the state as it is; elsewhere (queues left) the call pops something. Also
+    after the search was rewound to a memory with a new wall (the test's key is kept from
+    the last call)."""
     memory = memory_with_wall()
     paused = 0
 
     def search() -> geodesic._Search:
         s = geodesic._Search(memory, memory.width * 20 + 50, record=True)
         s.settle(memory.width * 30 + 10)
+        if rewound:
+            changed = copy.deepcopy(memory)
+            blocked, pad = changed.padded_blocked
+            blocked[pad + 24, pad + 30 : pad + 45] = 1
+            s.rewind(changed)
+            assert not s.done and s._at[6] > 0  # taken back, not to the start
         return s
 
     s = search()

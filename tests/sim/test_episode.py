@@ -178,3 +178,23 @@ def test_used_seed_says_whether_the_seed_reached_the_episode():
     assert simulate(scenario, _Spawner(), seed=0, max_steps=20).used_seed
     noisy = scenario_from_dict({**scenario.to_dict(), "sensor": {"noise_std": 0.05}})
     assert simulate(noisy, "apf", seed=0, max_steps=20).used_seed
+
+
+def test_the_arrival_test_is_the_numpy_distance_test():
+    """``_arrived`` answers ``_distance(pose[:2] - goal) <= tolerance`` on random poses, on
+    distances a few units in the last place from the tolerance too (where its ``hypot``
+    defers to the NumPy expression)."""
+    from wolfnav.sim.episode import _arrived, _distance
+
+    rng = np.random.default_rng(3)
+    near = 0
+    for _ in range(20000):
+        goal = rng.uniform(-50.0, 50.0, 2)
+        tolerance = float(rng.choice([0.1, 0.5, 1.0, 2.0]))
+        angle = rng.uniform(-np.pi, np.pi)
+        length = tolerance * (1.0 + rng.choice([0.0, 1e-16, -1e-16, 3e-16, rng.normal(0.0, 0.3)]))
+        pose = np.array([goal[0] + length * np.cos(angle), goal[1] + length * np.sin(angle), 0.3])
+        want = _distance(pose[:2] - goal) <= tolerance
+        assert _arrived(pose, goal, tolerance) == want
+        near += abs(_distance(pose[:2] - goal) - tolerance) <= 1e-15 * tolerance
+    assert near > 1000  # the boundary itself was tested

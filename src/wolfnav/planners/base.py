@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -38,9 +39,9 @@ class PlannerSpec:
     planners align their memory grid to it."""
 
 
-@dataclass(frozen=True)
-class Observation:
-    """What the robot perceives at one control step."""
+class Observation(NamedTuple):
+    """What the robot perceives at one control step. (A named tuple, as :class:`Action` is:
+    one is made every control step, and a tuple costs a third of a frozen dataclass.)"""
 
     pose: np.ndarray
     goal: np.ndarray
@@ -48,8 +49,7 @@ class Observation:
     time: float
 
 
-@dataclass(frozen=True)
-class Action:
+class Action(NamedTuple):
     """A velocity command: forward speed (m/s, negative backs off) and turn rate (rad/s)."""
 
     speed: float

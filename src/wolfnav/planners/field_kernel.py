@@ -9,11 +9,13 @@ a recording search can be taken back to the memory as it is later (:func:`rewind
 :func:`grid_dijkstra_loops` over a free grid
 (:meth:`wolfnav.planners.geodesic.GridGraph.distances`).
 :func:`chain_loops`, :func:`mark_chain_loops` and :func:`carrot_loops` follow the field's
-path from the robot and pick the carrot on it.
+path from the robot and pick the carrot on it, :func:`carrot_path_loops` all three in one
+call.
 All give the NumPy/SciPy answer bit for bit. :data:`CHAIN_BROKEN`, :data:`SEARCH`,
-:data:`REWIND`, :data:`CHAIN`, :data:`MARK_CHAIN` and :data:`CARROT` are the compiled
-kernels, or ``None`` without Numba; :data:`GRID_DIJKSTRA` is :func:`grid_dijkstra_loops`
-when :data:`SEARCH` is compiled, else ``None`` (SciPy's is used).
+:data:`REWIND`, :data:`CHAIN`, :data:`MARK_CHAIN`, :data:`CARROT` and :data:`CARROT_PATH`
+are the compiled kernels, or ``None`` without Numba; :data:`GRID_DIJKSTRA` is
+:func:`grid_dijkstra_loops` when :data:`SEARCH` is compiled, else ``None`` (SciPy's is
+used).
 """
 
 from __future__ import annotations
@@ -526,3 +528,46 @@ def carrot_loops(
 
 
 CARROT = kernel(carrot_loops)
+_chain = CHAIN if CHAIN is not None else chain_loops
+_chain_broken = CHAIN_BROKEN if CHAIN_BROKEN is not None else chain_broken_loops
+_mark_chain = MARK_CHAIN if MARK_CHAIN is not None else mark_chain_loops
+_carrot = CARROT if CARROT is not None else carrot_loops
+
+
+def carrot_path_loops(
+    pred: np.ndarray,
+    entry: int,
+    limit: int,
+    stale: bool,
+    blocked: np.ndarray,
+    pad: int,
+    goal_cell: int,
+    position: np.ndarray,
+    goal: np.ndarray,
+    origin: np.ndarray,
+    cell: float,
+    on_path: np.ndarray,
+    out: np.ndarray,
+) -> tuple[int, int]:
+    """What :meth:`CostToGo.carrot` does on a memory that is not aligned once the robot's
+    entry cell is known, in one call: the path of at most ``limit`` moves from ``entry``
+    (:func:`chain_loops`); unless the field was just made (``stale``), whether a cell of it
+    is now blocked (:func:`chain_broken_loops`), which ends the call with ``(-2, -1)`` and
+    nothing changed; the path marked in ``on_path`` (to the goal when ``stale``,
+    :func:`mark_chain_loops`, else the part found); and the carrot on it into ``out``
+    (:func:`carrot_loops`). Returns the carrot's index on the path and its cell, or
+    ``(-1, -1)`` for the coordinates the NumPy code must answer (``on_path`` marked)."""
+    cells = np.empty(limit + 1, dtype=np.intp)
+    chain = cells[: _chain(pred, entry, cells)]
+    if not stale and _chain_broken(chain, blocked, pad, goal_cell, False):
+        return -2, -1
+    if stale:
+        _mark_chain(pred, entry, on_path)
+    else:
+        for c in chain:
+            on_path[c] = True
+    k = _carrot(chain, position, goal, goal_cell, origin, cell, blocked, pad, out)
+    return k, chain[k] if k >= 0 else -1
+
+
+CARROT_PATH = kernel(carrot_path_loops)

@@ -43,6 +43,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 from wolfnav.errors import ParameterError
 from wolfnav.planners.field_kernel import (
     CARROT,
+    CARROT_PATH,
     CHAIN,
     CHAIN_BROKEN,
     GRID_DIJKSTRA,
@@ -185,6 +186,7 @@ class _Search:
             memory.height, memory.width, source, record
         )
         self.done = False
+        self._next = self._next_key()
 
     def settle(self, cell: int) -> None:
         """Search on until ``cell`` is settled, or to the end (``cell = -1``)."""
@@ -193,18 +195,25 @@ class _Search:
         self._queues, self._log, self.done = SEARCH(
             self._grid, self.dist, self.pred, self._queues, self._log, self._at, cell
         )
+        self._next = self._next_key()
 
     def _settled(self, cell: int) -> bool:
         """Whether the paused search has settled ``cell``: its distance is at most the next
-        key of a queue that is not empty (the search's own test)."""
+        key (kept from the last call, which alone moves it)."""
+        return self._next is not None and bool(self.dist[cell] <= self._next)
+
+    def _next_key(self) -> float | None:
+        """The paused search's next key, the smallest of its queues that are not empty
+        (a cell is settled when its distance is at most it: the search's own test), or None
+        when both are empty (then the search itself finds out that it is over)."""
         head0, tail0, head1, tail1 = self._at[:4].tolist()
         if head0 >= tail0 and head1 >= tail1:
-            return False  # the search itself finds out that it is over
+            return None
         keys0, _, keys1, _, _ = self._queues
-        key = keys0[head0] if head0 < tail0 else math.inf
+        key = float(keys0[head0]) if head0 < tail0 else math.inf
         if head1 < tail1 and keys1[head1] < key:
-            key = keys1[head1]
-        return bool(self.dist[cell] <= key)
+            key = float(keys1[head1])
+        return key
 
     def rewind(self, memory: OccupancyMemory) -> None:
         """Become the search a new one over ``memory`` would be (same ``dist`` and ``pred``
@@ -213,6 +222,7 @@ class _Search:
         blocked, _ = memory.padded_blocked
         if REWIND(self._grid, blocked, self.dist, self.pred, self._log, self._at):
             self.done = False
+            self._next = self._next_key()
 
 
 class CostToGo:
@@ -483,6 +493,8 @@ class CostToGo:
         entry = self._entry(position)
         if entry < 0:
             return goal, math.inf
+        if CARROT_PATH is not None and not self.incremental:
+            return self._carrot_compiled(position, goal, goal_cell, entry, stale)
         chain = self._chain(entry, self.lookahead_cells)
         if not stale and self._broken(chain):
             self._refresh(goal_cell)
@@ -506,9 +518,40 @@ class CostToGo:
             )
             if k >= 0:
                 return point, float(self._dist[chain_arr[k]])
-        centres = mem.centers(*np.divmod(chain_arr, mem.width))
-        if chain_arr[-1] == goal_cell:
+        return self._carrot_on(chain_arr, position, goal, goal_cell)
+
+    def _carrot_on(
+        self, chain: np.ndarray, position: np.ndarray, goal: np.ndarray, goal_cell: int
+    ) -> tuple[np.ndarray, float]:
+        """The carrot on the path ``chain`` (cells) and its cost-to-go, by NumPy: the last
+        of its cells' centres (the goal for the goal cell) in straight sight."""
+        mem = self.memory
+        centres = mem.centers(*np.divmod(chain, mem.width))
+        if chain[-1] == goal_cell:
             centres[-1] = goal
         visible = mem.segments_clear(position, centres)
         k = int(np.flatnonzero(visible)[-1]) if visible.any() else 0
-        return centres[k], float(self._dist[chain_arr[k]])
+        return centres[k], float(self._dist[chain[k]])
+
+    def _carrot_compiled(
+        self, position: np.ndarray, goal: np.ndarray, goal_cell: int, entry: int, stale: bool
+    ) -> tuple[np.ndarray, float]:
+        """The rest of :meth:`carrot` on a memory that is not aligned, from the robot's
+        ``entry`` cell, as one compiled call
+        (:func:`~wolfnav.planners.field_kernel.carrot_path_loops`), made again after a
+        refresh when it finds the path broken."""
+        mem = self.memory
+        blocked, pad = mem.padded_blocked
+        point = np.empty(2)
+        rest = (blocked, pad, goal_cell, position, goal, mem.origin, mem.cell, self._on_path, point)
+        k, cell = CARROT_PATH(self._pred, entry, self.lookahead_cells, stale, *rest)
+        if k == -2:  # a cell of the path is blocked now: a new field
+            self._refresh(goal_cell)
+            entry = self._entry(position)
+            if entry < 0:
+                return goal, math.inf
+            k, cell = CARROT_PATH(self._pred, entry, self.lookahead_cells, True, *rest)
+        if k >= 0:
+            return point, float(self._dist[cell])
+        chain = np.asarray(self._chain(entry, self.lookahead_cells))
+        return self._carrot_on(chain, position, goal, goal_cell)

@@ -723,7 +723,7 @@ class SwarmPlanner(Planner):
         limit = radius + self._margin
         terms = (wx, wy, float(carrot_cost), penalty, self._reach, self._horizon, limit)
         alphas = (self.alpha_goal, self._alpha_obstacle, self._alpha_turn)
-        prm = np.array((*terms, self._lookahead, *alphas, radius))
+        prm = (*terms, self._lookahead, *alphas, radius)
         u = self.rng.random(spec.head + spec.per_iter * self.n_iter)
         step = (pose, static_pts, moving_pts, tracked.moving_velocities, best, prm)
         step += (self._taus, self._command_prm, self.n_agents, d)

@@ -264,11 +264,11 @@ class OccupancyMemory:
         xy *= self.cell
         return np.add(self.origin, xy, out=xy)
 
-    def _fold_prm(self, scan: Scan) -> np.ndarray:
+    def _fold_prm(self, scan: Scan) -> tuple[float, ...]:
         """The scan's origin, the memory's origin and cell, and the scan's beam spacing: the
         parameters of the compiled fold."""
         ox, oy = scan.origin.tolist()
-        return np.array((ox, oy, *self._origin_xy, self.cell, beam_spacing(scan.angles)))
+        return (ox, oy, *self._origin_xy, self.cell, beam_spacing(scan.angles))
 
     def _fold_inputs(self, scan: Scan) -> tuple[Any, ...]:
         """What :func:`~wolfnav.sensing.sense_kernel.track_and_fold_loops` takes of the
@@ -328,7 +328,7 @@ class OccupancyMemory:
             )
             self._stamp_changes(added, freed)
             return
-        ox, oy, _, _, _, spacing = self._fold_prm(scan).tolist()
+        ox, oy, _, _, _, spacing = self._fold_prm(scan)
         inv = 1.0 / self.cell
         # Samples one cell apart along every beam, in cell units, up to one cell short
         # of the hit (the hit cell itself is not crossed).
@@ -461,7 +461,7 @@ class OccupancyMemory:
         px, py = float(center[0]), float(center[1])
         if NEAR_POINTS_AROUND is not None:
             x0, y0 = self._origin_xy
-            prm = np.array((px, py, reach, reach2, dense2, x0, y0, self.cell))
+            prm = (px, py, float(reach), float(reach2), float(dense2), x0, y0, self.cell)
             return NEAR_POINTS_AROUND(self.evidence, self.points, self.aligned, prm, extra, take)
         p = np.array((px, py))
         rel = extra - p
@@ -484,7 +484,7 @@ class OccupancyMemory:
         if NEAR_POINTS_SCAN is not None:
             px, py = float(center[0]), float(center[1])
             x0, y0 = self._origin_xy
-            prm = np.array((px, py, reach, reach2, math.inf, x0, y0, self.cell))
+            prm = (px, py, float(reach), float(reach2), math.inf, x0, y0, self.cell)
             extra, ranges, hits = scan.points(), scan.ranges, scan.hits
             return NEAR_POINTS_SCAN(
                 self.evidence, self.points, self.aligned, prm, extra, static, ranges, hits, within

@@ -14,7 +14,7 @@ the planner with their velocities, so it can predict where they will be.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -24,8 +24,7 @@ from wolfnav.sensing.sense_kernel import TRACK_AND_FOLD
 from wolfnav.sensing.tracking_kernel import TRACK
 
 
-@dataclass(frozen=True)
-class TrackedScan:
+class TrackedScan(NamedTuple):
     """A scan split into static hits and moving points with their estimated velocities."""
 
     static: np.ndarray
@@ -48,10 +47,10 @@ class MotionTracker:
         min_speed: float = 0.15,
         smoothing: float = 0.5,
     ) -> None:
-        self.gap = gap
-        self.max_speed = max_speed
-        self.min_speed = min_speed
-        self.smoothing = smoothing
+        self.gap = float(gap)
+        self.max_speed = float(max_speed)
+        self.min_speed = float(min_speed)
+        self.smoothing = float(smoothing)
         self.reset()
 
     def reset(self) -> None:
@@ -140,7 +139,7 @@ class MotionTracker:
 
     def _track_inputs(
         self, scan: Scan, points: np.ndarray, time: float
-    ) -> tuple[float, np.ndarray, bool]:
+    ) -> tuple[float, tuple[float, ...], bool]:
         """The compiled update's time since the last scan (-1 when none), parameters, and
         whether a full circle's first and last hits join (``math.dist``, whose rounding a
         loop would not reproduce)."""
@@ -150,7 +149,7 @@ class MotionTracker:
             and scan.full_circle
             and math.dist(points[0].tolist(), points[-1].tolist()) <= self.gap
         )
-        prm = np.array((self.gap, self.max_speed, self.smoothing, self.min_speed))
+        prm = (self.gap, self.max_speed, self.smoothing, self.min_speed)
         return dt, prm, join
 
     def _update_compiled(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:

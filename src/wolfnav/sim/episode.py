@@ -113,6 +113,19 @@ def _distance(d: np.ndarray) -> float:
     return math.sqrt(d.dot(d))
 
 
+def _arrived(pose: np.ndarray, goal: np.ndarray, tolerance: float) -> bool:
+    """Whether ``_distance(pose[:2] - goal) <= tolerance``, mostly without NumPy's calls:
+    Python's ``hypot`` of the same differences is within a few units in the last place of
+    that distance, so it decides unless it falls within a relative ``1e-12`` of the
+    tolerance, where the NumPy expression does."""
+    x, y, _ = pose.tolist()
+    gx, gy = goal.tolist()
+    near = math.hypot(x - gx, y - gy)
+    if abs(near - tolerance) > 1e-12 * tolerance:
+        return near <= tolerance
+    return _distance(pose[:2] - goal) <= tolerance
+
+
 def _planner_spec(scenario: Scenario) -> PlannerSpec:
     robot, sensor = scenario.robot, scenario.sensor
     return PlannerSpec(
@@ -212,7 +225,7 @@ def simulate(
     for k in range(steps_cap):
         t = k * dt
         goal = goals[k]
-        if _distance(pose[:2] - goal) <= tolerance:
+        if _arrived(pose, goal, tolerance):
             status = "reached"
             break
         prims = world.primitives(t)
