@@ -155,6 +155,19 @@ def test_local_processes_give_the_sequential_results(tmp_path, tiny):
     assert [r["same_as_seed"] for r in parallel[3:]] == [None, 0, 0]
 
 
+def test_the_worker_processes_run_one_blas_thread_each():
+    """Each local worker limits its BLAS (and OpenMP) libraries to one thread: a worker has
+    a core, and the libraries' own threads would spin on the other workers' cores."""
+    from threadpoolctl import threadpool_info
+
+    backend = bench_runner.ProcessBackend(2)
+    try:
+        pools = backend._executor().submit(threadpool_info).result()
+    finally:
+        backend.close()
+    assert pools and all(pool["num_threads"] == 1 for pool in pools)
+
+
 def test_path_figures_drawn_beside_the_workers_are_the_sequential_ones(monkeypatch, tmp_path, tiny):
     """With worker processes the path figures are drawn while the other seeds run (the
     figure seed's episodes all ran first); the figures are the sequential sweep's, byte for

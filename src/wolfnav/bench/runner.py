@@ -143,8 +143,18 @@ class SequentialBackend:
         """Nothing to release."""
 
 
-def _ignore_sigint() -> None:
+def _worker_start() -> None:
+    """Set up a worker process: Ctrl-C is the parent's to handle, and the BLAS and OpenMP
+    libraries run one thread each. A worker has a core of its own; the BLAS library's
+    threads would spin on the others' cores after each call (two workers ran about 7 %
+    faster a step on this 2-core machine with one BLAS thread each, the same results bit
+    for bit: ``docs/design-notes.md``)."""
+    from threadpoolctl import threadpool_limits
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[name] = "1"  # for the libraries loaded later
+    threadpool_limits(1)  # and those loaded already
 
 
 class ProcessBackend:
@@ -162,7 +172,7 @@ class ProcessBackend:
             self._pool = ProcessPoolExecutor(
                 max_workers=self.workers,
                 mp_context=multiprocessing.get_context(method),
-                initializer=_ignore_sigint,
+                initializer=_worker_start,
             )
         return self._pool
 
