@@ -2,8 +2,10 @@
 
 :func:`eq5_loops` is the arithmetic of the NumPy closure built by
 :meth:`wolfnav.planners.swarm.SwarmPlanner._cost_function`, operation for operation and in
-the same order, for one candidate at a time; :data:`EQ5` is it compiled, or ``None``
-without Numba. It takes the pack's headings (``cos``, ``sin``) and their products with the
+the same order, for one candidate at a time; only its minima over the points run in four
+interleaved lanes that meet at the end, which is the same minimum (a minimum does not depend
+on the order, and none of these values is -0, where ``minimum`` would). :data:`EQ5` is it
+compiled, or ``None`` without Numba. It takes the pack's headings (``cos``, ``sin``) and their products with the
 points (``matmul``) from NumPy. :data:`EQ5_FUSED` computes those too, where this machine's
 NumPy is checked to compute them as the loops do (``cos``/``sin`` as the C library's, the
 products as BLAS's FMA chains: :func:`wolfnav._jit.blas_is_fma_chain`), else it is ``None``.
@@ -17,7 +19,40 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import blas_is_fma_chain, fma, fmax, fmin, gated, kernel, trig, trig_matches_numpy
+from wolfnav._jit import (
+    blas_is_fma_chain,
+    fma,
+    fmax,
+    fmin,
+    gated,
+    helper,
+    kernel,
+    trig,
+    trig_matches_numpy,
+)
+
+
+def _static_terms(
+    projection: float, r2: float, scaled: bool, sign: float, span: float
+) -> tuple[float, float]:
+    """A static point's squared distance from the swept segment (``t`` clipped to it) and
+    from the segment's far end, ``|r|^2 - t (2 r.u - t)`` at ``t`` and at ``t = span``."""
+    p = projection * sign if scaled else projection
+    t = fmin(fmax(p, 0.0), span)
+    twice = p * 2.0
+    return r2 - (twice - t) * t, r2 - (twice - span) * span
+
+
+_static_terms = helper(_static_terms)
+
+
+def _moving_term(projection: float, m2: float, frac: float, reach: float) -> float:
+    """A moving point's squared distance from the robot at its fraction of the move."""
+    f = frac * reach
+    return m2 - f * (2.0 * projection - f)
+
+
+_moving_term = helper(_moving_term)
 
 
 def eq5_loops(
@@ -59,20 +94,37 @@ def eq5_loops(
                 sign = 1.0 if reach > 0.0 else (-1.0 if reach < 0.0 else reach * 0.0)
                 span = abs(reach)
             else:
-                span = lookahead
-            seg2 = math.inf
-            for j in range(n_static):
-                p = proj[i, j] * sign if scaled else proj[i, j]
-                t = fmin(fmax(p, 0.0), span)
-                twice = p * 2.0
-                seg2 = fmin(seg2, r2[j] - (twice - t) * t)
-                clear2 = fmin(clear2, r2[j] - (twice - span) * span)
+                sign, span = 1.0, lookahead
+            # The minima run in four lanes (points j, j+1, j+2, j+3), which the CPU overlaps,
+            # then meet: the same minimum, as no value is -0 (r2 is a sum of squares).
+            s0 = s1 = s2 = s3 = c0 = c1 = c2 = c3 = math.inf
+            n4 = n_static - n_static % 4
+            for j in range(0, n4, 4):
+                a, b = _static_terms(proj[i, j], r2[j], scaled, sign, span)
+                s0, c0 = fmin(s0, a), fmin(c0, b)
+                a, b = _static_terms(proj[i, j + 1], r2[j + 1], scaled, sign, span)
+                s1, c1 = fmin(s1, a), fmin(c1, b)
+                a, b = _static_terms(proj[i, j + 2], r2[j + 2], scaled, sign, span)
+                s2, c2 = fmin(s2, a), fmin(c2, b)
+                a, b = _static_terms(proj[i, j + 3], r2[j + 3], scaled, sign, span)
+                s3, c3 = fmin(s3, a), fmin(c3, b)
+            for j in range(n4, n_static):
+                a, b = _static_terms(proj[i, j], r2[j], scaled, sign, span)
+                s0, c0 = fmin(s0, a), fmin(c0, b)
+            seg2 = fmin(fmin(s0, s1), fmin(s2, s3))
+            clear2 = fmin(fmin(c0, c1), fmin(c2, c3))
             violation = fmax(static_limit2 - seg2, 0.0)
         if n_moving:
-            d2 = math.inf
-            for j in range(n_moving):
-                f = frac[j] * reach
-                d2 = fmin(d2, m2[j] - f * (2.0 * mproj[i, j] - f))
+            q0 = q1 = q2 = q3 = math.inf
+            n4 = n_moving - n_moving % 4
+            for j in range(0, n4, 4):
+                q0 = fmin(q0, _moving_term(mproj[i, j], m2[j], frac[j], reach))
+                q1 = fmin(q1, _moving_term(mproj[i, j + 1], m2[j + 1], frac[j + 1], reach))
+                q2 = fmin(q2, _moving_term(mproj[i, j + 2], m2[j + 2], frac[j + 2], reach))
+                q3 = fmin(q3, _moving_term(mproj[i, j + 3], m2[j + 3], frac[j + 3], reach))
+            for j in range(n4, n_moving):
+                q0 = fmin(q0, _moving_term(mproj[i, j], m2[j], frac[j], reach))
+            d2 = fmin(fmin(q0, q1), fmin(q2, q3))
             violation = violation + fmax(moving_limit2 - d2, 0.0)
             clear2 = fmin(clear2, d2)
         if n_static or n_moving:
