@@ -6,11 +6,12 @@ the same order, for one candidate at a time; only its minima over the points run
 interleaved lanes that meet at the end, which is the same minimum (a minimum does not depend
 on the order, and none of these values is -0, where ``minimum`` would). :data:`EQ5` is it
 compiled, or ``None`` without Numba. It takes the pack's headings (``cos``, ``sin``) and
-their products with the points (``matmul``) from NumPy. :data:`EQ5_FUSED` computes those too, where this machine's
-NumPy is checked to compute them as the loops do (``cos``/``sin`` as the C library's, the
-products as BLAS's FMA chains: :func:`wolfnav._jit.blas_is_fma_chain`), else it is ``None``.
-:data:`EQ5_POINTS` is :func:`eq5_points_loops` compiled, where ``einsum`` is checked to sum
-as it does, else ``None``.
+their products with the points (``matmul``) from NumPy. :data:`EQ5_FUSED` computes those
+too, where this machine's NumPy is checked to compute them as the loops do (``cos``/``sin``
+as the C library's, the products as BLAS's FMA chains:
+:func:`wolfnav._jit.blas_is_fma_chain`), else it is ``None``. :data:`EQ5_POINTS` is
+:func:`eq5_points_loops` compiled, where ``einsum`` is checked to sum as it does, else
+``None``.
 """
 
 from __future__ import annotations
