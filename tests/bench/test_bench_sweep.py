@@ -165,7 +165,9 @@ def test_the_worker_processes_run_one_blas_thread_each():
         pools = backend._executor().submit(threadpool_info).result()
     finally:
         backend.close()
-    assert pools and all(pool["num_threads"] == 1 for pool in pools)
+    if not pools:
+        pytest.skip("threadpoolctl finds no BLAS or OpenMP library on this machine")
+    assert all(pool["num_threads"] == 1 for pool in pools)
 
 
 def test_path_figures_drawn_beside_the_workers_are_the_sequential_ones(monkeypatch, tmp_path, tiny):

@@ -268,6 +268,46 @@ def test_a_non_finite_heading_is_refused_as_before(spec):
         p.act(obs)
 
 
+def test_a_spec_of_whole_numbers_gives_the_compiled_step_the_python_answer(monkeypatch):
+    """A PlannerSpec with int fields (a 1 m robot) and an int weight set after the planner
+    was made: every control step, compiled or through ``minimize``, commands the same."""
+    from wolfnav.planners.base import Observation, PlannerSpec
+    from wolfnav.sensing import Lidar
+
+    spec = PlannerSpec(
+        bounds=(0, 0, 20, 20),
+        radius=1,
+        max_speed=1,
+        max_turn_rate=3,
+        dt=0.1,
+        sensor_range=6,
+        sensor_fov=2 * math.pi,
+        sensor_beams=72,
+        goal_tolerance=1,
+    )
+    lidar = Lidar(6.0, 2 * math.pi, 72)
+    wall = np.array([[8.0, 2.0, 8.0, 12.0]])
+
+    def actions(compiled: bool) -> list:
+        if not compiled:
+            monkeypatch.setattr(SwarmPlanner, "_compiled_run", lambda self: None)
+        planner = SwarmPlanner("mgwo")
+        planner.alpha_goal = 1
+        planner.reset(spec, np.random.default_rng(4))
+        pose, out = np.array([5.0, 6.0, 0.0]), []
+        for k in range(15):
+            scan = lidar.scan(pose, np.empty((0, 3)), wall)
+            action = planner.act(Observation(pose, np.array([15.0, 7.0]), scan, 0.1 * k))
+            out.append(action)
+            pose = pose + np.array(
+                [0.1 * action.speed * math.cos(pose[2]), 0.0, 0.1 * action.turn_rate]
+            )
+        monkeypatch.undo()
+        return out
+
+    assert actions(compiled=True) == actions(compiled=False)
+
+
 def test_a_planner_subclass_that_overrides_a_step_method_has_it_called():
     """The compiled step stands for the planner's own methods: a subclass that overrides one
     (here the command, at half the speed) has every step go through it."""

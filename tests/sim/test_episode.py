@@ -198,3 +198,8 @@ def test_the_arrival_test_is_the_numpy_distance_test():
         assert _arrived(pose, goal, tolerance) == want
         near += abs(_distance(pose[:2] - goal) - tolerance) <= 1e-15 * tolerance
     assert near > 1000  # the boundary itself was tested
+    # Where the squares of the NumPy expression overflow or lose digits, it decides.
+    for x, tolerance in ((1e-170, 1e-200), (1e200, 2e200), (3e-160, 2.9e-160), (1e-300, 1.0)):
+        pose, goal = np.array([x, 0.0, 0.0]), np.zeros(2)
+        with np.errstate(over="ignore", under="ignore"):
+            assert _arrived(pose, goal, tolerance) == (_distance(pose[:2] - goal) <= tolerance)

@@ -108,10 +108,10 @@ def _setup(step: tuple) -> tuple:
         s = py_min(limit, math.sqrt(now_min) - 1e-9)
         moving_limit2 = s * s
     floor = 1e-3 + radius
-    row = (lookahead, wx, wy, carrot_cost, heading, a1, a2, a3, radius, floor, penalty)
     eq5_prm = np.empty(13)
-    for i in range(11):
-        eq5_prm[i] = row[i]
+    eq5_prm[0], eq5_prm[1], eq5_prm[2], eq5_prm[3] = lookahead, wx, wy, carrot_cost
+    eq5_prm[4], eq5_prm[5], eq5_prm[6], eq5_prm[7] = heading, a1, a2, a3
+    eq5_prm[8], eq5_prm[9], eq5_prm[10] = radius, floor, penalty
     eq5_prm[11], eq5_prm[12] = static_limit2, moving_limit2
     lo = np.empty(d)
     hi = np.empty(d)

@@ -258,19 +258,21 @@ class SwarmPlanner(Planner):
         self.spec = spec
         self.rng = rng
         step = spec.max_speed * spec.dt
-        self._lookahead = self.lookahead or max(2 * spec.radius, 5 * step)
-        self._margin = (
+        # Floats (a spec's fields may be ints): the compiled step's parameter row is a
+        # tuple of floats.
+        self._lookahead = float(self.lookahead or max(2 * spec.radius, 5 * step))
+        self._margin = float(
             self.safety_margin if self.safety_margin is not None else default_margin(spec)
         )
         self.memory = memory_for(spec, self.cell_size, spec.radius + self._margin)
         self.last_carrot = None
-        self._horizon = self.horizon or self._lookahead / spec.max_speed
+        self._horizon = float(self.horizon or self._lookahead / spec.max_speed)
         self.tracker = make_tracker(spec)
         unit = length_unit(spec)
-        self._alpha_obstacle = (
+        self._alpha_obstacle = float(
             0.05 * unit**2 if self.alpha_obstacle is None else self.alpha_obstacle
         )
-        self._alpha_turn = 0.05 * unit if self.alpha_turn is None else self.alpha_turn
+        self._alpha_turn = float(0.05 * unit if self.alpha_turn is None else self.alpha_turn)
         # The cost-to-go is the geodesic goal term's; the Euclidean one needs none.
         self.field = (
             CostToGo(self.memory, lookahead=spec.sensor_range)
@@ -280,7 +282,7 @@ class SwarmPlanner(Planner):
         self._best: np.ndarray | None = None
         self._stepped: np.ndarray | None = None  # the compiled step's last best point
         reach = self._lookahead + spec.radius + self._margin
-        self._reach = reach
+        self._reach = float(reach)
         self._taus = self._horizon * np.array([1 / 3, 2 / 3, 1.0])
         # Whether the fused eq (5) kernel and its points' set-up are compiled and checked
         # here (found once per episode, the probes' answers cached).
@@ -719,10 +721,10 @@ class SwarmPlanner(Planner):
             return None  # (or just too large to square: then minimize's check passes it)
         wx, wy = float(carrot[0]) - px, float(carrot[1]) - py
         penalty = self._penalty(wx, wy, carrot_cost)
-        radius = self.spec.radius
+        radius = float(self.spec.radius)
         limit = radius + self._margin
         terms = (wx, wy, float(carrot_cost), penalty, self._reach, self._horizon, limit)
-        alphas = (self.alpha_goal, self._alpha_obstacle, self._alpha_turn)
+        alphas = (float(self.alpha_goal), self._alpha_obstacle, self._alpha_turn)
         prm = (*terms, self._lookahead, *alphas, radius)
         u = self.rng.random(spec.head + spec.per_iter * self.n_iter)
         step = (pose, static_pts, moving_pts, tracked.moving_velocities, best, prm)
