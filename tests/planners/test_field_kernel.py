@@ -247,19 +247,16 @@ def test_a_change_no_expansion_read_keeps_the_search(kernels):
 
 PATH_KERNELS = [
     pytest.param(
-        (field_kernel.chain_loops, field_kernel.mark_chain_loops, field_kernel.carrot_loops, None),
-        id="python-loops",
+        (field_kernel.chain_loops, field_kernel.mark_chain_loops, None), id="python-loops"
     ),
-    pytest.param((None, None, None, field_kernel.carrot_path_loops), id="python-loops-fused"),
+    pytest.param((None, None, field_kernel.carrot_path_loops), id="python-loops-fused"),
 ]
 if field_kernel.CARROT is not None:
     PATH_KERNELS += [
-        pytest.param(
-            (field_kernel.CHAIN, field_kernel.MARK_CHAIN, field_kernel.CARROT, None), id="compiled"
-        ),
-        pytest.param((None, None, None, field_kernel.CARROT_PATH), id="compiled-fused"),
+        pytest.param((field_kernel.CHAIN, field_kernel.MARK_CHAIN, None), id="compiled"),
+        pytest.param((None, None, field_kernel.CARROT_PATH), id="compiled-fused"),
     ]
-PATH_NAMES = ("CHAIN", "MARK_CHAIN", "CARROT", "CARROT_PATH")
+PATH_NAMES = ("CHAIN", "MARK_CHAIN", "CARROT_PATH")
 
 
 def _carrots(monkeypatch, kernels, seed, answers=None):
@@ -268,7 +265,7 @@ def _carrots(monkeypatch, kernels, seed, answers=None):
     first value) appended to ``answers``."""
     for name, value in zip(PATH_NAMES, kernels, strict=True):
         monkeypatch.setattr(geodesic, name, value)
-    fused = kernels[3]
+    fused = kernels[2]
     if fused is not None:
 
         def counted(*args):
@@ -277,7 +274,7 @@ def _carrots(monkeypatch, kernels, seed, answers=None):
             return got
 
         monkeypatch.setattr(geodesic, "CARROT_PATH", counted)
-    if kernels == (None, None, None, None):  # the NumPy code throughout, no shared helper
+    if kernels == (None, None, None):  # the NumPy code throughout, no shared helper
         monkeypatch.setattr(geodesic, "SEARCH", None)  # SciPy's Dijkstra, never rewound
         monkeypatch.setattr(geodesic, "CHAIN_BROKEN", None)
         monkeypatch.setattr(memory, "FIRST_BLOCKED_SAMPLED", None)
@@ -318,10 +315,10 @@ def _carrots(monkeypatch, kernels, seed, answers=None):
 def test_path_and_carrot_kernels_equal_numpy(monkeypatch, kernels, seed):
     """The carrots, costs and path marks of the path kernels, apart or fused, are the NumPy
     code's; the fused one also finds paths broken by a new wall (and says so, -2)."""
-    want = _carrots(monkeypatch, (None, None, None, None), seed)
+    want = _carrots(monkeypatch, (None, None, None), seed)
     answers = []
     got = _carrots(monkeypatch, kernels, seed, answers)
-    if kernels[3] is not None:
+    if kernels[2] is not None:
         assert -2 in answers and max(answers) >= 0
     assert [w[:2] for w in want] == [g[:2] for g in got]
     assert all(np.array_equal(w[2], g[2]) for w, g in zip(want, got, strict=True))

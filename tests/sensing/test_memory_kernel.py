@@ -102,6 +102,17 @@ def test_hit_cells_kernel_equals_numpy(monkeypatch, kernel, aligned):
     assert want[2].any() == aligned
 
 
+def _same_points(monkeypatch, name: str, kernel, gather, args: tuple) -> int:
+    """``gather(*args)`` with the memory's kernel ``name`` set to ``kernel`` and with none
+    (the NumPy code): the same points bit for bit; returns how many."""
+    monkeypatch.setattr(memory, name, kernel)
+    got = gather(*args)
+    monkeypatch.setattr(memory, name, None)
+    want = gather(*args)
+    assert got.shape == want.shape and got.tobytes() == want.tobytes()
+    return want.shape[0]
+
+
 NEAR = forms(
     (memory_kernel.near_points_around_loops, memory_kernel.near_points_loops),
     None
@@ -131,12 +142,9 @@ def test_near_points_kernel_equals_numpy(monkeypatch, kernels, aligned):
         if d2.size and d2[-1] < reach2 and rng.random() < 0.5:
             reach2 = float(d2[-1])  # a bound met exactly: "at most" keeps the point
         args = (center, reach, reach2, extra, take, dense2)
-        monkeypatch.setattr(memory, "NEAR_POINTS_AROUND", kernel)
-        got = mem.obstacles_near(*args)
-        monkeypatch.setattr(memory, "NEAR_POINTS_AROUND", None)
-        want = mem.obstacles_near(*args)
-        assert got.shape == want.shape and got.tobytes() == want.tobytes()
-        sizes.append(want.shape[0])
+        sizes.append(
+            _same_points(monkeypatch, "NEAR_POINTS_AROUND", kernel, mem.obstacles_near, args)
+        )
     assert min(sizes) == 0 and max(sizes) > 20
 
 
@@ -164,12 +172,9 @@ def test_near_points_of_a_scan_kernel_equals_numpy(monkeypatch, kernel, aligned)
         static = rng.random(beams) < 0.7
         reach = float(rng.uniform(0.3, 4.0))
         args = (center, reach, reach * reach, scan, static, within)
-        monkeypatch.setattr(memory, "NEAR_POINTS_SCAN", kernel)
-        got = mem.obstacles_near_scan(*args)
-        monkeypatch.setattr(memory, "NEAR_POINTS_SCAN", None)
-        want = mem.obstacles_near_scan(*args)
-        assert got.shape == want.shape and got.tobytes() == want.tobytes()
-        sizes.append(want.shape[0])
+        sizes.append(
+            _same_points(monkeypatch, "NEAR_POINTS_SCAN", kernel, mem.obstacles_near_scan, args)
+        )
     assert min(sizes) == 0 and max(sizes) > 20
 
 

@@ -42,7 +42,6 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
 from wolfnav.planners.field_kernel import (
-    CARROT,
     CARROT_PATH,
     CHAIN,
     CHAIN_BROKEN,
@@ -509,16 +508,7 @@ class CostToGo:
             self._on_path[self._chain(entry, mem.height * mem.width)] = True
         else:
             self._on_path[chain] = True
-        chain_arr = np.asarray(chain)
-        if CARROT is not None and not self.incremental:
-            blocked, pad = mem.padded_blocked
-            point = np.empty(2)
-            k = CARROT(
-                chain_arr, position, goal, goal_cell, mem.origin, mem.cell, blocked, pad, point
-            )
-            if k >= 0:
-                return point, float(self._dist[chain_arr[k]])
-        return self._carrot_on(chain_arr, position, goal, goal_cell)
+        return self._carrot_on(np.asarray(chain), position, goal, goal_cell)
 
     def _carrot_on(
         self, chain: np.ndarray, position: np.ndarray, goal: np.ndarray, goal_cell: int
