@@ -1,44 +1,74 @@
-"""Optional compiled kernels: the NumPy code's own arithmetic, fused into one call.
+"""The one place wolfnav compiles its loops: Numba's ``njit``, cached on disk, NumPy's error model.
 
-A control step of the swarm planner is a few hundred NumPy calls on arrays of ten to a
-hundred numbers, so its time is NumPy's fixed cost per call, not arithmetic. With the
-``fast`` extra (`Numba <https://numba.pydata.org>`_) installed, the hottest chains of
-those calls run as one compiled loop each.
-
-A kernel is written as plain loops over the same IEEE-exact operations (``+ - * /``,
-``sqrt``, ``abs``, comparisons, and ``numpy.hypot``) in the same order as the
-NumPy code it replaces, with NumPy's rules for NaN (``minimum``/``maximum`` propagate it)
-and without fast-math, so it returns the NumPy result bit for bit (a NaN result is NaN in
-both, but its sign bit may differ: NumPy's reductions return the positive NaN, a loop
-whichever NaN arose; every consumer treats any NaN alike): trajectories do not depend on
-whether Numba is installed (each kernel's test compares it with the NumPy code, and
-``benchmarks/trajectory_hashes.py`` compares whole episodes). What a kernel cannot
-reproduce exactly, it leaves to NumPy: the pack's ``cos``/``sin``, ``math.dist``, and BLAS
-products, whose summation order and fused multiply-adds depend on the CPU, with one
-exception: a product of two matrices (both with at least two rows and columns) is, with the
-OpenBLAS kernels of every CPU with FMA (Haswell, SkylakeX, Zen), a chain of fused
-multiply-adds ``fma(a_k, b_k, ... fma(a_0, b_0, +0))`` per entry; :func:`fma` and
-:func:`blas_is_fma_chain` let a kernel reproduce such products where a probe of the running
-BLAS (shapes and memory layouts like the kernels', signed zeros) finds it computes them that
-way.
-
-Set the environment variable ``WOLFNAV_JIT=0`` to use the NumPy code alone.
+Every hot algorithm (eq (5) over the pack, an optimizer's update, ray casting, the memory
+fold, the cost-to-go search) is written once, as plain loops, and compiled by :func:`jit`.
+``NUMBA_DISABLE_JIT=1`` runs the same functions as Python, for debugging and coverage.
+The first compile of a process prints one line on stderr (the kernels are cached on disk,
+so later runs start in about a second).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import sys
+import threading
 from collections.abc import Callable
 from fractions import Fraction
-from typing import Any
+from typing import Any, TypeVar
 
+import numba
 import numpy as np
+from numba.core import event
 
-try:  # pragma: no cover - depends on the installed extras
-    import numba
-except ImportError:  # pragma: no cover
-    numba = None
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def jit(fn: F | None = None, *, cache: bool = True) -> Any:
+    """``fn`` compiled in nopython mode, cached on disk, with NumPy's error model (``sqrt`` of
+    a negative number is NaN, a division by zero inf, not an exception). Usable as
+    ``@jit`` or ``@jit(cache=False)``."""
+
+    def compile_(f: F) -> F:
+        try:
+            return numba.njit(cache=cache, error_model="numpy")(f)
+        except RuntimeError:  # pragma: no cover - no writable cache location: compile per process
+            return numba.njit(error_model="numpy")(f)
+
+    return compile_ if fn is None else compile_(fn)
+
+
+class _CompileNotice(event.Listener):
+    """Says once per process, on stderr, that wolfnav's kernels are being compiled."""
+
+    def __init__(self) -> None:
+        self.said = False
+        self._lock = threading.Lock()
+
+    def on_start(self, ev: event.Event) -> None:
+        if self.said:
+            return
+        dispatcher = (ev.data or {}).get("dispatcher")
+        module = getattr(getattr(dispatcher, "py_func", None), "__module__", "") or ""
+        if not module.startswith("wolfnav"):
+            return
+        with self._lock:
+            if not self.said:
+                self.said = True
+                print(
+                    "wolfnav: compiling kernels once (cached on disk for later runs) ...",
+                    file=sys.stderr,
+                    flush=True,
+                )
+
+    def on_end(self, ev: event.Event) -> None:
+        pass
+
+
+COMPILE_NOTICE = _CompileNotice()
+event.register("numba:compile", COMPILE_NOTICE)
+
+# --- transitional: the old dual-implementation API, removed once every module uses jit ---
 
 
 def enabled() -> bool:
