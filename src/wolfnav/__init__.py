@@ -48,3 +48,8 @@ def __getattr__(name: str) -> Any:
     if module is None:
         raise AttributeError(f"module 'wolfnav' has no attribute {name!r}")
     return getattr(importlib.import_module(module), name)
+
+
+def __dir__() -> list[str]:
+    """The public names, the lazily imported entry points and subpackages included."""
+    return sorted({*globals(), *__all__, *_SUBPACKAGES})
