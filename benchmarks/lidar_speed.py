@@ -1,4 +1,4 @@
-"""Median wall time per call of ``cast_rays`` and ``Lidar.scan`` on random scenes.
+"""Median wall time per call of ``Lidar.scan`` on random scenes and on a grid map.
 
 Scenes are built so that the work is real: every obstacle lies within (or straddles) the
 sensor range, the origin is clear of all of them, and about half the beams hit something.
@@ -16,8 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wolfnav.sensing import Lidar, cast_rays
-from wolfnav.sensing.lidar import cast_rays_grid
+from wolfnav.sensing import Lidar
 from wolfnav.world.maps import read_movingai_map
 
 MAZE = (
@@ -77,16 +76,9 @@ def main() -> None:
     cases = ((120, 40, 4, MAX_RANGE), (360, 400, 20, MAX_RANGE), (360, 400, 20, 30.0))
     for beams, n_seg, n_circ, spread in cases:
         circles, segments = scene(n_circ, n_seg, rng, spread)
-        angles = np.linspace(-math.pi, math.pi, beams, endpoint=False)
-        origin = np.zeros(2)
-        ranges = cast_rays(origin, angles, MAX_RANGE, circles, segments)
         lidar = Lidar(MAX_RANGE, 2 * math.pi, beams)
         pose = np.array([0.0, 0.0, 0.3])
-        cast = timings_us(
-            lambda o=origin, a=angles, c=circles, s=segments: cast_rays(o, a, MAX_RANGE, c, s),
-            args.repeat,
-            args.number,
-        )
+        ranges = np.asarray(lidar.scan(pose, circles, segments).ranges)
         scan = timings_us(
             lambda p=pose, c=circles, s=segments, li=lidar: li.scan(p, c, s),
             args.repeat,
@@ -96,7 +88,6 @@ def main() -> None:
         print(
             f"beams={beams:4d} segments={n_seg:4d} (within {spread:4.1f} m) circles={n_circ:3d} "
             f"hit_fraction={hit:.2f}  "
-            f"cast_rays median {cast[0]:7.1f} us (min {cast[1]:7.1f})  "
             f"Lidar.scan median {scan[0]:7.1f} us (min {scan[1]:7.1f})"
         )
     grid_case(args.repeat, args.number, rng)
@@ -111,7 +102,6 @@ def grid_case(repeat: int, number: int, rng: np.random.Generator) -> None:
     free = np.argwhere(~grid.occupied)
     cells = free[rng.integers(len(free), size=64)]
     points = grid.center_of(cells[:, 0], cells[:, 1]) + rng.uniform(-0.3, 0.3, (64, 2))
-    angles = np.linspace(-math.pi, math.pi, 120, endpoint=False)
     reach = 8.0 * grid.resolution
     lidar = Lidar(reach, 2 * math.pi, 120)
     x0, y0, x1, y1 = grid.bounds
@@ -122,16 +112,16 @@ def grid_case(repeat: int, number: int, rng: np.random.Generator) -> None:
         state["i"] = (state["i"] + 1) % len(points)
         return points[state["i"]]
 
-    cast = timings_us(lambda: cast_rays_grid(next_point(), angles, reach, grid), repeat, number)
     scan = timings_us(
         lambda: lidar.scan(np.append(next_point(), 0.3), np.empty((0, 3)), walls, grid=grid),
         repeat,
         number,
     )
-    ranges = np.array([cast_rays_grid(p, angles, reach, grid) for p in points])
+    ranges = np.array(
+        [lidar.scan(np.append(p, 0.3), np.empty((0, 3)), walls, grid=grid).ranges for p in points]
+    )
     print(
         f"grid maze512-1-0 beams= 120 range=8 cells hit_fraction={np.mean(ranges < reach):.2f}  "
-        f"cast_rays_grid median {cast[0]:7.1f} us (min {cast[1]:7.1f})  "
         f"Lidar.scan(+4 walls, grid) median {scan[0]:7.1f} us (min {scan[1]:7.1f})"
     )
 

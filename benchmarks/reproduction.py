@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
         minutes = sum(float(run.get("episodes_wall_s", 0.0)) for run in runs) / 60
         backends = ", ".join(sorted({str(run.get("backend")) for run in runs}))
         kernels = {run.get("compiled_kernels") for run in runs}
-        how = {True: ", with the compiled kernels of the `fast` extra", False: ", with NumPy alone"}
+        how = {True: ", compiled", False: ", as Python (`NUMBA_DISABLE_JIT=1`)"}
         how = how.get(kernels.pop(), "") if len(kernels) == 1 else ""
         adds = [ns for run in runs for ns in run.get("numpy_add_ns", [])]
         if adds and len(adds) == 2 * len(runs):

@@ -1,19 +1,21 @@
-"""Fingerprints of a fixed set of episodes, to show a speed-up changed no trajectory.
+"""Fingerprints of a fixed set of episodes: what a change moved, and whether it changed outcomes.
 
-Speed work on the hot path (sensing, memory, cost-to-go, eq (5), the simulator's collision
-check) must leave every trajectory bit for bit as it was, or the committed benchmark runs
-no longer reproduce. This script runs a fixed set of episodes (the built-in paper scenarios
-with eight planners and two seeds; when ``../shared/data`` is present, also MovingAI rows of
-three 32 x 32 maps with six planners and long stretches of three large maps) and prints, or
-writes, a hash of each trajectory and of its status and clearance. Run it before and after
-a change and compare::
+Determinism is per machine: the same scenario, planner, seed and machine give the same
+trajectory, bit for bit. A change that reorders arithmetic may move trajectories in their
+last bits, which is allowed; a change of an episode's status is a bug, and path lengths
+should stay essentially the same. This script runs a fixed set of episodes (the built-in
+paper scenarios with eight planners and two seeds; when ``../shared/data`` is present, also
+MovingAI rows of three 32 x 32 maps with six planners and long stretches of three large
+maps) and prints, or writes, a hash of each trajectory with its status and path length. Run
+it before and after a change, on one machine, and compare::
 
     .venv/bin/python benchmarks/trajectory_hashes.py --write /tmp/before.json
     # ... change the code ...
     .venv/bin/python benchmarks/trajectory_hashes.py --check /tmp/before.json
 
-The hashes depend on the platform's floating point (NumPy's SIMD paths, BLAS), so they are
-compared on one machine, not committed.
+``--check`` counts the identical trajectories, lists every status change (and fails on
+one) and prints the largest relative change of path length. The hashes depend on the
+platform's floating point, so they are compared on one machine, not committed.
 """
 
 from __future__ import annotations
@@ -45,12 +47,39 @@ LARGE = (
 )
 
 
-def fingerprint(result: wn.EpisodeResult) -> str:
-    """Hash of the trajectory, the status and the minimum clearance (bit for bit)."""
+def fingerprint(result: wn.EpisodeResult) -> dict[str, object]:
+    """Hash of the trajectory and the minimum clearance (bit for bit), the status and the
+    path length."""
     digest = hashlib.sha1(result.trajectory.tobytes())
-    digest.update(result.metrics.status.encode())
     digest.update(np.float64(result.metrics.min_clearance).tobytes())
-    return digest.hexdigest()[:16]
+    return {
+        "hash": digest.hexdigest()[:16],
+        "status": result.metrics.status,
+        "path_length": float(result.metrics.path_length),
+    }
+
+
+def compare(before: dict[str, dict], after: dict[str, dict]) -> int:
+    """Print what changed between two runs; 1 when a status changed or an episode is
+    missing from one of them."""
+    common = sorted(before.keys() & after.keys())
+    moved = [k for k in common if before[k]["hash"] != after[k]["hash"]]
+    status = [k for k in common if before[k]["status"] != after[k]["status"]]
+    missing = sorted(before.keys() ^ after.keys())
+    for key in status:
+        print(f"status changed: {key}: {before[key]['status']} -> {after[key]['status']}")
+    for key in missing:
+        print(f"in one run only: {key}")
+    worst, worst_key = 0.0, ""
+    for key in moved:
+        a, b = before[key]["path_length"], after[key]["path_length"]
+        change = abs(b - a) / a if a > 0 else abs(b - a)
+        if change > worst:
+            worst, worst_key = change, key
+    print(f"{len(common) - len(moved)} identical, {len(moved)} moved, {len(status)} status changes")
+    if moved:
+        print(f"largest path-length change {100 * worst:.3f} % ({worst_key})")
+    return 1 if status or missing else 0
 
 
 def episodes():
@@ -94,17 +123,9 @@ def main() -> int:
         args.write.write_text(json.dumps(hashes, indent=0, sort_keys=True))
         return 0
     if args.check:
-        before = json.loads(args.check.read_text())
-        changed = sorted(k for k in hashes.keys() & before.keys() if hashes[k] != before[k])
-        missing = sorted(before.keys() ^ hashes.keys())
-        for key in changed:
-            print(f"changed: {key}")
-        for key in missing:
-            print(f"in one run only: {key}")
-        print(f"{len(changed)} changed, {len(hashes) - len(changed)} identical")
-        return 1 if changed or missing else 0
+        return compare(json.loads(args.check.read_text()), hashes)
     for key, value in hashes.items():
-        print(f"{value}  {key}")
+        print(f"{value['hash']}  {value['status']:11s} {value['path_length']:9.3f}  {key}")
     return 0
 
 

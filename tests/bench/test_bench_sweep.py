@@ -7,8 +7,10 @@ import json
 import pytest
 
 from wolfnav import __version__
+from wolfnav.bench import backends as bench_backends
 from wolfnav.bench import load_results, run_sweep, scenario_hash, sweep
 from wolfnav.bench import runner as bench_runner
+from wolfnav.bench import tasks as bench_tasks
 from wolfnav.bench.results import METRIC_FIELDS, TIMING_FIELDS, read_runs
 from wolfnav.errors import ParameterError
 
@@ -95,14 +97,14 @@ def test_an_interrupted_run_resumes_where_it_stopped(tmp_path, tiny):
 
 def test_an_interrupted_run_is_in_the_run_log(tmp_path, tiny, monkeypatch):
     """Ctrl-C after two episodes: both are in the results and the run log says so."""
-    real = bench_runner.simulate
+    real = bench_tasks.simulate
 
     def interrupted_at_seed_2(scenario, planner, seed, **kwargs):
         if seed == 2:
             raise KeyboardInterrupt
         return real(scenario, planner, seed, **kwargs)
 
-    monkeypatch.setattr(bench_runner, "simulate", interrupted_at_seed_2)
+    monkeypatch.setattr(bench_tasks, "simulate", interrupted_at_seed_2)
     out = tmp_path / "out"
     with pytest.raises(KeyboardInterrupt):
         sweep(tiny, "mgwo", 4, out=out, max_steps=15, **FAST)
@@ -122,14 +124,14 @@ def test_params_and_step_limit_are_part_of_the_key(tmp_path, tiny):
 
 
 def test_an_episode_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path, tiny, monkeypatch):
-    real = bench_runner.simulate
+    real = bench_tasks.simulate
 
     def flaky(scenario, planner, seed, **kwargs):
         if seed == 1:
             raise RuntimeError("sensor on fire")
         return real(scenario, planner, seed, **kwargs)
 
-    monkeypatch.setattr(bench_runner, "simulate", flaky)
+    monkeypatch.setattr(bench_tasks, "simulate", flaky)
     out = tmp_path / "out"
     outcome = sweep(tiny, "mgwo", 3, out=out, max_steps=15, **FAST)
     assert (outcome.ran, outcome.errors) == (3, 1)
@@ -140,7 +142,7 @@ def test_an_episode_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path, tiny
     assert [r["status"] for r in outcome.records if r["seed"] != 1] == ["timeout", "timeout"]
     assert sweep(tiny, "mgwo", 3, out=out, max_steps=15, **FAST).ran == 0
 
-    monkeypatch.setattr(bench_runner, "simulate", real)
+    monkeypatch.setattr(bench_tasks, "simulate", real)
     retried = sweep(tiny, "mgwo", 3, out=out, max_steps=15, retry_errors=True, **FAST)
     assert (retried.ran, retried.errors) == (1, 0)
     assert [r["status"] for r in load_results(out)] == ["timeout"] * 3
@@ -160,7 +162,7 @@ def test_the_worker_processes_run_one_blas_thread_each():
     a core, and the libraries' own threads would spin on the other workers' cores."""
     from threadpoolctl import threadpool_info
 
-    backend = bench_runner.ProcessBackend(2)
+    backend = bench_backends.ProcessBackend(2)
     try:
         pools = backend._executor().submit(threadpool_info).result()
     finally:

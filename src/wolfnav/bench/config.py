@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from wolfnav.errors import ParameterError, ScenarioError
+from wolfnav.planners import available
 from wolfnav.world import Scenario, list_scenarios, load_scenario
 from wolfnav.world._util import as_count
 from wolfnav.world.scenario import MAX_STEPS
@@ -116,8 +117,6 @@ def resolve_scenarios(spec: ScenarioSpec | Sequence[ScenarioSpec]) -> list[Scena
 
 def resolve_planners(spec: str | Sequence[str]) -> list[str]:
     """Planner names from ``"all"`` or names (comma-separated or a sequence), checked."""
-    from wolfnav.planners import available
-
     valid = available()
     tokens = _split(spec) if isinstance(spec, str) else [t for s in spec for t in _split(str(s))]
     if not tokens:

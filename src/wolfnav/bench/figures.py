@@ -19,17 +19,19 @@ from collections.abc import Iterable, Mapping, Sequence
 from contextlib import closing
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from wolfnav.bench.backends import Backend
 from wolfnav.bench.config import EpisodeTask
+from wolfnav.bench.progress import progress_bar
 from wolfnav.bench.stats import REFERENCE, Setting, group_records, setting_labels, setting_of
+from wolfnav.bench.tasks import config_record
 from wolfnav.errors import ParameterError
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
-    from wolfnav.bench.runner import Backend
-    from wolfnav.sim import EpisodeResult
+from wolfnav.sim import EpisodeResult
+from wolfnav.viz import plot_paths
 
 FIGURES_DIR = "figures"
 MANIFEST = "paths.json"
@@ -56,9 +58,6 @@ def _folder(path: Path) -> Path:
 
 
 def _figure(width: float, height: float) -> Figure:
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
     fig = Figure(figsize=(width, height), layout="constrained")
     FigureCanvasAgg(fig)
     return fig
@@ -162,9 +161,6 @@ def path_figures(
     Episodes of ``seed`` that ended in an error are left out. ``kept`` holds results the
     sweep already has; the others are rerun on ``backend``.
     """
-    from wolfnav.bench.runner import config_record
-    from wolfnav.viz import plot_paths
-
     _folder(folder)
     by_setting: dict[Setting, list[EpisodeTask]] = {}
     for task in tasks:
@@ -186,8 +182,6 @@ def path_figures(
             stale[setting] = path
     rerun = [replace(t, keep=True) for s in stale for t in by_setting[s] if t.key not in kept]
     if rerun:
-        from wolfnav.bench.runner import progress_bar
-
         if progress:
             print(
                 f"wolfnav bench: rerunning {len(rerun)} seed-{seed} episodes for the path figures",

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from wolfnav.bench.figures import FIGURES_DIR, length_ratio_figures
 from wolfnav.bench.results import RESULTS_FILE, load_results
 from wolfnav.bench.stats import (
     REFERENCE,
@@ -378,7 +379,5 @@ def summarize(out: str | os.PathLike[str], *, figures: bool = True) -> Summary:
         _write(folder / ENHANCEMENT_CSV, to_csv(summary.enhancement, ENHANCEMENT_COLUMNS)),
     ]
     if figures:
-        from wolfnav.bench.figures import FIGURES_DIR, length_ratio_figures
-
         summary.figures = length_ratio_figures(records, folder / FIGURES_DIR)
     return summary

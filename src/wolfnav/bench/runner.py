@@ -1,30 +1,30 @@
-"""Running a sweep: every scenario x planner x seed, in this process, local processes or Dask.
+"""Running a sweep: every scenario x planner x seed, resumable, with its summary and figures.
 
-The parent process owns ``results.jsonl``: workers return records and the parent appends
-each one as it completes, so an interrupted sweep loses at most the episodes in flight.
-Episodes whose key is already in the file are not run again.
+The parent process owns ``results.jsonl``: a backend (:mod:`wolfnav.bench.backends`) runs
+the episode tasks (:mod:`wolfnav.bench.tasks`) and returns records, which the parent appends
+as each one completes, so an interrupted sweep loses at most the episodes in flight.
+Episodes whose key is already in the file are not run again; episodes that drew nothing from
+their seed stand for the other seeds of their setting (:mod:`wolfnav.bench.seeds`).
 """
 
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
-import signal
 import sys
 import threading
 import time
-from collections.abc import Iterator, Mapping, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from collections.abc import Mapping, Sequence
 from contextlib import closing
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 
 from wolfnav import __version__
-from wolfnav._jit import enabled as jit_enabled
+from wolfnav.bench.backends import Backend, SequentialBackend, make_backend
 from wolfnav.bench.config import (
     EpisodeTask,
     ScenarioSpec,
@@ -35,326 +35,17 @@ from wolfnav.bench.config import (
     resolve_planners,
     resolve_scenarios,
 )
-from wolfnav.bench.results import (
-    METRIC_FIELDS,
-    ResultsLog,
-    latest,
-    log_run,
-    read_records,
-    results_path,
-)
+from wolfnav.bench.figures import FIGURES_DIR, figure_seed, path_figures
+from wolfnav.bench.progress import progress_bar
+from wolfnav.bench.report import summarize
+from wolfnav.bench.results import ResultsLog, latest, log_run, read_records, results_path
+from wolfnav.bench.seeds import SeedPlan
 from wolfnav.errors import ParameterError, WolfnavError
-from wolfnav.sim import EpisodeResult, simulate
-from wolfnav.world import Scenario, scenario_from_dict
+from wolfnav.planners import make
+from wolfnav.sim import EpisodeResult
 
-Outcome = tuple[dict[str, Any], EpisodeResult | None]
-
-_SCENARIOS: dict[str, Scenario] = {}
-_SCENARIO_CACHE_SIZE = 64
 # One folder's results file is read whole at every resume: keep it to a few hundred MB.
 MAX_EPISODES = 1_000_000
-
-
-def _scenario(task: EpisodeTask) -> Scenario:
-    """The task's scenario, built once per process (so the oracle's cache is reused)."""
-    scenario = _SCENARIOS.get(task.scenario_hash)
-    if scenario is None:
-        scenario = scenario_from_dict(task.scenario_data, source=task.scenario_name)
-        if len(_SCENARIOS) >= _SCENARIO_CACHE_SIZE:
-            _SCENARIOS.clear()
-        _SCENARIOS[task.scenario_hash] = scenario
-    return scenario
-
-
-def config_record(task: EpisodeTask) -> dict[str, Any]:
-    """The configuration part of a task's record."""
-    return {
-        "scenario": task.scenario_name,
-        "scenario_hash": task.scenario_hash,
-        "planner": task.planner,
-        "params": dict(task.params),
-        "seed": task.seed,
-        "max_steps": task.max_steps,
-        "wolfnav_version": __version__,
-        "max_speed": task.max_speed,
-    }
-
-
-def run_task(task: EpisodeTask) -> Outcome:
-    """Run one episode; an exception becomes a record with status ``error`` and its message."""
-    record = config_record(task)
-    started, cpu = time.perf_counter(), time.thread_time()
-    try:
-        result = simulate(
-            _scenario(task), task.planner, task.seed, max_steps=task.max_steps, **task.params
-        )
-    except Exception as exc:
-        record.update(dict.fromkeys(METRIC_FIELDS))
-        record["status"] = "error"
-        record["error"] = f"{type(exc).__name__}: {exc}"
-        record["wall_s"] = time.perf_counter() - started
-        record["cpu_s"] = time.thread_time() - cpu
-        record["used_seed"] = record["same_as_seed"] = None
-        return record, None
-    record.update(result.metrics.to_dict())
-    record["error"] = None
-    record["wall_s"] = time.perf_counter() - started
-    record["cpu_s"] = time.thread_time() - cpu
-    record["used_seed"] = result.used_seed
-    record["same_as_seed"] = None
-    return record, result if task.keep else None
-
-
-def _setting(key: tuple) -> tuple:
-    """An episode key without its seed: the episodes that differ only in their seed."""
-    return key[:3] + key[4:]
-
-
-def repeated_record(record: Mapping[str, Any], task: EpisodeTask) -> dict[str, Any]:
-    """The record of ``task`` from the ``record`` of another seed of its setting, an episode
-    that drew nothing from its seed (``used_seed`` false): ``task``'s episode would be the
-    same bit for bit, so it is not run. ``same_as_seed`` names the seed that was run; the
-    metrics and timings are that episode's."""
-    origin = record.get("same_as_seed")
-    return {
-        **record,
-        "seed": task.seed,
-        "same_as_seed": record["seed"] if origin is None else origin,
-    }
-
-
-Completed = tuple[EpisodeTask, Outcome | None, BaseException | None]
-
-
-class SequentialBackend:
-    """Episodes one after another in this process."""
-
-    name = "sequential"
-
-    def run(self, tasks: Sequence[EpisodeTask]) -> Iterator[Completed]:
-        """Yield ``(task, outcome, None)`` for each task in order."""
-        for task in tasks:
-            yield task, run_task(task), None
-
-    def start(self) -> None:
-        """Nothing to start."""
-
-    def close(self, interrupted: bool = False) -> None:
-        """Nothing to release."""
-
-
-def _worker_start() -> None:
-    """Set up a worker process: Ctrl-C is the parent's to handle, and the BLAS and OpenMP
-    libraries run one thread each. A worker has a core of its own; the BLAS library's
-    threads would spin on the others' cores after each call (two workers ran about 7 %
-    faster a step on this 2-core machine with one BLAS thread each, the same results bit
-    for bit: ``docs/design-notes.md``)."""
-    from threadpoolctl import threadpool_limits
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ[name] = "1"  # for the libraries loaded later
-    threadpool_limits(1)  # and those loaded already
-
-
-class ProcessBackend:
-    """A :class:`~concurrent.futures.ProcessPoolExecutor` of ``workers`` processes."""
-
-    def __init__(self, workers: int) -> None:
-        self.workers = workers
-        self.name = f"{workers} local processes"
-        self._pool: ProcessPoolExecutor | None = None
-
-    def _executor(self) -> ProcessPoolExecutor:
-        if self._pool is None:
-            methods = multiprocessing.get_all_start_methods()
-            method = "forkserver" if "forkserver" in methods else "spawn"
-            self._pool = ProcessPoolExecutor(
-                max_workers=self.workers,
-                mp_context=multiprocessing.get_context(method),
-                initializer=_worker_start,
-            )
-        return self._pool
-
-    def start(self) -> None:
-        """Start the worker processes."""
-        self._executor()
-
-    def run(self, tasks: Sequence[EpisodeTask]) -> Iterator[Completed]:
-        """Submit every task; yield them as they complete."""
-        if not tasks:
-            return
-        pool = self._executor()
-        futures: dict[Future[Outcome], EpisodeTask] = {pool.submit(run_task, t): t for t in tasks}
-        try:
-            for future in as_completed(futures):
-                task = futures.pop(future)
-                try:
-                    yield task, future.result(), None
-                except Exception as exc:
-                    yield task, None, exc
-        finally:
-            for future in futures:
-                future.cancel()
-
-    def close(self, interrupted: bool = False) -> None:
-        """Shut the pool down (without waiting for running episodes when interrupted)."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=not interrupted, cancel_futures=True)
-            self._pool = None
-
-
-class DaskBackend:
-    """Episodes as tasks of a Dask distributed cluster (``client.submit``, ``as_completed``).
-
-    ``scheduler`` is an address (``tcp://host:8786``) or an existing ``distributed.Client``.
-    The workers need wolfnav installed in the same version.
-    """
-
-    def __init__(self, scheduler: Any) -> None:
-        self.scheduler = scheduler
-        self._client: Any = None
-        self._owned = False
-        self.name = f"Dask scheduler {getattr(scheduler, 'scheduler', None) or scheduler}"
-
-    def _connect(self) -> Any:
-        if self._client is not None:
-            return self._client
-        try:
-            import distributed
-        except ImportError:
-            raise ParameterError(
-                "--scheduler needs dask.distributed: pip install 'wolfnav[dask]'"
-            ) from None
-        if isinstance(self.scheduler, distributed.Client):
-            self._client = self.scheduler
-            return self._client
-        if not isinstance(self.scheduler, str) or not self.scheduler.strip():
-            raise ParameterError(
-                f"scheduler must be an address like tcp://host:8786, got {self.scheduler!r}"
-            )
-        try:
-            self._client = distributed.Client(self.scheduler, timeout="20s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise ParameterError(
-                f"cannot connect to the Dask scheduler at {self.scheduler!r}: {exc}"
-            ) from None
-        self._owned = True
-        return self._client
-
-    def start(self) -> None:
-        """Connect to the scheduler; say so when it has no workers yet."""
-        client = self._connect()
-        try:
-            workers = client.scheduler_info().get("workers", {})
-        except Exception:
-            return
-        if not workers:
-            print(
-                f"wolfnav bench: the Dask scheduler {self.scheduler} has no workers yet; waiting",
-                file=sys.stderr,
-                flush=True,
-            )
-
-    def run(self, tasks: Sequence[EpisodeTask]) -> Iterator[Completed]:
-        """Submit every task to the cluster; yield them as they complete."""
-        if not tasks:
-            return
-        from distributed import as_completed as dask_completed
-
-        client = self._connect()
-        pending: dict[str, tuple[Any, EpisodeTask]] = {}
-        for task in tasks:
-            future = client.submit(run_task, task, pure=False)
-            pending[future.key] = (future, task)
-        try:
-            for future in dask_completed([f for f, _ in pending.values()]):
-                _, task = pending.pop(future.key)
-                if future.status == "finished":
-                    yield task, future.result(), None
-                else:
-                    try:
-                        exc = future.exception()
-                    except Exception as err:
-                        exc = err
-                    yield task, None, exc or RuntimeError(f"task {future.status}")
-                future.release()
-        finally:
-            if pending:
-                client.cancel([f for f, _ in pending.values()])
-
-    def close(self, interrupted: bool = False) -> None:
-        """Close the client if this backend opened it."""
-        if self._client is not None and self._owned:
-            self._client.close()
-        self._client = None
-
-
-Backend = SequentialBackend | ProcessBackend | DaskBackend
-
-
-def make_backend(workers: int = 1, scheduler: Any = None) -> Backend:
-    """The backend for ``workers`` local processes or a Dask ``scheduler``."""
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ParameterError(f"workers must be a positive integer, got {workers!r}")
-    if scheduler is not None:
-        if workers != 1:
-            raise ParameterError("give either workers (local processes) or a Dask scheduler")
-        return DaskBackend(scheduler)
-    return ProcessBackend(workers) if workers > 1 else SequentialBackend()
-
-
-class _SeedPlan:
-    """Which of a sweep's episodes to run and which to repeat from another seed.
-
-    An episode whose seed reached nothing (``used_seed`` false in its record) stands for
-    every seed of its setting (:func:`repeated_record`). :meth:`first` gives the tasks to run
-    at once: the first seed of each setting not known yet, and every seed of the settings
-    known to use theirs. :attr:`rest` holds the other seeds of the settings whose first one
-    is still running, to run or repeat once it is known (after all of :meth:`first`'s: a
-    sweep's workers may idle for the longest first episode). With ``every_seed`` every
-    episode runs.
-    """
-
-    def __init__(self, done: Mapping[tuple, Mapping[str, Any]], every_seed: bool) -> None:
-        self.every_seed = every_seed
-        self.sources: dict[tuple, Mapping[str, Any]] = {}
-        self.seeded: set[tuple] = set()
-        if not every_seed:
-            for key, record in done.items():
-                if record.get("used_seed") is False:
-                    self.sources.setdefault(_setting(key), record)
-                elif record.get("used_seed"):
-                    self.seeded.add(_setting(key))
-        self.rest: list[EpisodeTask] = []
-
-    def first(self, todo: Sequence[EpisodeTask]) -> list[EpisodeTask]:
-        """The tasks to run or repeat now (the others go to :attr:`rest`)."""
-        if self.every_seed:
-            return list(todo)
-        now, probing = [], set()
-        for task in todo:
-            setting = _setting(task.key)
-            if setting in probing:
-                self.rest.append(task)
-                continue
-            if setting not in self.sources and setting not in self.seeded:
-                probing.add(setting)
-            now.append(task)
-        return now
-
-    def repeats(self, batch: Sequence[EpisodeTask]) -> Iterator[tuple[EpisodeTask, dict]]:
-        """The tasks of ``batch`` whose setting has a seedless episode, with their records."""
-        for task in batch:  # (no sources with every_seed: see __init__ and learn)
-            source = self.sources.get(_setting(task.key))
-            if source is not None:
-                yield task, repeated_record(source, task)
-
-    def learn(self, task: EpisodeTask, record: Mapping[str, Any]) -> None:
-        """Note a finished episode: when it drew nothing from its seed, it stands for the
-        other seeds of its setting."""
-        if not self.every_seed and record.get("used_seed") is False:
-            self.sources.setdefault(_setting(task.key), record)
 
 
 def _drawn_now(
@@ -405,7 +96,7 @@ class _Background(threading.Thread):
 @dataclass
 class SweepOutcome:
     """What :func:`sweep` did: the sweep's records and how many were run, repeated from
-    another seed (:func:`repeated_record`), skipped, failed."""
+    another seed (:func:`~wolfnav.bench.seeds.repeated_record`), skipped, failed."""
 
     records: list[dict[str, Any]]
     total: int
@@ -419,25 +110,8 @@ class SweepOutcome:
     seconds: float = 0.0
 
 
-def progress_bar(total: int, enabled: bool, desc: str) -> Any:
-    """A tqdm bar with ETA on stderr (disabled when not ``enabled`` or nothing to do)."""
-    from tqdm.auto import tqdm
-
-    return tqdm(
-        total=total,
-        desc=desc,
-        unit="ep",
-        file=sys.stderr,
-        disable=not enabled or total == 0,
-        dynamic_ncols=True,
-        smoothing=0.05,
-    )
-
-
 def _check_params(planners: Sequence[str], params: Mapping[str, Any]) -> None:
     """Build each planner once so bad parameters fail before the sweep starts."""
-    from wolfnav.planners import make
-
     for name in planners:
         make(name, **params)
 
@@ -483,7 +157,7 @@ def _run_entry(
         "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         "wolfnav_version": __version__,
         "backend": backend,
-        "compiled_kernels": jit_enabled(),
+        "compiled_kernels": not numba.config.DISABLE_JIT,
         "episodes_run": ran,
         "episodes_repeated": repeated,
         "already_done": already,
@@ -509,9 +183,6 @@ def sweep(
     every_seed: bool = False,
 ) -> SweepOutcome:
     """Run a sweep (see :func:`run_sweep`) and report what was run and what was skipped."""
-    from wolfnav.bench.figures import FIGURES_DIR, figure_seed, path_figures
-    from wolfnav.bench.report import summarize
-
     started = time.perf_counter()
     scenario_list = resolve_scenarios(scenarios)
     planner_list = resolve_planners(planners)
@@ -566,7 +237,7 @@ def sweep(
             if todo:
                 backend.start()
             with progress_bar(len(todo), progress, "episodes") as bar:
-                plan = _SeedPlan(done, every_seed)
+                plan = SeedPlan(done, every_seed)
                 first = plan.first(todo)
 
                 def record(task: EpisodeTask, rec: dict[str, Any]) -> None:
@@ -677,7 +348,7 @@ def run_sweep(
     figures. ``retry_errors`` runs episodes recorded as ``error`` again. An episode that
     drew nothing from its seed (deterministic planner, no sensor noise) is recorded for the
     other seeds of its setting without running them, marked ``same_as_seed``
-    (:func:`repeated_record`); ``every_seed`` runs them all. Returns the
+    (:func:`~wolfnav.bench.seeds.repeated_record`); ``every_seed`` runs them all. Returns the
     sweep's records (scenario, planner, seed order), including those found already done.
     """
     return sweep(

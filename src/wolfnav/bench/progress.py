@@ -1,0 +1,21 @@
+"""The progress bar of a sweep's episodes (and of the reruns for its path figures)."""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from tqdm.auto import tqdm
+
+
+def progress_bar(total: int, enabled: bool, desc: str) -> Any:
+    """A tqdm bar with ETA on stderr (disabled when not ``enabled`` or nothing to do)."""
+    return tqdm(
+        total=total,
+        desc=desc,
+        unit="ep",
+        file=sys.stderr,
+        disable=not enabled or total == 0,
+        dynamic_ncols=True,
+        smoothing=0.05,
+    )
