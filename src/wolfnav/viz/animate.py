@@ -1,6 +1,6 @@
 """Animated GIF of an episode: the robot, its scan, the moving world, frame by frame.
 
-The static map comes from :func:`wolfnav.viz.plot.draw_map`; on top of it each frame
+The static map comes from :func:`wolfnav.viz.draw.draw_map`; on top of it each frame
 shows the robot's disc and heading, the path driven so far, the current lidar scan (rays
 faint, hits bold) and every scan hit so far (what the robot has seen: its memory as it
 grows), the moving obstacles where they are at that moment and the (possibly moving)
@@ -19,8 +19,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from wolfnav.errors import ParameterError
+from wolfnav.sensing import Lidar
 from wolfnav.viz import _common as c
-from wolfnav.viz.plot import agg_figure, draw_map, draw_start, map_width, shape_patch
+from wolfnav.viz.draw import agg_figure, draw_map, draw_start, map_width, shape_patch
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -74,8 +75,6 @@ def scan_hits(result: EpisodeResult) -> tuple[np.ndarray, np.ndarray]:
 
 def _relative_angles(result: EpisodeResult) -> np.ndarray:
     """The sensor's beam angles relative to the heading, exactly as the Lidar casts them."""
-    from wolfnav.sensing.lidar import Lidar
-
     sensor = result.scenario.sensor
     return np.asarray(Lidar(sensor.range, sensor.fov, sensor.beams).relative_angles)
 
