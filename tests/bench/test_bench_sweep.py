@@ -172,6 +172,7 @@ def test_the_worker_processes_run_one_blas_thread_each():
     assert all(pool["num_threads"] == 1 for pool in pools)
 
 
+@pytest.mark.slow  # worker processes and figures: about 20-35 s
 def test_path_figures_drawn_beside_the_workers_are_the_sequential_ones(monkeypatch, tmp_path, tiny):
     """With worker processes the path figures are drawn while the other seeds run (the
     figure seed's episodes all ran first); the figures are the sequential sweep's, byte for
@@ -195,17 +196,17 @@ def test_path_figures_drawn_beside_the_workers_are_the_sequential_ones(monkeypat
         assert a.read_bytes() == b.read_bytes()
 
 
+@pytest.mark.slow  # worker processes and figures: about 20-35 s
 def test_a_path_figure_error_beside_the_workers_comes_after_the_summary(
     monkeypatch, tmp_path, tiny
 ):
     """The figures drawn beside the workers fail: the summary is written all the same, then
     the sweep raises their error (as when they are drawn after the summary)."""
-    from wolfnav.bench import figures
 
     def broken(*args, **kwargs):
         raise ParameterError("cannot draw")
 
-    monkeypatch.setattr(figures, "path_figures", broken)
+    monkeypatch.setattr(bench_runner, "path_figures", broken)
     out = tmp_path / "out"
     with pytest.raises(ParameterError, match="cannot draw"):
         sweep(tiny, "mgwo,apf", 3, out=out, workers=2, max_steps=30, progress=False)

@@ -19,6 +19,7 @@ def _frames(path) -> list[np.ndarray]:
         return [np.asarray(f.convert("RGB")) for f in ImageSequence.Iterator(im)]
 
 
+@pytest.mark.slow  # a whole recorded episode as a GIF: about 13 s
 def test_real_episode_gif_is_small_with_at_most_max_frames(tmp_path, map3):
     out = tmp_path / "map3.gif"
     animate_episode(map3, out)

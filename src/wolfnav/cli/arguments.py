@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 
+from wolfnav.world.scenario import MAX_STEPS
+
 
 def step_limit(text: str) -> int:
     """``--max-steps``: an integer in 1..MAX_STEPS (argparse names the flag on error)."""
-    from wolfnav.world.scenario import MAX_STEPS  # here: the parsers load nothing heavy
-
     try:
         value = int(text)
     except ValueError:

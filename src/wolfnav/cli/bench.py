@@ -6,6 +6,9 @@ import argparse
 import sys
 
 from wolfnav.cli.arguments import step_limit
+from wolfnav.cli.run import parse_params
+from wolfnav.errors import ParameterError
+from wolfnav.world.maps.scenarios import scen_scenarios
 
 DEFAULT_OUT = "bench-results"
 
@@ -109,6 +112,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _summary_only(args: argparse.Namespace) -> int:
+    # wolfnav.bench (with Matplotlib and SciPy's statistics) is imported only when a sweep or
+    # summary is asked for: every subcommand's parser is built at start, and `wolfnav run`
+    # should not pay for it.
     from wolfnav.bench import summarize
 
     summary = summarize(args.out, figures=not args.no_figures)
@@ -126,13 +132,9 @@ def run(args: argparse.Namespace) -> int:
     recorded with status ``error`` and the sweep went on)."""
     if args.summarize_only:
         return _summary_only(args)
-    from wolfnav.bench import sweep
-    from wolfnav.cli.run import parse_params
-    from wolfnav.world.maps.scenarios import scen_scenarios
+    from wolfnav.bench import sweep  # see _summary_only
 
     if not args.scen and (args.rows is not None or args.map is not None):
-        from wolfnav.errors import ParameterError
-
         raise ParameterError("--rows and --map apply to --scen FILE.scen problems; add --scen")
     scenarios: list = list(args.scenarios or ([] if args.scen else ["paper"]))
     for scen in args.scen:

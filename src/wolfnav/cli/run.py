@@ -19,6 +19,10 @@ import yaml
 from wolfnav.cli.arguments import step_limit
 from wolfnav.errors import ParameterError
 from wolfnav.planners import available
+from wolfnav.sim import simulate
+from wolfnav.viz import animate_episode, plot_episode
+from wolfnav.viz._common import output_path
+from wolfnav.world import load_scenario
 
 DEFAULT_SCENARIO = "paper-map3-local-minima"
 
@@ -131,10 +135,6 @@ def summary(result: Any) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Execute ``wolfnav run``; exit 0 when the target was reached, 1 otherwise."""
-    from wolfnav.sim import simulate
-    from wolfnav.viz._common import output_path
-    from wolfnav.world import load_scenario
-
     params = parse_params(args.param)
     if args.plot:
         output_path(args.plot, {".png", ".svg", ".pdf"})
@@ -170,14 +170,10 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     if args.plot:
-        from wolfnav.viz import plot_episode
-
         plot_episode(result, args.plot)
         if not args.json:
             print(f"  plot         {args.plot}")
     if args.gif:
-        from wolfnav.viz import animate_episode
-
         animate_episode(result, args.gif)
         if not args.json:
             print(f"  animation    {args.gif}")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import textwrap
 
+from wolfnav.world import list_scenarios
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register ``scenarios``."""
@@ -15,8 +17,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print one built-in scenario per line."""
-    from wolfnav.world import list_scenarios
-
     for name, description in list_scenarios():
         print(name)
         if args.long and description:
