@@ -77,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         if adds and len(adds) == 2 * len(runs):
             how += (
                 f"; a 10-number NumPy add took {min(adds) / 1000:.2f}-{max(adds) / 1000:.2f} us "
-                "at the start and end of the episodes, the machine's speed for this code"
+                "at the start and end of the episodes, a rough measure of the machine's speed"
             )
         speed = (
             f"Speed: the sweep's {ran + repeated} episodes took {minutes:.1f} min of wall time "
