@@ -93,6 +93,47 @@ class _Background(threading.Thread):
         return self._value
 
 
+class _EpisodeLoop:
+    """Runs batches of a sweep's tasks on a backend: each record is appended to the results
+    log (and to ``done``) as it arrives, seeds that stand for others are repeated from their
+    record (:class:`~wolfnav.bench.seeds.SeedPlan`), and the results the figures need are
+    kept. Counts what it ran, repeated and could not run."""
+
+    def __init__(self, backend: Backend, done: dict[tuple, Any], plan: SeedPlan) -> None:
+        self.backend = backend
+        self.done = done
+        self.plan = plan
+        self.kept: dict[tuple, EpisodeResult] = {}
+        self.failed: list[tuple[EpisodeTask, str]] = []
+        self.ran = self.errors = self.repeated = 0
+
+    def _record(self, task: EpisodeTask, record: dict[str, Any], log: ResultsLog, bar: Any) -> None:
+        log.append(record)
+        self.done[task.key] = record
+        bar.update(1)
+
+    def run(self, batch: Sequence[EpisodeTask], log: ResultsLog, bar: Any) -> None:
+        """Repeat or run every task of ``batch`` not done yet."""
+        for task, repeat in self.plan.repeats(batch):
+            self._record(task, repeat, log, bar)
+            self.repeated += 1
+        runnable = [t for t in batch if t.key not in self.done]
+        with closing(self.backend.run(runnable)) as stream:
+            for task, outcome, exc in stream:
+                if outcome is None:
+                    self.failed.append((task, f"{type(exc).__name__}: {exc}"))
+                    bar.update(1)
+                    continue
+                record, result = outcome
+                self._record(task, record, log, bar)
+                self.plan.learn(task, record)
+                self.ran += 1
+                self.errors += record["status"] == "error"
+                if result is not None:
+                    self.kept[task.key] = result
+                bar.set_postfix(errors=self.errors, refresh=False)
+
+
 @dataclass
 class SweepOutcome:
     """What :func:`sweep` did: the sweep's records and how many were run, repeated from
@@ -220,59 +261,40 @@ def sweep(
             flush=True,
         )
 
-    kept: dict[tuple, EpisodeResult] = {}
+    loop = _EpisodeLoop(backend, done, SeedPlan(done, every_seed))
     speed_before = numpy_call_ns() if todo else math.nan
     loop_started = time.perf_counter()
-    failed: list[tuple[EpisodeTask, str]] = []
-    counts = {"ran": 0, "errors": 0, "repeated": 0}
     interrupted = True
     entry: dict[str, Any] | None = None
     drawing: _Background | None = None
 
-    def run_counts() -> tuple[int, int, int]:
-        return counts["ran"], counts["repeated"], already
+    def run_entry(complete: bool) -> dict[str, Any]:
+        counts = (loop.ran, loop.repeated, already)
+        return _run_entry(backend.name, counts, loop_started, complete, speed_before)
 
     try:
         with ResultsLog(folder) as log:
             if todo:
                 backend.start()
             with progress_bar(len(todo), progress, "episodes") as bar:
-                plan = SeedPlan(done, every_seed)
-                first = plan.first(todo)
-
-                def record(task: EpisodeTask, rec: dict[str, Any]) -> None:
-                    log.append(rec)
-                    done[task.key] = rec
-                    bar.update(1)
-
-                def run(batch: list[EpisodeTask]) -> None:
-                    for task, repeat in plan.repeats(batch):
-                        record(task, repeat)
-                        counts["repeated"] += 1
-                    runnable = [t for t in batch if t.key not in done]
-                    with closing(backend.run(runnable)) as stream:
-                        for task, outcome, exc in stream:
-                            if outcome is None:
-                                failed.append((task, f"{type(exc).__name__}: {exc}"))
-                                bar.update(1)
-                                continue
-                            rec, result = outcome
-                            record(task, rec)
-                            plan.learn(task, rec)
-                            counts["ran"] += 1
-                            counts["errors"] += rec["status"] == "error"
-                            if result is not None:
-                                kept[task.key] = result
-                            bar.set_postfix(errors=counts["errors"], refresh=False)
-
-                run(first)
-                if figures and plan.rest and _drawn_now(tasks, done, kept, fig_seed, backend):
+                loop.run(loop.plan.first(todo), log, bar)
+                if (
+                    figures
+                    and loop.plan.rest
+                    and _drawn_now(tasks, done, loop.kept, fig_seed, backend)
+                ):
                     drawing = _Background(
-                        path_figures, folder / FIGURES_DIR, tasks, done, kept, fig_seed, backend
+                        path_figures,
+                        folder / FIGURES_DIR,
+                        tasks,
+                        done,
+                        loop.kept,
+                        fig_seed,
+                        backend,
                     )
-                run(plan.rest)
-        if counts["ran"] or counts["repeated"]:
-            entry = _run_entry(backend.name, run_counts(), loop_started, True, speed_before)
+                loop.run(loop.plan.rest, log, bar)
+        if loop.ran or loop.repeated:
+            entry = run_entry(complete=True)
         # (Matplotlib in one thread at a time: the path figures are finished first; an
         # error of theirs is raised once the summary is written.)
         if drawing is not None:
@@ -282,7 +304,7 @@ def sweep(
         paths = drawing.result() if drawing is not None else None
         if figures and paths is None:
             paths = path_figures(
-                folder / FIGURES_DIR, tasks, done, kept, fig_seed, backend, progress=progress
+                folder / FIGURES_DIR, tasks, done, loop.kept, fig_seed, backend, progress=progress
             )
         written += paths or []
         interrupted = False
@@ -293,10 +315,8 @@ def sweep(
         if drawing is not None:
             drawing.join()  # an error stopped the sweep: no drawing outlives it
         # Logged also when interrupted: its episodes are in the results file.
-        if counts["ran"] or counts["repeated"]:
-            if entry is None:
-                entry = _run_entry(backend.name, run_counts(), loop_started, False, speed_before)
-            log_run(folder, entry)
+        if loop.ran or loop.repeated:
+            log_run(folder, entry or run_entry(complete=False))
         backend.close(interrupted=interrupted)
 
     records = [done[t.key] for t in tasks if t.key in done]
@@ -304,18 +324,18 @@ def sweep(
         records=records,
         total=len(tasks),
         already_done=already,
-        ran=counts["ran"],
-        errors=counts["errors"],
-        repeated=counts["repeated"],
-        failed=failed,
+        ran=loop.ran,
+        errors=loop.errors,
+        repeated=loop.repeated,
+        failed=loop.failed,
         figures=written,
         out=folder,
         seconds=time.perf_counter() - started,
     )
-    if failed:
-        task, message = failed[0]
+    if loop.failed:
+        task, message = loop.failed[0]
         raise WolfnavError(
-            f"{len(failed)} episode(s) could not run on {backend.name} (first: {task.planner} "
+            f"{len(loop.failed)} episode(s) could not run on {backend.name} (first: {task.planner} "
             f"on {task.scenario_name}, seed {task.seed}: {message}); the {len(records)} "
             f"finished ones are in {results_path(folder)}; run again to resume"
         )
