@@ -71,13 +71,13 @@ def main(argv: list[str] | None = None) -> int:
         minutes = sum(float(run.get("episodes_wall_s", 0.0)) for run in runs) / 60
         backends = ", ".join(sorted({str(run.get("backend")) for run in runs}))
         kernels = {run.get("compiled_kernels") for run in runs}
-        how = {True: ", with the compiled kernels of the `fast` extra", False: ", with NumPy alone"}
+        how = {True: ", compiled", False: ", as Python (`NUMBA_DISABLE_JIT=1`)"}
         how = how.get(kernels.pop(), "") if len(kernels) == 1 else ""
         adds = [ns for run in runs for ns in run.get("numpy_add_ns", [])]
         if adds and len(adds) == 2 * len(runs):
             how += (
                 f"; a 10-number NumPy add took {min(adds) / 1000:.2f}-{max(adds) / 1000:.2f} us "
-                "at the start and end of the episodes, the machine's speed for this code"
+                "at the start and end of the episodes, a rough measure of the machine's speed"
             )
         speed = (
             f"Speed: the sweep's {ran + repeated} episodes took {minutes:.1f} min of wall time "
