@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from wolfnav.optim.pso import (
+from wolfnav.optim.apso import (
     CONVERGENCE,
     EXPLOITATION,
     EXPLORATION,

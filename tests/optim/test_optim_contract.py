@@ -10,10 +10,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.optim import OptimizeResult, available, make
-from wolfnav.optim.base import Optimizer
+from wolfnav.optim.apso import apso_run
 from wolfnav.optim.functions import get_function
+from wolfnav.optim.gwo import gwo_run
+from wolfnav.optim.pso import pso_run
+from wolfnav.optim.wdo import wdo_run
 
 ALL = available()
 
@@ -381,21 +385,51 @@ def test_chunked_random_draws_keep_the_contract(name: str, monkeypatch: pytest.M
 
 @pytest.mark.parametrize("name", ["gwo", "mgwo", "mgwo-a", "mgwo-w", "pso", "apso", "wdo"])
 @pytest.mark.parametrize(("n", "T", "d"), [(10, 10, 1), (7, 3, 2), (3, 1, 1)])
-def test_run_spec_draws_what_minimize_draws(name, n, T, d):
-    """A RunSpec's uniforms are the very ones the optimizer's run draws (one call, the same
-    count), so a caller that draws them itself leaves the generator where minimize would."""
+def test_draws_are_what_minimize_draws(name, n, T, d):
+    """``draws(n, d)`` counts the uniforms of a run (the swarm planner draws them itself and
+    must leave the generator where minimize would)."""
     opt = make(name)
-    spec = opt.run_spec(n, T, d)
-    if spec is None:
-        pytest.skip("needs the fast extra")
+    head, per_iter = opt.draws(n, d)
     ran, drawn = np.random.default_rng(3), np.random.default_rng(3)
     opt.minimize(
         lambda x: (x * x).sum(axis=1), [-1.0] * d, [1.0] * d, n_agents=n, n_iter=T, rng=ran
     )
-    drawn.random(spec.head + spec.per_iter * T)
+    drawn.random(head + per_iter * T)
     assert ran.bit_generator.state == drawn.bit_generator.state
 
 
-def test_a_run_drawn_in_chunks_has_no_spec():
-    assert make("gwo").run_spec(5000, 200, 2) is None
-    assert Optimizer.run_spec(make("pso"), 10, 10, 1) is None  # the base declines
+@jit
+def _shifted_sphere(X, shift, out):
+    for i in range(X.shape[0]):
+        out[i] = 0.0
+        for j in range(X.shape[1]):
+            out[i] += (X[i, j] - shift[j]) ** 2
+
+
+_RUNS = {"gwo": gwo_run, "pso": pso_run, "apso": apso_run, "wdo": wdo_run}
+
+
+@pytest.mark.parametrize("name", ["gwo", "mgwo", "pso", "apso", "wdo"])
+@pytest.mark.parametrize("d", [1, 2])
+def test_compiled_driver_runs_what_minimize_runs(name, d):
+    """The compiled driver on a compiled cost (how the swarm planner runs eq 5) and minimize
+    on the same cost in Python take the same steps: the same best point and history."""
+    opt = make(name)
+    n, T = 8, 12
+    lo, hi = np.full(d, -3.0), np.full(d, 2.0)
+    shift = np.linspace(0.4, -0.7, d)
+    x0 = np.full((1, d), 1.5)
+
+    def f(X):
+        out = np.empty(X.shape[0])
+        _shifted_sphere(X, shift, out)
+        return out
+
+    res = opt.minimize(f, lo, hi, n_agents=n, n_iter=T, rng=np.random.default_rng(5), x0=x0)
+    head, per_iter = opt.draws(n, d)
+    u = np.random.default_rng(5).random(head + per_iter * T)
+    params = opt.schedule(T) if name.endswith("gwo") else opt.rates()
+    run = _RUNS["gwo" if name.endswith("gwo") else name]
+    x, fun, hist = run(_shifted_sphere, shift, u[:head], u[head:], lo, hi, x0, params)
+    assert np.array_equal(x, res.x) and fun == res.fun
+    assert np.array_equal(hist, res.history)

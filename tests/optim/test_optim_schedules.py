@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wolfnav.optim import control_parameter_cosine, control_parameter_linear, leader_weights
-from wolfnav.optim.gwo import _make_schedule
+from wolfnav.optim.gwo import schedule
 
 T = 100
 
@@ -94,15 +94,24 @@ def test_leader_weights_vectorised() -> None:
 
 
 @pytest.mark.parametrize(
-    ("control", "adaptive"), [("linear", False), ("cosine", False), ("linear", True)]
+    ("control", "adaptive", "k"),
+    [("linear", False, 2.0), ("cosine", False, 2.0), ("linear", True, 2.0), ("cosine", True, 3.0)],
 )
-def test_internal_schedule_uses_t_from_zero(control: str, adaptive: bool) -> None:
-    W = _make_schedule(control, adaptive, 2.0, 10)
-    assert W.shape == (10, 3, 6)
-    assert np.array_equal(W[:, 0], W[:, 1]) and np.array_equal(W[:, 0], W[:, 2])
-    t = np.arange(10.0)
-    a = control_parameter_linear(t, 10) if control == "linear" else control_parameter_cosine(t, 10)
-    w = leader_weights(t) if adaptive else np.full((10, 3), 1 / 3)
-    assert np.allclose(W[:, 0, :3], w, atol=1e-15)
-    assert np.allclose(W[:, 0, 3:], -2.0 * a[:, None] * w, atol=1e-15)
-    assert not W.flags.writeable
+def test_run_schedule_is_the_closed_forms_from_t_zero(control, adaptive, k) -> None:
+    """Update t = 0 .. T-1 uses a(t, T) of eq (11) or (15) and w(t) of eqs (17)-(22)."""
+    T = 10
+    S = schedule(control, adaptive, k, T)
+    assert S.shape == (T, 4)
+    for t in range(T):
+        if control == "linear":
+            a = 2.0 - 2.0 * t / T
+        else:
+            a = 1.0 - math.cos((1.0 - t / T) ** k * math.pi)
+        if adaptive:
+            theta = 2.0 / math.pi * math.acos(1.0 / 3.0) * math.atan(t)
+            wa = math.cos(theta)
+            wb = 0.5 * math.sin(theta) * math.cos(0.5 * math.atan(t))
+            w = (wa, wb, 1.0 - wa - wb)
+        else:
+            w = (1 / 3, 1 / 3, 1 / 3)
+        assert S[t] == pytest.approx((a, *w), abs=1e-14)

@@ -18,6 +18,7 @@ import difflib
 import inspect
 
 from wolfnav.errors import ParameterError
+from wolfnav.optim.apso import APSO
 from wolfnav.optim.base import Optimizer, OptimizeResult, check_bounds
 from wolfnav.optim.gwo import (
     GWO,
@@ -28,7 +29,7 @@ from wolfnav.optim.gwo import (
     control_parameter_linear,
     leader_weights,
 )
-from wolfnav.optim.pso import APSO, PSO
+from wolfnav.optim.pso import PSO
 from wolfnav.optim.wdo import WDO
 
 __all__ = [

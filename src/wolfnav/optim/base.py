@@ -18,29 +18,28 @@ they never reach ``res.x`` or ``res.fun`` while any finite cost has been seen.
 
 from __future__ import annotations
 
-import itertools
 import math
 import operator
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, ClassVar
 
 import numpy as np
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 
 __all__ = [
     "CostFunction",
     "OptimizeResult",
     "Optimizer",
-    "RunSpec",
     "check_bounds",
     "check_x0",
     "evaluate",
-    "initial_population",
+    "initial_pack",
     "random_blocks",
-    "tile",
+    "sanitize_costs",
 ]
 
 CostFunction = Callable[[np.ndarray], Any]
@@ -66,23 +65,6 @@ class OptimizeResult:
     algorithm: str
 
 
-class RunSpec(NamedTuple):
-    """How an optimizer hands a whole run to a cost function's compiled run hook (``hook``,
-    e.g. ``f.gwo_run``; see the optimizers' ``_minimize``): all of its ``head + per_iter *
-    T`` uniforms drawn by one ``rng.random`` call, the first ``head`` for the start, and the
-    optimizer's parameters ``params`` in the form the hook takes them.
-
-    A caller that holds such a hook's kernel itself (the swarm planner's eq (5)) runs it with
-    these draws and parameters, which is the optimizer's run without its Python around it.
-    (A named tuple: the planner asks for one every control step.)
-    """
-
-    hook: str
-    head: int
-    per_iter: int
-    params: Any
-
-
 def _count(name: str, value: object, minimum: int, why: str) -> int:
     """A positive integer parameter (bools rejected), at least ``minimum``."""
     if isinstance(value, bool):
@@ -99,41 +81,12 @@ def _count(name: str, value: object, minimum: int, why: str) -> int:
     return ivalue
 
 
-_SCALAR_BOUNDS: dict[tuple[float, float], tuple[np.ndarray, np.ndarray]] = {}
-
-
-def _scalar_bounds(lower: float, upper: float) -> tuple[np.ndarray, np.ndarray]:
-    """Read-only ``(1,)`` bound arrays for scalar bounds, cached (the planner's hot path)."""
-    key = (lower, upper)
-    pair = _SCALAR_BOUNDS.get(key)
-    if pair is None:
-        try:
-            ok = lower < upper and math.isfinite(float(upper) - float(lower))
-        except OverflowError:
-            ok = False
-        if not ok:
-            raise ParameterError(
-                f"bounds must be finite with lower < upper, got lower={lower!r}, upper={upper!r}"
-            )
-        lo = np.array([float(lower)])
-        hi = np.array([float(upper)])
-        lo.setflags(write=False)
-        hi.setflags(write=False)
-        if len(_SCALAR_BOUNDS) >= 1024:
-            _SCALAR_BOUNDS.clear()
-        pair = _SCALAR_BOUNDS[key] = (lo, hi)
-    return pair
-
-
 def check_bounds(lower: object, upper: object) -> tuple[np.ndarray, np.ndarray]:
     """Validate the search box; returns float arrays ``(lo, hi)`` of shape ``(d,)``.
 
     ``lower`` and ``upper`` are array-likes of shape ``(d,)``; a scalar means ``d = 1``.
     Bounds must be finite with ``lower < upper`` in every dimension.
     """
-    tl = type(lower)
-    if (tl is float or tl is int) and (type(upper) is float or type(upper) is int):
-        return _scalar_bounds(lower, upper)  # type: ignore[arg-type]
     try:
         lo = np.asarray(lower, dtype=float)
         hi = np.asarray(upper, dtype=float)
@@ -146,20 +99,16 @@ def check_bounds(lower: object, upper: object) -> tuple[np.ndarray, np.ndarray]:
         lo = lo.reshape(1)
     if hi.ndim == 0:
         hi = hi.reshape(1)
+    lo, hi = np.ascontiguousarray(lo), np.ascontiguousarray(hi)
     if lo.ndim != 1 or hi.ndim != 1 or lo.shape != hi.shape or lo.shape[0] == 0:
         raise ParameterError(
             f"lower and upper must have the same shape (d,) with d >= 1, got shapes "
             f"{lo.shape} and {hi.shape}; pass one bound per dimension, e.g. "
             f"lower=np.full(d, -5.0), upper=np.full(d, 5.0)"
         )
-    if lo.shape[0] <= 4:  # the planner's case: cheaper in Python than two reductions
-        ok = all(a < b and b - a < _INF for a, b in zip(lo.tolist(), hi.tolist(), strict=True))
-    else:
+    with np.errstate(over="ignore", invalid="ignore"):
         span = hi - lo
-        ok = bool(span.min() > 0.0 and span.max() < _INF)
-    if not ok:
-        with np.errstate(over="ignore", invalid="ignore"):
-            span = hi - lo
+    if not (span.min() > 0.0 and span.max() < _INF):
         bad = np.flatnonzero(~((span > 0.0) & np.isfinite(span)))
         raise ParameterError(
             f"bounds must be finite with lower < upper in every dimension; dimension(s) "
@@ -171,13 +120,6 @@ def check_bounds(lower: object, upper: object) -> tuple[np.ndarray, np.ndarray]:
 def check_x0(x0: object, lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
     """Warm-start positions as a ``(k, d)`` array clipped into the box, ``k <= n``."""
     d = lo.shape[0]
-    if type(x0) is np.ndarray and x0.shape == lo.shape and x0.dtype == np.float64 and d <= 16:
-        row = x0.tolist()  # the planner's warm start: one point, checked in Python
-        if not all(math.isfinite(v) for v in row):
-            raise ParameterError("x0 must be finite; remove the NaN/inf rows or pass x0=None")
-        los = lo.tolist()
-        his = hi.tolist()
-        return np.array([[min(max(v, a), b) for v, a, b in zip(row, los, his, strict=True)]])
     try:
         arr = np.array(x0, dtype=float, ndmin=1)
     except (TypeError, ValueError):
@@ -189,48 +131,35 @@ def check_x0(x0: object, lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
             f"x0 must have shape ({d},) or (k, {d}) with 1 <= k <= n_agents={n}, got shape "
             f"{np.shape(x0)}"
         )
-    if arr.size <= 16:  # the planner's warm start: one heading, cheaper in Python
-        los = lo.tolist()
-        his = hi.tolist()
-        rows = arr.tolist()
-        if not all(math.isfinite(v) for row in rows for v in row):
-            raise ParameterError("x0 must be finite; remove the NaN/inf rows or pass x0=None")
-        return np.array(
-            [[min(max(v, a), b) for v, a, b in zip(row, los, his, strict=True)] for row in rows]
-        )
     if not np.isfinite(arr).all():
         raise ParameterError("x0 must be finite; remove the NaN/inf rows or pass x0=None")
-    np.maximum(arr, lo, out=arr)
-    np.minimum(arr, hi, out=arr)
-    return arr
+    return np.ascontiguousarray(np.minimum(np.maximum(arr, lo), hi))
 
 
-def initial_population(
-    u: np.ndarray, lo: np.ndarray, hi: np.ndarray, n: int, x0: np.ndarray | None
-) -> np.ndarray:
-    """The initial pack ``(n, d)`` from ``n*d`` uniforms, warm-start rows put first.
-
-    ``lo + (hi - lo) * u`` reproduces ``rng.uniform(lo, hi, size=(n, d))`` exactly.
-    """
-    X = lo + (hi - lo) * u.reshape(n, lo.shape[0])
-    if x0 is not None:
-        X[: x0.shape[0]] = x0
+@jit
+def initial_pack(u: np.ndarray, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """The initial pack ``(n, d)`` from ``n*d`` uniforms ``u``: ``lo + (hi - lo) * u``, which
+    is ``rng.uniform(lo, hi, size=(n, d))`` bit for bit, with the warm-start rows ``x0``
+    ``(k, d)`` put first."""
+    d = lo.shape[0]
+    n = u.shape[0] // d
+    X = np.empty((n, d))
+    for i in range(n):
+        for j in range(d):
+            X[i, j] = x0[i, j] if i < x0.shape[0] else lo[j] + (hi[j] - lo[j]) * u[i * d + j]
     return X
+
+
+@jit
+def sanitize_costs(c: np.ndarray) -> None:
+    """NaN and ``-inf`` costs replaced by ``+inf`` (the worst), in place."""
+    for i in range(c.shape[0]):
+        if not c[i] > -np.inf:
+            c[i] = np.inf
 
 
 # At most this many random doubles are held at once; longer runs draw them in chunks.
 CHUNK_DOUBLES = 1 << 19
-
-
-def _chunk_iterations(per_iter: int, T: int) -> int:
-    """How many iterations' uniforms :func:`random_blocks` draws at once."""
-    return max(1, min(T, CHUNK_DOUBLES // max(per_iter, 1)))
-
-
-def drawn_at_once(per_iter: int, T: int) -> bool:
-    """Whether :func:`random_blocks` draws a run of ``T`` iterations in a single call
-    (:func:`_chunk_iterations` is ``T``, written out: asked every control step)."""
-    return 1 <= T <= max(1, CHUNK_DOUBLES // max(per_iter, 1))
 
 
 def random_blocks(
@@ -240,10 +169,11 @@ def random_blocks(
 
     Returns the head and an iterator of ``(t0, m, block)`` chunks covering iterations
     ``t0 .. t0+m−1`` with ``block`` holding ``m·per_iter`` doubles. Small runs make a
-    single ``rng.random`` call; large ones draw chunk by chunk (lazily, in order), which
-    bounds memory. The chunk length depends only on ``per_iter`` and ``T``.
+    single ``rng.random`` call (what the swarm planner's compiled step draws); large ones
+    draw chunk by chunk (lazily, in order), which bounds memory. The chunk length depends
+    only on ``per_iter`` and ``T``.
     """
-    m = _chunk_iterations(per_iter, T)
+    m = max(1, min(T, CHUNK_DOUBLES // max(per_iter, 1)))
     if m == T:
         blk = rng.random(head + per_iter * T)
         return blk[:head], iter(((0, T, blk[head:]),))
@@ -255,15 +185,6 @@ def random_blocks(
             yield t0, mc, rng.random(per_iter * mc)
 
     return first, chunks()
-
-
-def single_block(
-    blocks: Iterator[tuple[int, int, np.ndarray]], T: int
-) -> tuple[np.ndarray | None, Iterator[tuple[int, int, np.ndarray]]]:
-    """The block of a run of ``T`` iterations drawn in one piece (None when it was drawn in
-    chunks), and the blocks to iterate over when that block is not used up."""
-    first = next(blocks)
-    return (first[2] if first[1] == T else None), itertools.chain((first,), blocks)
 
 
 def _bad_costs(c: object, n: int) -> ParameterError:
@@ -285,32 +206,10 @@ def as_costs(c: object, n: int) -> np.ndarray:
     return arr
 
 
-def sanitize(c: np.ndarray) -> np.ndarray:
-    """A copy of ``c`` with NaN and ``-inf`` replaced by ``+inf`` (the worst cost)."""
+def evaluate(f: CostFunction, X: np.ndarray, n: int) -> np.ndarray:
+    """Costs of the population ``X`` as a new ``(n,)`` float array, NaN/-inf -> +inf."""
+    c = as_costs(f(X), n)
     return np.where(c > -_INF, c, _INF)
-
-
-def evaluate(f: CostFunction, X: np.ndarray, n: int, copy: bool = True) -> np.ndarray:
-    """Costs of the population ``X`` as a ``(n,)`` float array, NaN/-inf -> +inf.
-
-    With ``copy=False`` the array may be ``f``'s own return value (which may even be a view
-    of ``X``): use it before ``X`` changes.
-    """
-    c = f(X)
-    if type(c) is not np.ndarray or c.shape != (n,) or c.dtype != np.float64:
-        c = as_costs(c, n)
-    m = c.min()
-    if m != m or m == -_INF:  # a NaN or -inf is present
-        return sanitize(c)
-    return c.copy() if copy else c
-
-
-def tile(v: np.ndarray, n: int) -> np.ndarray:
-    """``v`` (``(d,)``) repeated as ``n`` rows, contiguous: same-shape operands are numpy's
-    fast path, which matters for the small populations of the planner."""
-    out = np.empty((n, v.shape[0]))
-    out[:] = v
-    return out
 
 
 def check_choice(name: str, value: float, lo: float, hi: float, *, open_lo: bool = False) -> float:
@@ -338,13 +237,6 @@ class Optimizer(ABC):
     name: ClassVar[str] = ""
     min_agents: ClassVar[int] = 2
     _min_agents_why: ClassVar[str] = ""
-    settings_version: int = 0
-
-    def __setattr__(self, name: str, value: object) -> None:
-        """Set an attribute and count it in ``settings_version``: what caches a run
-        description of these settings (the swarm planner's compiled step) checks."""
-        object.__setattr__(self, name, value)
-        object.__setattr__(self, "settings_version", self.settings_version + 1)
 
     def minimize(
         self,
@@ -381,7 +273,7 @@ class Optimizer(ABC):
         T = n_iter
         if type(T) is not int or T < 1:
             T = _count("n_iter", n_iter, 1, "")
-        xw = None if x0 is None else check_x0(x0, lo, hi, n)
+        xw = np.empty((0, lo.shape[0])) if x0 is None else check_x0(x0, lo, hi, n)
         return self._minimize(f, lo, hi, n, T, rng, xw)
 
     @abstractmethod
@@ -393,15 +285,10 @@ class Optimizer(ABC):
         n: int,
         T: int,
         rng: np.random.Generator,
-        x0: np.ndarray | None,
+        x0: np.ndarray,
     ) -> OptimizeResult:
-        """Run on validated inputs (``lo``, ``hi`` float ``(d,)``; ``n``, ``T`` ints)."""
-
-    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
-        """How this optimizer hands a run of a pack of ``n`` over ``T`` iterations in ``d``
-        dimensions to a cost function's compiled run hook (:class:`RunSpec`), or None when
-        it would not (no such hook, no compiled kernels, or uniforms drawn in chunks)."""
-        return None
+        """Run on validated inputs (``lo``, ``hi`` float ``(d,)``; ``n``, ``T`` ints; ``x0``
+        the warm-start rows ``(k, d)``, ``k = 0`` for none)."""
 
     def _result(
         self, n: int, T: int, x: np.ndarray, fun: float, hist: np.ndarray

@@ -26,34 +26,32 @@ with more than ~half a million random numbers draw them in chunks of ``m`` updat
 (``r1`` then ``r2`` per chunk), which bounds memory; ``m`` depends only on ``n``, ``d``
 and ``T``, so results stay reproducible.
 
-Speed: the planner solves a 1-D, 10 × 10 problem every control step, so the fixed cost
-per iteration is what matters. All random numbers are drawn up front, schedules are
-cached per ``(variant, T)``, and the iteration is seven numpy calls on small contiguous
-arrays plus the leader merge (see ``GWO._minimize``).
+One implementation: the update (:func:`gwo_move`) and the leader merge
+(:func:`merge_leaders`) are compiled loops, run by two short drivers: ``GWO._minimize``
+calls a user's Python ``f`` between them, :func:`gwo_run` a compiled cost (the swarm
+planner's eq (5)) given as a jitted function. The schedules ``a_t`` and ``w(t)`` are
+computed once per run by :func:`schedule` from eqs (11), (15) and (17)–(22).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.optim.base import (
     CostFunction,
     Optimizer,
     OptimizeResult,
-    RunSpec,
-    as_costs,
     check_choice,
-    drawn_at_once,
-    initial_population,
+    evaluate,
+    initial_pack,
     random_blocks,
-    sanitize,
-    single_block,
 )
-from wolfnav.optim.gwo_kernel import CLIP, MERGE_LEADERS, PACK_MOVES
 
 __all__ = [
     "GWO",
@@ -62,10 +60,13 @@ __all__ = [
     "MGWOW",
     "control_parameter_cosine",
     "control_parameter_linear",
+    "gwo_move",
+    "gwo_run",
     "leader_weights",
+    "merge_leaders",
+    "schedule",
 ]
 
-_INF = math.inf
 _THETA_MAX = math.acos(1.0 / 3.0)
 
 
@@ -110,32 +111,107 @@ def leader_weights(t: float | np.ndarray) -> np.ndarray:
 _SCHEDULES: dict[tuple[str, bool, float, int], np.ndarray] = {}
 
 
-def _schedule(control: str, adaptive: bool, k: float, T: int) -> np.ndarray:
-    """Cached ``_make_schedule`` (a plain dict lookup: the cache is hit every control step)."""
+def schedule(control: str, adaptive: bool, k: float, T: int) -> np.ndarray:
+    """The per-update ``(a_t, wα, wβ, wδ)`` of a run of ``T`` updates, ``(T, 4)``: ``a_t``
+    by eq (11) (``control="linear"``) or eq (15) (``"cosine"``, exponent ``k``), the weights
+    by eqs (17)–(22) (``adaptive``) or ⅓ each (eq 14). Cached (the planner asks every step)."""
     key = (control, adaptive, k, T)
-    W = _SCHEDULES.get(key)
-    if W is None:
+    S = _SCHEDULES.get(key)
+    if S is None:
+        t = np.arange(T, dtype=float)
+        a = (
+            control_parameter_linear(t, T)
+            if control == "linear"
+            else control_parameter_cosine(t, T, k)
+        )
+        w = leader_weights(t) if adaptive else np.full((T, 3), 1.0 / 3.0)
+        S = np.ascontiguousarray(np.column_stack((a, w)))
         if len(_SCHEDULES) >= 256:
             _SCHEDULES.clear()
-        W = _SCHEDULES[key] = _make_schedule(control, adaptive, k, T)
-    return W
+        _SCHEDULES[key] = S
+    return S
 
 
-def _make_schedule(control: str, adaptive: bool, k: float, T: int) -> np.ndarray:
-    """Per-update combination weights ``(T, 3, 6)``, read-only.
+@jit
+def gwo_move(
+    X: np.ndarray,
+    leaders: np.ndarray,
+    r1: np.ndarray,
+    r2: np.ndarray,
+    at: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> None:
+    """One position update of the pack ``X`` ``(n, d)`` in place, eqs (7)–(14)/(16).
 
-    Row ``W[t, i] = (w(t), −2·a_t·w(t))`` for every ``i``: applied to the stacked
-    ``[X_leader (3 slabs); (r1 − ½)·D (3 slabs)]`` it gives
-    ``Σ_k w_k·(X_k − A_k·D_k)`` with ``A_k = 2a_t·(r1 − ½)`` (eqs 9, 13, 14/16), and the
-    three identical rows write the new pack into all three slabs of the tiled array.
+    ``leaders`` ``(3, d)`` are alpha, beta, delta; ``r1``, ``r2`` ``(3, n, d)`` the uniforms
+    per leader, agent and dimension; ``at = (a, wα, wβ, wδ)`` the update's row of
+    :func:`schedule`. New positions are clipped to the box ``[lo, hi]``.
     """
-    t = np.arange(T, dtype=float)
-    a = control_parameter_linear(t, T) if control == "linear" else control_parameter_cosine(t, T, k)
-    w = leader_weights(t) if adaptive else np.full((T, 3), 1.0 / 3.0)
-    row = np.concatenate((w, -2.0 * np.asarray(a)[:, None] * w), axis=1)
-    W = np.repeat(row[:, None, :], 3, axis=1)
-    W.setflags(write=False)
-    return W
+    a = at[0]
+    for i in range(X.shape[0]):
+        for j in range(X.shape[1]):
+            x = X[i, j]
+            new = 0.0
+            for k in range(3):
+                A = 2.0 * a * r1[k, i, j] - a  # eq (9)
+                C = 2.0 * r2[k, i, j]  # eq (10)
+                D = abs(C * leaders[k, j] - x)  # eq (12)
+                new += at[1 + k] * (leaders[k, j] - A * D)  # eq (13), weighted: (14)/(16)
+            X[i, j] = min(max(new, lo[j]), hi[j])
+
+
+@jit
+def merge_leaders(
+    leaders: np.ndarray, leader_costs: np.ndarray, X: np.ndarray, c: np.ndarray, filled: int
+) -> None:
+    """Elitist leaders: the three best of the current leaders (the first ``filled`` rows)
+    and the pack ``X`` with costs ``c`` (no NaN), ties keeping the older, as a stable sort
+    of leaders then pack ranks them. In place, in ``leaders`` and ``leader_costs``."""
+    for i in range(X.shape[0]):
+        p = filled
+        while p > 0 and c[i] < leader_costs[p - 1]:
+            p -= 1
+        if p < 3:
+            for q in range(min(filled, 2), p, -1):
+                leader_costs[q] = leader_costs[q - 1]
+                leaders[q] = leaders[q - 1]
+            leader_costs[p] = c[i]
+            leaders[p] = X[i]
+            filled = min(filled + 1, 3)
+
+
+@jit
+def gwo_run(
+    cost: Callable,
+    terms: object,
+    u0: np.ndarray,
+    R: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    x0: np.ndarray,
+    sched: np.ndarray,
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """A whole GWO run on a compiled ``cost(X, terms, out)`` (costs of the pack into ``out``,
+    no NaN): ``u0`` the pack's uniforms, ``R`` the run's ``r1`` then ``r2``
+    (``2·T·3·n·d``, drawn in one block), ``x0`` the warm-start rows, ``sched`` the
+    :func:`schedule`. The same steps as ``GWO._minimize``; returns ``(x, fun, history)``."""
+    T = sched.shape[0]
+    X = initial_pack(u0, lo, hi, x0)
+    n, d = X.shape
+    c = np.empty(n)
+    cost(X, terms, c)
+    leaders = np.empty((3, d))
+    leader_costs = np.empty(3)
+    merge_leaders(leaders, leader_costs, X, c, 0)
+    r = R.reshape(2, T, 3, n, d)
+    hist = np.empty(T)
+    for t in range(T):
+        gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
+        cost(X, terms, c)
+        merge_leaders(leaders, leader_costs, X, c, 3)
+        hist[t] = leader_costs[0]
+    return leaders[0].copy(), leader_costs[0], hist
 
 
 class GWO(Optimizer):
@@ -150,13 +226,14 @@ class GWO(Optimizer):
     def __init__(self) -> None:
         self._k = 2.0
 
-    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
-        """The run of ``_minimize``'s ``gwo_run`` hook: ``n*d`` uniforms for the pack, then
-        ``6*n*d`` per iteration, and the per-update weights ``W``."""
-        nd = n * d
-        if MERGE_LEADERS is None or not drawn_at_once(6 * nd, T):
-            return None
-        return RunSpec("gwo_run", nd, 6 * nd, _schedule(self._control, self._adaptive, self._k, T))
+    def schedule(self, T: int) -> np.ndarray:
+        """This variant's ``(a_t, wα, wβ, wδ)`` for a run of ``T`` updates (:func:`schedule`)."""
+        return schedule(self._control, self._adaptive, self._k, T)
+
+    @staticmethod
+    def draws(n: int, d: int) -> tuple[int, int]:
+        """Uniforms of a run: ``n·d`` for the pack, then ``6·n·d`` per update (r1, r2)."""
+        return n * d, 6 * n * d
 
     def _minimize(
         self,
@@ -166,141 +243,23 @@ class GWO(Optimizer):
         n: int,
         T: int,
         rng: np.random.Generator,
-        x0: np.ndarray | None,
+        x0: np.ndarray,
     ) -> OptimizeResult:
         d = lo.shape[0]
-        nd = n * d
-        Wt = _schedule(self._control, self._adaptive, self._k, T)
-        per_iter = 3 * nd  # r1 (or r2) doubles per update
-        u0, blocks = random_blocks(rng, nd, 2 * per_iter, T)
-        # A cost function may carry a compiled whole run with itself inlined (``gwo_run``,
-        # e.g. the swarm planner's eq (5)) for a run drawn in one block; None when it cannot.
-        run = getattr(f, "gwo_run", None) if MERGE_LEADERS is not None else None
-        if run is not None:
-            whole, blocks = single_block(blocks, T)
-            done = None if whole is None else run(u0, whole, lo, hi, x0, Wt)
-            if done is not None:
-                return self._result(n, T, *done)
-
-        # Working memory, laid out so that every hot operation is one numpy call on
-        # same-shape contiguous arrays (numpy's fastest path, no broadcasting):
-        # - Z holds the leaders Q[:3] (alpha, beta, delta) right before the pack X = Q[3:],
-        #   and the pack is tiled three times (XX, one slab per leader);
-        # - B stacks the tiled leaders LL (leader k repeated over the agents) on top of
-        #   (r1 − ½)·D, so the single product Wt[t] @ B = Σ_k w_k·(X_k − A_k·D_k) is
-        #   eq (14) / (16), written to all three slabs of XX at once.
-        Z = np.empty(3 * d + 3 * nd)
-        Q = Z[: 3 * d + nd].reshape(n + 3, d)
-        XX = Z[3 * d :].reshape(3, n, d)
-        XX2 = XX.reshape(3, nd)
-        X = Q[3:]  # == XX[0]: the pack, (n, d), C-contiguous, what f receives
-        B = np.empty((6, n, d))
-        LL = B[:3]
-        tmp = B[3:]
-        B2 = B.reshape(6, nd)
-        LO = np.empty((3, n, d))
-        HI = np.empty((3, n, d))
-        if d == 1:
-            lo0 = lo.item(0)
-            hi0 = hi.item(0)
-            np.multiply(u0.reshape(n, 1), hi0 - lo0, out=X)
-            np.add(X, lo0, out=X)  # = rng.uniform(lo, hi, (n, 1)), bit for bit
-            LO.fill(lo0)
-            HI.fill(hi0)
-        else:
-            X[:] = initial_population(u0, lo, hi, n, None)
-            LO[:] = lo
-            HI[:] = hi
-        if x0 is not None:
-            X[: x0.shape[0]] = x0
-        XX[1:] = X
-
-        cb = np.empty(n + 3)  # costs of Q's rows
-        c = as_costs(f(X), n)
-        o = c.argsort(kind="stable")[:3]
-        lc = c.take(o).tolist()
-        if not (lc[0] > -_INF and lc[2] == lc[2]):  # NaN or -inf among the best
-            c = sanitize(c)
-            o = c.argsort(kind="stable")[:3]
-            lc = c.take(o).tolist()
-        Q3 = Q[:3]
-        Q3b = Q[:3, None, :]  # leaders broadcast over the agents
-        cb3 = cb[:3]
-        X.take(o, axis=0, out=Q3)
-        cb3[:] = lc
-        LL[:] = Q3b
-        best = lc[0]
+        sched = self.schedule(T)
+        u0, blocks = random_blocks(rng, *self.draws(n, d), T)
+        X = initial_pack(u0, lo, hi, x0)
+        leaders = np.empty((3, d))
+        leader_costs = np.empty(3)
+        merge_leaders(leaders, leader_costs, X, evaluate(f, X, n), 0)
         hist = np.empty(T)
-        # A cost function may carry a compiled run of these iterations with itself inlined
-        # (``gwo_iterations``, e.g. the swarm planner's eq (5)); it returns None when it
-        # cannot take this problem.
-        iterate = getattr(f, "gwo_iterations", None) if MERGE_LEADERS is not None else None
-
-        moves, clip, merge = PACK_MOVES, CLIP, MERGE_LEADERS
-        top3 = np.empty(3, dtype=np.intp)
-        mul = np.multiply
-        sub = np.subtract
-        absolute = np.absolute
-        dot = np.dot
-        maximum = np.maximum
-        minimum = np.minimum
-        ndarray = np.ndarray
-        f64 = np.float64
-        shp = (n,)
-        for c0, mc, R in blocks:
-            H = R[: per_iter * mc].reshape(mc, 3, n, d)
-            C = R[per_iter * mc :].reshape(mc, 3, n, d)
-            H -= 0.5  # A = 2a·(r1 − ½), eq (9): the factor 2a is in Wt
-            C += C  # C = 2·r2, eq (10)
-            if iterate is not None:
-                done = iterate(H, C, Wt[c0 : c0 + mc], B, XX, LO, HI, Q, cb, top3, hist[c0:], best)
-                if done is not None:
-                    best = done
-                    continue
-                iterate = None
-            t = c0
-            for Hj, Cj, Wj in zip(H, C, Wt[c0 : c0 + mc], strict=True):
-                if merge is not None:  # the same steps, compiled (gwo_kernel)
-                    moves(Cj, LL, XX, Hj, tmp)
-                    dot(Wj, B2, out=XX2)
-                    clip(XX, LO, HI)
-                    c = f(X)
-                    if type(c) is not ndarray or c.shape != shp or c.dtype != f64:
-                        c = as_costs(c, n)
-                    if merge(cb, c, Q, LL, top3):
-                        best = cb.item(0)
-                    hist[t] = best
-                    t += 1
-                    continue
-                mul(Cj, LL, tmp)
-                sub(tmp, XX, tmp)
-                absolute(tmp, tmp)  # D, eq (12)
-                mul(tmp, Hj, tmp)
-                dot(Wj, B2, out=XX2)  # Σ w_k (X_k − A_k·D_k), eqs (13)-(14) / (16)
-                maximum(XX, LO, out=XX)
-                minimum(XX, HI, out=XX)
-                c = f(X)
-                if type(c) is not ndarray or c.shape != shp or c.dtype != f64:
-                    c = as_costs(c, n)
-                cb[3:] = c
-                o = cb.argsort(kind="stable")
-                if o[2] != 2:  # somebody beat delta: merge leaders and pack
-                    top = o[:3]
-                    i0, _, i2 = top.tolist()
-                    v0 = cb.item(i0)
-                    v2 = cb.item(i2)
-                    if not (v0 > -_INF and v2 == v2):  # NaN/-inf among the best
-                        cb[3:] = sanitize(c)
-                        o = cb.argsort(kind="stable")
-                        top = o[:3]
-                        v0 = cb.item(int(o[0]))
-                    cb.take(top, out=cb3)  # take buffers its output: aliasing is safe
-                    Q.take(top, axis=0, out=Q3)
-                    LL[:] = Q3b
-                    best = v0
-                hist[t] = best
-                t += 1
-        return self._result(n, T, Q[0].copy(), best, hist)
+        for t0, m, block in blocks:
+            r = block.reshape(2, m, 3, n, d)  # r1 of the chunk's updates, then r2
+            for j in range(m):
+                gwo_move(X, leaders, r[0, j], r[1, j], sched[t0 + j], lo, hi)
+                merge_leaders(leaders, leader_costs, X, evaluate(f, X, n), 3)
+                hist[t0 + j] = leader_costs[0]
+        return self._result(n, T, leaders[0].copy(), float(leader_costs[0]), hist)
 
 
 class MGWOA(GWO):

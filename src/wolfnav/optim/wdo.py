@@ -18,76 +18,129 @@ WDO on origin-centred test functions; the shifted benchmarks show it.
 Random numbers (``rng.random`` only): ``n·d`` for the shared initial pack, ``n·d`` for the
 initial velocities (uniform in ``[−maxV, maxV]``), then per iteration ``n·d`` uniforms
 whose per-parcel argsort gives the dimension permutations.
+
+One implementation: the update is :func:`wind_move` (compiled), run by ``WDO._minimize``
+around a user's Python ``f`` and by :func:`wdo_run` around a compiled cost (the swarm
+planner's eq (5)).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
 
+from wolfnav._jit import jit
 from wolfnav.optim.base import (
     CostFunction,
     Optimizer,
     OptimizeResult,
-    RunSpec,
     check_choice,
-    drawn_at_once,
     evaluate,
-    initial_population,
+    initial_pack,
     random_blocks,
-    single_block,
-    tile,
 )
-from wolfnav.optim.pso_kernel import WIND_MOVE
 
-__all__ = ["WDO"]
+__all__ = ["WDO", "wdo_run", "wdo_start", "wind_move"]
 
 
+@jit
+def wdo_start(
+    u: np.ndarray, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray, max_v: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """WDO's start from its ``2·n·d`` first uniforms: the pack ``X``
+    (:func:`~wolfnav.optim.base.initial_pack`), its normalised positions ``U`` in
+    ``[−1, 1]`` and the velocities ``V`` uniform in ``±max_v``."""
+    d = lo.shape[0]
+    nd = u.shape[0] // 2
+    X = initial_pack(u[:nd], lo, hi, x0)
+    U = np.empty_like(X)
+    V = np.empty_like(X)
+    for i in range(X.shape[0]):
+        for j in range(d):
+            half = 0.5 * (hi[j] - lo[j])
+            U[i, j] = min(max((X[i, j] - (lo[j] + half)) / half, -1.0), 1.0)
+            V[i, j] = (2.0 * u[nd + i * d + j] - 1.0) * max_v
+    return X, U, V
+
+
+@jit
 def wind_move(
     U: np.ndarray,
     V: np.ndarray,
-    UB: np.ndarray,
-    p: np.ndarray,
-    perm: np.ndarray,
-    K_pull: np.ndarray,
-    K_cor: np.ndarray,
-    keep: float,
-    g: float,
-    vm: float,
-    half: np.ndarray,
-    mid: np.ndarray,
-    LO: np.ndarray,
-    HI: np.ndarray,
     X: np.ndarray,
+    p: np.ndarray,
+    UB: np.ndarray,
+    order_draws: np.ndarray,
+    rates: tuple,
+    lo: np.ndarray,
+    hi: np.ndarray,
 ) -> None:
-    """One WDO update in place (``U``, ``V``) and into ``X``: parcels ranked by pressure ``p``,
-    each pulled toward the best by ``K_pull[rank]`` and turned by the Coriolis term
-    ``K_cor[rank]`` on its permuted velocity (the NumPy twin of
-    ``pso_kernel.wind_move_loops``)."""
-    order = p.argsort(kind="stable")
-    k_pull = np.empty((U.shape[0], 1))
-    k_cor = np.empty((U.shape[0], 1))
-    k_pull[order, 0] = K_pull
-    k_cor[order, 0] = K_cor
-    V_other = V[np.arange(U.shape[0])[:, None], perm]  # the parcel's velocity, permuted
-    t1 = np.multiply(U, g)
-    t2 = np.subtract(UB, U)
-    np.multiply(t2, k_pull, t2)
-    np.multiply(V_other, k_cor, V_other)
-    np.multiply(V, keep, V)
-    np.subtract(V, t1, V)
-    np.add(V, t2, V)
-    np.add(V, V_other, V)
-    np.maximum(V, -vm, out=V)
-    np.minimum(V, vm, out=V)
-    np.add(U, V, U)
-    np.maximum(U, -1.0, out=U)
-    np.minimum(U, 1.0, out=U)
-    np.multiply(U, half, out=X)
-    np.add(X, mid, X)
-    np.maximum(X, LO, out=X)
-    np.minimum(X, HI, out=X)
+    """One WDO update in place: parcels ranked by pressure ``p`` (rank ``i`` = 1 for the
+    lowest, a stable sort), ``v ← (1 − α)·v − g·u + |1 − 1/i|·RT·(u_best − u) + c·v_other/i``
+    clamped to ``±maxV``, with ``v_other`` the parcel's velocity with its dimensions in the
+    order of the argsort of its row of ``order_draws``; ``u ← u + v`` clipped to ``[−1, 1]``
+    and ``X`` the positions in the box. ``rates = (rt, c, alpha, g, max_v)``."""
+    rt, c, alpha, g, vm = rates
+    n, d = U.shape
+    rank = np.empty(n)
+    order = np.argsort(p, kind="mergesort")
+    for r in range(n):
+        rank[order[r]] = r + 1.0
+    other = np.empty(d)
+    for i in range(n):
+        perm = np.argsort(order_draws[i])
+        for m in range(d):
+            other[m] = V[i, perm[m]]
+        pull = abs(1.0 - 1.0 / rank[i]) * rt
+        coriolis = c / rank[i]
+        for m in range(d):
+            u = U[i, m]
+            v = V[i, m] * (1.0 - alpha) - u * g + (UB[m] - u) * pull + other[m] * coriolis
+            v = min(max(v, -vm), vm)
+            V[i, m] = v
+            u = min(max(u + v, -1.0), 1.0)
+            U[i, m] = u
+            half = 0.5 * (hi[m] - lo[m])
+            X[i, m] = min(max(u * half + (lo[m] + half), lo[m]), hi[m])
+
+
+@jit
+def wdo_run(
+    cost: Callable,
+    terms: object,
+    u: np.ndarray,
+    R: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    x0: np.ndarray,
+    rates: tuple,
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """A whole WDO run on a compiled ``cost(X, terms, out)`` (no NaN), ``u`` the start's
+    uniforms, ``R`` the updates' (one block), ``rates`` as :meth:`WDO.rates`. The same
+    steps as ``WDO._minimize``; returns ``(x, fun, history)``."""
+    X, U, V = wdo_start(u, lo, hi, x0, rates[4])
+    n, d = X.shape
+    T = R.shape[0] // (n * d)
+    r = R.reshape(T, n, d)
+    p = np.empty(n)
+    cost(X, terms, p)
+    b = np.argmin(p)
+    UB = U[b].copy()
+    xb = X[b].copy()
+    fb = p[b]
+    hist = np.empty(T)
+    for t in range(T):
+        wind_move(U, V, X, p, UB, r[t], rates, lo, hi)
+        cost(X, terms, p)
+        b = np.argmin(p)
+        if p[b] < fb:
+            fb = p[b]
+            UB[:] = U[b]
+            xb[:] = X[b]
+        hist[t] = fb
+    return xb, fb, hist
 
 
 class WDO(Optimizer):
@@ -115,17 +168,14 @@ class WDO(Optimizer):
         """The hyper-parameters of this instance."""
         return {"alpha": self.alpha, "g": self.g, "rt": self.rt, "c": self.c, "max_v": self.max_v}
 
-    def _rates(self) -> tuple[float, ...]:
-        """The parameters the ``wdo_run`` hook takes."""
+    def rates(self) -> tuple[float, float, float, float, float]:
+        """``(rt, c, alpha, g, max_v)``, what :func:`wind_move` takes."""
         return (self.rt, self.c, self.alpha, self.g, self.max_v)
 
-    def run_spec(self, n: int, T: int, d: int) -> RunSpec | None:
-        """The run of ``_minimize``'s ``wdo_run`` hook: ``2*n*d`` uniforms for the start,
-        then ``n*d`` per iteration, and the rates."""
-        nd = n * d
-        if WIND_MOVE is None or not drawn_at_once(nd, T):
-            return None
-        return RunSpec("wdo_run", 2 * nd, nd, self._rates())
+    @staticmethod
+    def draws(n: int, d: int) -> tuple[int, int]:
+        """Uniforms of a run: ``2·n·d`` for the start, then ``n·d`` per update."""
+        return 2 * n * d, n * d
 
     def _minimize(
         self,
@@ -135,58 +185,23 @@ class WDO(Optimizer):
         n: int,
         T: int,
         rng: np.random.Generator,
-        x0: np.ndarray | None,
+        x0: np.ndarray,
     ) -> OptimizeResult:
         d = lo.shape[0]
-        nd = n * d
-        head, blocks = random_blocks(rng, 2 * nd, nd, T)
-        # A cost function may carry a compiled whole run with itself inlined (``wdo_run``,
-        # e.g. the swarm planner's eq (5)) for a run drawn in one block; None when it cannot.
-        run = getattr(f, "wdo_run", None) if WIND_MOVE is not None else None
-        if run is not None:
-            whole, blocks = single_block(blocks, T)
-            done = None if whole is None else run(head, whole, lo, hi, x0, self._rates())
-            if done is not None:
-                return self._result(n, T, *done)
-        X = initial_population(head[:nd], lo, hi, n, x0)
-        half = tile(0.5 * (hi - lo), n)  # x = mid + half·u
-        mid = tile(lo + 0.5 * (hi - lo), n)
-        LO, HI = tile(lo, n), tile(hi, n)
-        U = (X - mid) / half
-        np.clip(U, -1.0, 1.0, out=U)
-        vm = self.max_v
-        V = (2.0 * head[nd:].reshape(n, d) - 1.0) * vm
-        p = evaluate(f, X, n, copy=False)
+        rates = self.rates()
+        u, blocks = random_blocks(rng, *self.draws(n, d), T)
+        X, U, V = wdo_start(u, lo, hi, x0, self.max_v)
+        p = evaluate(f, X, n)
         b = int(p.argmin())
-        UB = tile(U[b], n)  # best position so far, tiled
+        UB = U[b].copy()
         xb = X[b].copy()
         fb = float(p[b])
-        r = np.arange(1.0, n + 1.0)  # pressure ranks
-        K_pull = np.abs(1.0 - 1.0 / r) * self.rt  # coefficient of (u_best − u) per rank
-        K_cor = self.c / r  # coefficient of the Coriolis term per rank
-        keep = 1.0 - self.alpha
-        g = self.g
         hist = np.empty(T)
-        move = WIND_MOVE if WIND_MOVE is not None else wind_move
-        # A cost function may carry a compiled run of these iterations with itself inlined
-        # (``wdo_iterations``, e.g. the swarm planner's eq (5)); None when it cannot.
-        iterate = getattr(f, "wdo_iterations", None) if WIND_MOVE is not None else None
-        coefficients = (K_pull, K_cor, keep, g, vm)
-        for t0, mc, R in blocks:
-            perms = R.reshape(mc, n, d).argsort(axis=2)
-            if iterate is not None:
-                p = p.copy()  # the loop overwrites the pressures
-                done = iterate(
-                    perms, U, V, UB, p, coefficients, half, mid, LO, HI, xb, hist[t0:], fb
-                )
-                if done is not None:
-                    fb = done
-                    continue
-                iterate = None
-            for j in range(mc):
-                X = np.empty((n, d))
-                move(U, V, UB, p, perms[j], K_pull, K_cor, keep, g, vm, half, mid, LO, HI, X)
-                p = evaluate(f, X, n, copy=False)
+        for t0, m, block in blocks:
+            r = block.reshape(m, n, d)
+            for j in range(m):
+                wind_move(U, V, X, p, UB, r[j], rates, lo, hi)
+                p = evaluate(f, X, n)
                 b = int(p.argmin())
                 if p[b] < fb:
                     fb = float(p[b])
