@@ -10,14 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.optim import OptimizeResult, available, make
-from wolfnav.optim.apso import apso_run
 from wolfnav.optim.functions import get_function
-from wolfnav.optim.gwo import gwo_run
-from wolfnav.optim.pso import pso_run
-from wolfnav.optim.wdo import wdo_run
 
 ALL = available()
 
@@ -396,40 +391,3 @@ def test_draws_are_what_minimize_draws(name, n, T, d):
     )
     drawn.random(head + per_iter * T)
     assert ran.bit_generator.state == drawn.bit_generator.state
-
-
-@jit
-def _shifted_sphere(X, shift, out):
-    for i in range(X.shape[0]):
-        out[i] = 0.0
-        for j in range(X.shape[1]):
-            out[i] += (X[i, j] - shift[j]) ** 2
-
-
-_RUNS = {"gwo": gwo_run, "pso": pso_run, "apso": apso_run, "wdo": wdo_run}
-
-
-@pytest.mark.parametrize("name", ["gwo", "mgwo", "pso", "apso", "wdo"])
-@pytest.mark.parametrize("d", [1, 2])
-def test_compiled_driver_runs_what_minimize_runs(name, d):
-    """The compiled driver on a compiled cost (how the swarm planner runs eq 5) and minimize
-    on the same cost in Python take the same steps: the same best point and history."""
-    opt = make(name)
-    n, T = 8, 12
-    lo, hi = np.full(d, -3.0), np.full(d, 2.0)
-    shift = np.linspace(0.4, -0.7, d)
-    x0 = np.full((1, d), 1.5)
-
-    def f(X):
-        out = np.empty(X.shape[0])
-        _shifted_sphere(X, shift, out)
-        return out
-
-    res = opt.minimize(f, lo, hi, n_agents=n, n_iter=T, rng=np.random.default_rng(5), x0=x0)
-    head, per_iter = opt.draws(n, d)
-    u = np.random.default_rng(5).random(head + per_iter * T)
-    params = opt.schedule(T) if name.endswith("gwo") else opt.rates()
-    run = _RUNS["gwo" if name.endswith("gwo") else name]
-    x, fun, hist = run(_shifted_sphere, shift, u[:head], u[head:], lo, hi, x0, params)
-    assert np.array_equal(x, res.x) and fun == res.fun
-    assert np.array_equal(hist, res.history)

@@ -7,14 +7,13 @@ rates ``δ1, δ2``, the elitist-learning dimension and two uniforms turned into 
 by Box–Muller.
 
 One implementation: an iteration's update is :func:`apso_update` (compiled), run by
-``APSO._minimize`` around a user's Python ``f`` and by :func:`apso_run` around a compiled
-cost (the swarm planner's eq (5)).
+``APSO._minimize`` around a user's Python ``f`` and by the swarm planner's compiled path
+calculation around eq (5) (:func:`wolfnav.planners.swarm_step.plan_apso`).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
@@ -34,7 +33,6 @@ from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
 __all__ = [
     "APSO",
     "apso_inertia",
-    "apso_run",
     "apso_update",
     "classify_state",
     "evolutionary_factor",
@@ -201,54 +199,10 @@ def apso_update(
         k = min(int(extra[2] * d), d - 1)
         z = math.sqrt(-2.0 * math.log(1.0 - extra[3])) * math.cos(2.0 * math.pi * extra[4])
         worst = np.argmax(c)
-        X[worst] = G
+        for j in range(d):
+            X[worst, j] = G[j]
         X[worst, k] = min(max(G[k] + (hi[k] - lo[k]) * sigma * z, lo[k]), hi[k])
     return state, c1, c2
-
-
-@jit
-def apso_run(
-    cost: Callable,
-    terms: object,
-    u: np.ndarray,
-    R: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    x0: np.ndarray,
-    params: tuple,
-) -> tuple[np.ndarray, float, np.ndarray]:
-    """A whole APSO run on a compiled ``cost(X, terms, out)`` (no NaN), ``u`` the start's
-    uniforms, ``R`` the updates' (one block), ``params`` as :meth:`APSO.rates`. The same
-    steps as ``APSO._minimize``; returns ``(x, fun, history)``."""
-    c_start, delta_min, delta_max, sigma_max, sigma_min, v_max = params
-    X, V, vmax = swarm_start(u, lo, hi, x0, v_max)
-    n, d = X.shape
-    nd = n * d
-    T = R.shape[0] // (2 * nd + 5)
-    r = R.reshape(T, 2 * nd + 5)
-    pc = np.empty(n)
-    cost(X, terms, pc)
-    c = pc.copy()
-    P = X.copy()
-    g = personal_best(pc, pc, P, X)
-    G = P[g].copy()
-    gf = pc[g]
-    carried = (EXPLORATION, c_start, c_start)
-    rates = (delta_min, delta_max - delta_min)
-    hist = np.empty(T)
-    for t in range(T):
-        r1 = np.ascontiguousarray(r[t, :nd]).reshape(n, d)
-        r2 = np.ascontiguousarray(r[t, nd : 2 * nd]).reshape(n, d)
-        sigma = sigma_max - (sigma_max - sigma_min) * (t / T)
-        extra = r[t, 2 * nd :]
-        carried = apso_update(X, V, P, G, c, g, carried, r1, r2, extra, sigma, rates, vmax, lo, hi)
-        cost(X, terms, c)
-        g = personal_best(c, pc, P, X)
-        if pc[g] < gf:
-            gf = pc[g]
-            G[:] = P[g]
-        hist[t] = gf
-    return G, gf, hist
 
 
 class APSO(Optimizer):
@@ -312,7 +266,7 @@ class APSO(Optimizer):
 
     def rates(self) -> tuple[float, float, float, float, float, float]:
         """``(c_start, delta_min, delta_max, sigma_max, sigma_min, v_max)``, what
-        :func:`apso_run` takes."""
+        the swarm planner's compiled run takes."""
         return (
             self.c_start,
             self.delta_min,

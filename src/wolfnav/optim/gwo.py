@@ -28,15 +28,14 @@ and ``T``, so results stay reproducible.
 
 One implementation: the update (:func:`gwo_move`) and the leader merge
 (:func:`merge_leaders`) are compiled loops, run by two short drivers: ``GWO._minimize``
-calls a user's Python ``f`` between them, :func:`gwo_run` a compiled cost (the swarm
-planner's eq (5)) given as a jitted function. The schedules ``a_t`` and ``w(t)`` are
+calls a user's Python ``f`` between them, the swarm planner's compiled path calculation
+(:func:`wolfnav.planners.swarm_step.plan_gwo`) eq (5). The schedules ``a_t`` and ``w(t)`` are
 computed once per run by :func:`schedule` from eqs (11), (15) and (17)–(22).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
@@ -61,7 +60,6 @@ __all__ = [
     "control_parameter_cosine",
     "control_parameter_linear",
     "gwo_move",
-    "gwo_run",
     "leader_weights",
     "merge_leaders",
     "schedule",
@@ -175,43 +173,12 @@ def merge_leaders(
         if p < 3:
             for q in range(min(filled, 2), p, -1):
                 leader_costs[q] = leader_costs[q - 1]
-                leaders[q] = leaders[q - 1]
+                for j in range(X.shape[1]):
+                    leaders[q, j] = leaders[q - 1, j]
             leader_costs[p] = c[i]
-            leaders[p] = X[i]
+            for j in range(X.shape[1]):
+                leaders[p, j] = X[i, j]
             filled = min(filled + 1, 3)
-
-
-@jit
-def gwo_run(
-    cost: Callable,
-    terms: object,
-    u0: np.ndarray,
-    R: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    x0: np.ndarray,
-    sched: np.ndarray,
-) -> tuple[np.ndarray, float, np.ndarray]:
-    """A whole GWO run on a compiled ``cost(X, terms, out)`` (costs of the pack into ``out``,
-    no NaN): ``u0`` the pack's uniforms, ``R`` the run's ``r1`` then ``r2``
-    (``2·T·3·n·d``, drawn in one block), ``x0`` the warm-start rows, ``sched`` the
-    :func:`schedule`. The same steps as ``GWO._minimize``; returns ``(x, fun, history)``."""
-    T = sched.shape[0]
-    X = initial_pack(u0, lo, hi, x0)
-    n, d = X.shape
-    c = np.empty(n)
-    cost(X, terms, c)
-    leaders = np.empty((3, d))
-    leader_costs = np.empty(3)
-    merge_leaders(leaders, leader_costs, X, c, 0)
-    r = R.reshape(2, T, 3, n, d)
-    hist = np.empty(T)
-    for t in range(T):
-        gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
-        cost(X, terms, c)
-        merge_leaders(leaders, leader_costs, X, c, 3)
-        hist[t] = leader_costs[0]
-    return leaders[0].copy(), leader_costs[0], hist
 
 
 class GWO(Optimizer):

@@ -17,12 +17,12 @@ elitist-learning dimension and two uniforms turned into the Gaussian by Box–Mu
 
 One implementation: the update (:func:`swarm_move`) and the bests (:func:`personal_best`)
 are compiled loops, run by ``PSO._minimize`` around a user's Python ``f`` and by
-:func:`pso_run` around a compiled cost (the swarm planner's eq (5)).
+the swarm planner's compiled path calculation around eq (5)
+(:func:`wolfnav.planners.swarm_step.plan_pso`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
@@ -38,7 +38,7 @@ from wolfnav.optim.base import (
     random_blocks,
 )
 
-__all__ = ["PSO", "personal_best", "pso_run", "swarm_move", "swarm_start"]
+__all__ = ["PSO", "personal_best", "swarm_move", "swarm_start"]
 
 
 @jit
@@ -94,49 +94,11 @@ def personal_best(c: np.ndarray, pc: np.ndarray, P: np.ndarray, X: np.ndarray) -
     for i in range(c.shape[0]):
         if c[i] < pc[i]:
             pc[i] = c[i]
-            P[i] = X[i]
+            for j in range(X.shape[1]):
+                P[i, j] = X[i, j]
         if pc[i] < pc[g]:
             g = i
     return g
-
-
-@jit
-def pso_run(
-    cost: Callable,
-    terms: object,
-    u: np.ndarray,
-    R: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    x0: np.ndarray,
-    rates: tuple,
-) -> tuple[np.ndarray, float, np.ndarray]:
-    """A whole PSO run on a compiled ``cost(X, terms, out)`` (no NaN), ``u`` the start's
-    uniforms, ``R`` the updates' (one block), ``rates = (w_start, w_end, c1, c2, v_max)``.
-    The same steps as ``PSO._minimize``; returns ``(x, fun, history)``."""
-    w_start, w_end, c1, c2, v_max = rates
-    X, V, vmax = swarm_start(u, lo, hi, x0, v_max)
-    n, d = X.shape
-    T = R.shape[0] // (2 * n * d)
-    pc = np.empty(n)
-    cost(X, terms, pc)
-    P = X.copy()
-    g = personal_best(pc, pc, P, X)
-    G = P[g].copy()
-    gf = pc[g]
-    r = R.reshape(T, 2, n, d)
-    c = np.empty(n)
-    hist = np.empty(T)
-    for t in range(T):
-        w = w_start + (w_end - w_start) * (t / max(T - 1, 1))
-        swarm_move(X, V, P, G, r[t, 0], r[t, 1], c1, c2, w, vmax, lo, hi)
-        cost(X, terms, c)
-        g = personal_best(c, pc, P, X)
-        if pc[g] < gf:
-            gf = pc[g]
-            G[:] = P[g]
-        hist[t] = gf
-    return G, gf, hist
 
 
 class PSO(Optimizer):
@@ -176,7 +138,7 @@ class PSO(Optimizer):
         }
 
     def rates(self) -> tuple[float, float, float, float, float]:
-        """``(w_start, w_end, c1, c2, v_max)``, what :func:`pso_run` takes."""
+        """``(w_start, w_end, c1, c2, v_max)``, what the swarm planner's compiled run takes."""
         return (self.w_start, self.w_end, self.c1, self.c2, self.v_max)
 
     @staticmethod

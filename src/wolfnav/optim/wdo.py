@@ -20,13 +20,12 @@ initial velocities (uniform in ``[−maxV, maxV]``), then per iteration ``n·d``
 whose per-parcel argsort gives the dimension permutations.
 
 One implementation: the update is :func:`wind_move` (compiled), run by ``WDO._minimize``
-around a user's Python ``f`` and by :func:`wdo_run` around a compiled cost (the swarm
-planner's eq (5)).
+around a user's Python ``f`` and by the swarm planner's compiled path calculation around
+eq (5) (:func:`wolfnav.planners.swarm_step.plan_wdo`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import ClassVar
 
 import numpy as np
@@ -42,7 +41,7 @@ from wolfnav.optim.base import (
     random_blocks,
 )
 
-__all__ = ["WDO", "wdo_run", "wdo_start", "wind_move"]
+__all__ = ["WDO", "wdo_start", "wind_move"]
 
 
 @jit
@@ -104,43 +103,6 @@ def wind_move(
             U[i, m] = u
             half = 0.5 * (hi[m] - lo[m])
             X[i, m] = min(max(u * half + (lo[m] + half), lo[m]), hi[m])
-
-
-@jit
-def wdo_run(
-    cost: Callable,
-    terms: object,
-    u: np.ndarray,
-    R: np.ndarray,
-    lo: np.ndarray,
-    hi: np.ndarray,
-    x0: np.ndarray,
-    rates: tuple,
-) -> tuple[np.ndarray, float, np.ndarray]:
-    """A whole WDO run on a compiled ``cost(X, terms, out)`` (no NaN), ``u`` the start's
-    uniforms, ``R`` the updates' (one block), ``rates`` as :meth:`WDO.rates`. The same
-    steps as ``WDO._minimize``; returns ``(x, fun, history)``."""
-    X, U, V = wdo_start(u, lo, hi, x0, rates[4])
-    n, d = X.shape
-    T = R.shape[0] // (n * d)
-    r = R.reshape(T, n, d)
-    p = np.empty(n)
-    cost(X, terms, p)
-    b = np.argmin(p)
-    UB = U[b].copy()
-    xb = X[b].copy()
-    fb = p[b]
-    hist = np.empty(T)
-    for t in range(T):
-        wind_move(U, V, X, p, UB, r[t], rates, lo, hi)
-        cost(X, terms, p)
-        b = np.argmin(p)
-        if p[b] < fb:
-            fb = p[b]
-            UB[:] = U[b]
-            xb[:] = X[b]
-        hist[t] = fb
-    return xb, fb, hist
 
 
 class WDO(Optimizer):

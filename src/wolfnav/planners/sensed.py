@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
+from wolfnav._jit import jit
 from wolfnav.planners.base import Action, Observation, PlannerSpec
-from wolfnav.planners.clearance_kernel import SEGMENT_MIN
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.sensing.tracking import MotionTracker
 
@@ -52,38 +52,30 @@ def memory_for(spec: PlannerSpec, cell: float | None, inflation: float) -> Occup
     return OccupancyMemory(spec.bounds, cell, inflation, aligned=aligned, map_cell=res)
 
 
+@jit
+def segment_min(a: np.ndarray, ends: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
+    """Write to ``out[i]`` the distance from the segment ``a -> ends[i]`` to the nearest of
+    the points ``q`` (m, 2), m >= 1."""
+    for i in range(ends.shape[0]):
+        d0 = ends[i, 0] - a[0]
+        d1 = ends[i, 1] - a[1]
+        length2 = max(d0 * d0 + d1 * d1, 1e-12)
+        best = math.inf
+        for j in range(q.shape[0]):
+            rx = q[j, 0] - a[0]
+            ry = q[j, 1] - a[1]
+            t = min(max((rx * d0 + ry * d1) / length2, 0.0), 1.0)
+            best = min(best, (rx - t * d0) ** 2 + (ry - t * d1) ** 2)
+        out[i] = math.sqrt(best)
+
+
 def segment_min_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Distance from each segment a -> b[i] to the nearest point q[j], (n,); q not empty.
-
-    ``segment_distances(a, b, q).min(axis=1)``, in one compiled loop when Numba is there.
-    """
-    if SEGMENT_MIN is None or q.shape[0] == 0:
-        return segment_distances(a, b, q).min(axis=1)
+    """Distance from each segment a -> b[i] to the nearest point q[j], (n,); q not empty."""
+    if q.shape[0] == 0:
+        raise ValueError("segment_min_distances needs at least one point")
     out = np.empty(b.shape[0])
-    SEGMENT_MIN(np.asarray(a, dtype=float), b, q, out)
+    segment_min(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float), q, out)
     return out
-
-
-def segment_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Distance from each segment a -> b[i] to each point q[j], (n, m)."""
-    if b.shape[0] == 1:  # one step's check: the same arithmetic on 1-D arrays, faster
-        d0, d1 = (b[0] - a).tolist()
-        rel = q - a
-        rx, ry = rel[:, 0], rel[:, 1]
-        t = (rx * d0 + ry * d1) / max(d0 * d0 + d1 * d1, 1e-12)
-        np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
-        dx = rx - t * d0
-        dy = ry - t * d1
-        return np.sqrt(dx * dx + dy * dy)[None, :]
-    d = b - a
-    d0, d1 = d[:, 0, None], d[:, 1, None]
-    rel = q - a
-    rx, ry = rel[None, :, 0], rel[None, :, 1]
-    t = (rx * d0 + ry * d1) / np.maximum(d0 * d0 + d1 * d1, 1e-12)
-    np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
-    dx = rx - t * d0
-    dy = ry - t * d1
-    return np.sqrt(dx * dx + dy * dy)
 
 
 def length_unit(spec: PlannerSpec) -> float:
