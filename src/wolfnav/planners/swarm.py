@@ -253,7 +253,8 @@ class SwarmPlanner(Planner):
         sensed += (tracked.moving_points, tracked.moving_velocities)
         best = self._best if self._best is not None else _NO_BEST
         plan = _PLANS.get(type(self.optimizer))
-        if plan is not None and type(self.rng) is np.random.Generator:
+        # (A non-finite heading goes to minimize, which says what is wrong.)
+        if plan is not None and type(self.rng) is np.random.Generator and math.isfinite(pose[2]):
             entry, params = plan
             head, per_iter = self.optimizer.draws(self.n_agents, self._d)
             u = self.rng.random(head + per_iter * self.n_iter)
