@@ -26,8 +26,8 @@ with more than ~half a million random numbers draw them in chunks of ``m`` updat
 (``r1`` then ``r2`` per chunk), which bounds memory; ``m`` depends only on ``n``, ``d``
 and ``T``, so results stay reproducible.
 
-One implementation: the update (:func:`gwo_move`) and the leader merge
-(:func:`merge_leaders`) are compiled loops, run by two short drivers: ``GWO._minimize``
+One implementation: the update (:func:`gwo_move`) and the leaders (:func:`first_leaders`,
+:func:`merge_leaders`) are compiled loops, run by two short drivers: ``GWO._minimize``
 calls a user's Python ``f`` between them, the swarm planner's compiled path calculation
 (:func:`wolfnav.planners.swarm_step.plan_gwo`) eq (5). The schedules ``a_t`` and ``w(t)`` are
 computed once per run by :func:`schedule` from eqs (11), (15) and (17)–(22).
@@ -59,6 +59,7 @@ __all__ = [
     "MGWOW",
     "control_parameter_cosine",
     "control_parameter_linear",
+    "first_leaders",
     "gwo_move",
     "leader_weights",
     "merge_leaders",
@@ -160,25 +161,43 @@ def gwo_move(
 
 
 @jit
+def first_leaders(X: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The pack's three best as alpha, beta, delta ``(3, d)`` and their costs (ties: the
+    earlier agent, as a stable sort ranks them; ``c`` without NaN)."""
+    leaders = np.empty((3, X.shape[1]))
+    leader_costs = np.empty(3)
+    taken = np.zeros(X.shape[0], dtype=np.bool_)
+    for k in range(3):
+        b = -1
+        for i in range(X.shape[0]):
+            if not taken[i] and (b < 0 or c[i] < c[b]):
+                b = i
+        taken[b] = True
+        leader_costs[k] = c[b]
+        for j in range(X.shape[1]):
+            leaders[k, j] = X[b, j]
+    return leaders, leader_costs
+
+
+@jit
 def merge_leaders(
-    leaders: np.ndarray, leader_costs: np.ndarray, X: np.ndarray, c: np.ndarray, filled: int
+    leaders: np.ndarray, leader_costs: np.ndarray, X: np.ndarray, c: np.ndarray
 ) -> None:
-    """Elitist leaders: the three best of the current leaders (the first ``filled`` rows)
-    and the pack ``X`` with costs ``c`` (no NaN), ties keeping the older, as a stable sort
-    of leaders then pack ranks them. In place, in ``leaders`` and ``leader_costs``."""
+    """Elitist leaders: the three best of the current leaders and the pack ``X`` with costs
+    ``c`` (no NaN), ties keeping the older, as a stable sort of leaders then pack ranks
+    them. In place, in ``leaders`` and ``leader_costs``."""
     for i in range(X.shape[0]):
-        p = filled
+        p = 3
         while p > 0 and c[i] < leader_costs[p - 1]:
             p -= 1
+        for q in range(2, p, -1):  # the leaders from p on step down a rank
+            leader_costs[q] = leader_costs[q - 1]
+            for j in range(X.shape[1]):
+                leaders[q, j] = leaders[q - 1, j]
         if p < 3:
-            for q in range(min(filled, 2), p, -1):
-                leader_costs[q] = leader_costs[q - 1]
-                for j in range(X.shape[1]):
-                    leaders[q, j] = leaders[q - 1, j]
             leader_costs[p] = c[i]
             for j in range(X.shape[1]):
                 leaders[p, j] = X[i, j]
-            filled = min(filled + 1, 3)
 
 
 class GWO(Optimizer):
@@ -216,15 +235,13 @@ class GWO(Optimizer):
         sched = self.schedule(T)
         u0, blocks = random_blocks(rng, *self.draws(n, d), T)
         X = initial_pack(u0, lo, hi, x0)
-        leaders = np.empty((3, d))
-        leader_costs = np.empty(3)
-        merge_leaders(leaders, leader_costs, X, evaluate(f, X, n), 0)
+        leaders, leader_costs = first_leaders(X, evaluate(f, X, n))
         hist = np.empty(T)
         for t0, m, block in blocks:
             r = block.reshape(2, m, 3, n, d)  # r1 of the chunk's updates, then r2
             for j in range(m):
                 gwo_move(X, leaders, r[0, j], r[1, j], sched[t0 + j], lo, hi)
-                merge_leaders(leaders, leader_costs, X, evaluate(f, X, n), 3)
+                merge_leaders(leaders, leader_costs, X, evaluate(f, X, n))
                 hist[t0 + j] = leader_costs[0]
         return self._result(n, T, leaders[0].copy(), float(leader_costs[0]), hist)
 

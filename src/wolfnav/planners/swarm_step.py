@@ -23,7 +23,7 @@ import numpy as np
 from wolfnav._jit import jit
 from wolfnav.optim.apso import EXPLORATION, apso_update
 from wolfnav.optim.base import initial_pack
-from wolfnav.optim.gwo import gwo_move, merge_leaders
+from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
 from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
 from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
@@ -158,14 +158,12 @@ def plan_gwo(
     T = sched.shape[0]
     c = np.empty(n)
     eq5_costs(X, terms, c)
-    leaders = np.empty((3, d))
-    leader_costs = np.empty(3)
-    merge_leaders(leaders, leader_costs, X, c, 0)
+    leaders, leader_costs = first_leaders(X, c)
     r = u[head:].reshape(2, T, 3, n, d)
     for t in range(T):
         gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
         eq5_costs(X, terms, c)
-        merge_leaders(leaders, leader_costs, X, c, 3)
+        merge_leaders(leaders, leader_costs, X, c)
     return _finish(leaders[0].copy(), leader_costs[0], terms, pose, static_pts, settings)
 
 
