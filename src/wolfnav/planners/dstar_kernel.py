@@ -1,19 +1,15 @@
-"""D* Lite's search as compiled loops over arrays (see :mod:`wolfnav._jit`).
+"""D* Lite's search as compiled loops over arrays (:class:`~wolfnav.planners.dstar_lite.DStarLite`).
 
-:class:`wolfnav.planners.dstar_lite.DStarLite` keeps its state in Python lists, a dict of
-queued keys and a ``heapq`` list. These loops run the same algorithm on arrays: ``g`` and
-``rhs`` per padded cell, the queued key of each cell (``key1``, ``key2``, ``queued``), and a
-binary heap of ``(k1, k2, cell)`` entries with the same lazy deletion (an entry is live
-while the cell is queued with that key). Costs are integers (micro-cells) held in float64,
-exact far beyond any grid here, and the heap pops in the order of the ``(k1, k2, cell)``
-tuples, as ``heapq`` does: any binary heap pops a set of distinct entries in that one
-order, so expansions, ``g``, ``rhs`` and paths are the Python search's, bit for bit.
-:data:`SEARCH`, :data:`UPDATE_CELLS` and :data:`PATH` are them compiled, or ``None``
-without Numba (the Python search is then used).
+The state is ``g`` and ``rhs`` per padded cell, the queued key of each cell (``key1``,
+``key2``, ``queued``), and a binary heap of ``(k1, k2, cell)`` entries with lazy deletion
+(an entry is live while the cell is queued with that key). Costs are integers (micro-cells)
+held in float64, exact far beyond any grid here; the heap pops in the order of the
+``(k1, k2, cell)`` tuples, so ties are broken the same way on every machine.
 
 ``state`` holds ``[heap size, start, goal, expansions, padded width, start row, start
 column, queued cells]``; ``moves`` is ``(8, 3)``: each move's offset and the offsets of the
-two cells beside a diagonal (0 for a straight move); ``costs`` their integer costs.
+two cells beside a diagonal (0 for a straight move); ``costs`` their integer costs (the
+straight ones first, then the diagonals).
 """
 
 from __future__ import annotations
@@ -22,13 +18,14 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import helper, kernel
+from wolfnav._jit import jit
 
 SIZE, START, GOAL, EXPANSIONS, WIDE, START_ROW, START_COL, QUEUED = range(8)
 # The most heap entries one expansion pushes: its eight neighbours and itself.
 PUSHES_PER_EXPANSION = 9
 
 
+@jit
 def _before(a1: float, a2: float, au: int, b1: float, b2: float, bu: int) -> bool:
     """``(a1, a2, au) < (b1, b2, bu)``, as Python compares tuples."""
     if a1 != b1:
@@ -38,9 +35,7 @@ def _before(a1: float, a2: float, au: int, b1: float, b2: float, bu: int) -> boo
     return au < bu
 
 
-_before = helper(_before)
-
-
+@jit
 def _push(
     hk1: np.ndarray,
     hk2: np.ndarray,
@@ -63,9 +58,7 @@ def _push(
     hk1[i], hk2[i], hu[i] = k1, k2, u
 
 
-_push = helper(_push)
-
-
+@jit
 def _pop(hk1: np.ndarray, hk2: np.ndarray, hu: np.ndarray, state: np.ndarray) -> None:
     """Drop the top entry."""
     size = state[SIZE] - 1
@@ -88,10 +81,8 @@ def _pop(hk1: np.ndarray, hk2: np.ndarray, hu: np.ndarray, state: np.ndarray) ->
     hk1[i], hk2[i], hu[i] = k1, k2, u
 
 
-_pop = helper(_pop)
-
-
-def _h(state: np.ndarray, s: int, diagonal: float, unit: float) -> float:
+@jit
+def _h(state: np.ndarray, s: int, costs: np.ndarray) -> float:
     """Octile distance in micro-cells from the start to padded cell ``s``."""
     wide = state[WIDE]
     r = s // wide
@@ -99,12 +90,10 @@ def _h(state: np.ndarray, s: int, diagonal: float, unit: float) -> float:
     dc = abs(s - r * wide - state[START_COL])
     if dr < dc:
         dr, dc = dc, dr
-    return (diagonal - unit) * dc + unit * dr
+    return (costs[4] - costs[0]) * dc + costs[0] * dr
 
 
-_h = helper(_h)
-
-
+@jit
 def _cost(blocked: np.ndarray, moves: np.ndarray, costs: np.ndarray, u: int, k: int) -> float:
     """The cost of move ``k`` from ``u`` (``inf`` when an end or a cell beside it is blocked)."""
     if (
@@ -117,9 +106,7 @@ def _cost(blocked: np.ndarray, moves: np.ndarray, costs: np.ndarray, u: int, k: 
     return costs[k]
 
 
-_cost = helper(_cost)
-
-
+@jit
 def _best_rhs(
     blocked: np.ndarray, moves: np.ndarray, costs: np.ndarray, g: np.ndarray, u: int
 ) -> float:
@@ -131,9 +118,7 @@ def _best_rhs(
     return best
 
 
-_best_rhs = helper(_best_rhs)
-
-
+@jit
 def _update_vertex(
     g: np.ndarray,
     rhs: np.ndarray,
@@ -145,14 +130,13 @@ def _update_vertex(
     hu: np.ndarray,
     state: np.ndarray,
     km: float,
-    diagonal: float,
-    unit: float,
+    costs: np.ndarray,
     u: int,
 ) -> None:
     """Fig. 4's UpdateVertex with a lazily deleted queue."""
     if g[u] != rhs[u]:
         m = g[u] if g[u] < rhs[u] else rhs[u]
-        k1 = m + _h(state, u, diagonal, unit) + km
+        k1 = m + _h(state, u, costs) + km
         if not (queued[u] and key1[u] == k1 and key2[u] == m):
             if not queued[u]:
                 queued[u] = 1
@@ -164,10 +148,8 @@ def _update_vertex(
         state[QUEUED] -= 1
 
 
-_update_vertex = helper(_update_vertex)
-
-
-def search_loops(
+@jit
+def search(
     blocked: np.ndarray,
     moves: np.ndarray,
     costs: np.ndarray,
@@ -181,8 +163,6 @@ def search_loops(
     hu: np.ndarray,
     state: np.ndarray,
     km: float,
-    diagonal: float,
-    unit: float,
 ) -> bool:
     """Fig. 4's ComputeShortestPath, as :meth:`DStarLite.compute_shortest_path` runs it.
 
@@ -202,11 +182,11 @@ def search_loops(
             return True
         k1, k2, u = hk1[0], hk2[0], hu[0]
         ms = g[s] if g[s] < rhs[s] else rhs[s]
-        s1 = ms + _h(state, s, diagonal, unit) + km
+        s1 = ms + _h(state, s, costs) + km
         if not ((k1 < s1 or (k1 == s1 and k2 < ms)) or rhs[s] > g[s]):
             return False
         mu = g[u] if g[u] < rhs[u] else rhs[u]
-        n1 = mu + _h(state, u, diagonal, unit) + km
+        n1 = mu + _h(state, u, costs) + km
         if k1 < n1 or (k1 == n1 and k2 < mu):
             key1[u], key2[u] = n1, mu
             _push(hk1, hk2, hu, state, n1, mu, u)
@@ -223,9 +203,7 @@ def search_loops(
                 cost = _cost(blocked, moves, costs, u, k)
                 if cost + gu < rhs[v] and v != goal:
                     rhs[v] = cost + gu
-                _update_vertex(
-                    g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, v
-                )
+                _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, v)
         else:
             g_old = g[u]
             g[u] = math.inf
@@ -234,16 +212,12 @@ def search_loops(
                 cost = _cost(blocked, moves, costs, u, k)
                 if cost < math.inf and v != goal and rhs[v] == cost + g_old:
                     rhs[v] = _best_rhs(blocked, moves, costs, g, v)
-                _update_vertex(
-                    g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, v
-                )
-            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, u)
+                _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, v)
+            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, u)
 
 
-SEARCH = kernel(search_loops)
-
-
-def update_cells_loops(
+@jit
+def update_cells(
     blocked: np.ndarray,
     cells: np.ndarray,
     values: np.ndarray,
@@ -261,8 +235,6 @@ def update_cells_loops(
     hu: np.ndarray,
     state: np.ndarray,
     km: float,
-    diagonal: float,
-    unit: float,
 ) -> int:
     """:meth:`DStarLite.update_cells` on padded ``cells`` (the heap has room for 72 pushes
     per cell): set their blocked status, handle every directed edge whose cost changed from
@@ -303,14 +275,12 @@ def update_cells_loops(
                     rhs[u] = c_new + gv
             elif u != goal and rhs[u] == c_old + gv:
                 rhs[u] = _best_rhs(blocked, moves, costs, g, u)
-            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, u)
+            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, u)
     return changed
 
 
-UPDATE_CELLS = kernel(update_cells_loops)
-
-
-def path_loops(
+@jit
+def path(
     blocked: np.ndarray,
     moves: np.ndarray,
     costs: np.ndarray,
@@ -346,6 +316,3 @@ def path_loops(
         n += 1
         node = best
     return out[:n]
-
-
-PATH = kernel(path_loops)

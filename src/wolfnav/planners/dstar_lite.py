@@ -15,9 +15,9 @@ from the goal towards the robot with the octile heuristic and the key modifier `
   ``km += h(s_last, s_start)``; then ``ComputeShortestPath`` repairs only what changed.
   Nothing is ever replanned from scratch while the goal stays in its cell.
 
-The priority queue is ``heapq`` with lazy deletion (an entry is live while it matches the
-vertex's current key). With Numba, :class:`CompiledDStarLite` runs the same search over
-arrays (:mod:`wolfnav.planners.dstar_kernel`), step for step. The search is restarted only
+The priority queue is a binary heap with lazy deletion (an entry is live while it matches
+the vertex's current key); the search runs as compiled loops over arrays
+(:mod:`wolfnav.planners.dstar_kernel`). The search is restarted only
 when the goal moves to another cell (D* Lite assumes a fixed goal) and is not run at all
 while the goal is in plain sight.
 
@@ -32,7 +32,6 @@ from the nearest unblocked cell.
 
 from __future__ import annotations
 
-import heapq
 import math
 
 import numpy as np
@@ -68,7 +67,9 @@ class DStarLite:
     ``blocked`` is a (height, width) boolean grid; ``start`` and ``goal`` are row-major
     cell indices. The goal cell is never treated as blocked. Costs are reported in cells;
     inside they are integers (``UNIT`` per cell). The grid gets a one-cell blocked
-    border, so neighbours need no bounds test.
+    border, so neighbours need no bounds test. The state lives in arrays (``g``, ``rhs``,
+    each cell's queued key, a binary heap of ``(k1, k2, cell)`` entries with lazy deletion)
+    and the loops are compiled (:mod:`wolfnav.planners.dstar_kernel`).
     """
 
     def __init__(self, blocked: np.ndarray, start: int, goal: int) -> None:
@@ -78,30 +79,41 @@ class DStarLite:
         self._goal = self._pad(int(goal))
         self._start = self._pad(int(start))
         self._last = self._start
-        self._start_rc = divmod(self._start, wide)
         self.km = 0
-        # (offset, cost, side a, side b): a move is allowed when both ends and, for a
-        # diagonal, both cells beside it are free.
-        self._moves = tuple(
-            (dr * wide + dc, cost, dc if dr and dc else 0, dr * wide if dr and dc else 0)
-            for dr, dc, cost in _OFFSETS
+        # (offset, side a, side b): a move is allowed when both ends and, for a diagonal,
+        # both cells beside it are free.
+        self._moves = np.array(
+            [
+                (dr * wide + dc, dc if dr and dc else 0, dr * wide if dr and dc else 0)
+                for dr, dc, _ in _OFFSETS
+            ],
+            dtype=np.int64,
         )
+        self._costs = np.array([cost for _, _, cost in _OFFSETS], dtype=float)
         self.expansions = 0
         padded = np.ones((self.height + 2, wide), dtype=np.uint8)
         padded[1:-1, 1:-1] = np.asarray(blocked, dtype=bool)
         padded.ravel()[self._goal] = 0
-        self._init_state(padded.ravel())
-
-    def _init_state(self, padded: np.ndarray) -> None:
-        """The search's state over the padded grid: lists, a dict of queued keys, a heap."""
-        self._blocked = bytearray(padded.tobytes())
-        n = len(self._blocked)
-        self._g = [INF] * n
-        self._rhs = [INF] * n
-        self._rhs[self._goal] = 0
-        self._heap: list[tuple[float, float, int]] = []
-        self._keys: dict[int, tuple[float, float]] = {}
-        self._insert(self._goal, (self._h(self._goal), 0))
+        self._blocked = padded.ravel()
+        n = self._blocked.shape[0]
+        self._g = np.full(n, INF)
+        self._rhs = np.full(n, INF)
+        self._rhs[self._goal] = 0.0
+        self._key1 = np.zeros(n)
+        self._key2 = np.zeros(n)
+        self._queued = np.zeros(n, dtype=np.uint8)
+        self._hk1, self._hk2 = np.empty(1024), np.empty(1024)
+        self._hu = np.empty(1024, dtype=np.int64)
+        self._state = np.zeros(8, dtype=np.int64)
+        self._state[dk.GOAL] = self._goal
+        self._state[dk.WIDE] = wide
+        self._sync_start()
+        h = self._h(self._goal)
+        self._key1[self._goal] = h
+        self._queued[self._goal] = 1
+        self._state[dk.QUEUED] = 1
+        self._hk1[0], self._hk2[0], self._hu[0] = h, 0.0, self._goal
+        self._state[dk.SIZE] = 1
 
     def _pad(self, cell: int) -> int:
         r, c = divmod(cell, self.width)
@@ -122,208 +134,17 @@ class DStarLite:
         return self._unpad(self._goal)
 
     def _h(self, s: int) -> float:
-        """Octile distance from the start to ``s`` (consistent for these costs)."""
+        """Octile distance from the start to padded cell ``s`` (consistent for these costs)."""
         r, c = divmod(s, self._wide)
-        dr, dc = abs(r - self._start_rc[0]), abs(c - self._start_rc[1])
+        sr, sc = divmod(self._start, self._wide)
+        dr, dc = abs(r - sr), abs(c - sc)
         if dr < dc:
             dr, dc = dc, dr
-        return (DIAGONAL - UNIT) * dc + UNIT * dr
-
-    def _key(self, s: int) -> tuple[float, float]:
-        g, rhs = self._g[s], self._rhs[s]
-        m = g if g < rhs else rhs
-        return (m + self._h(s) + self.km, m)
-
-    def _insert(self, u: int, key: tuple[float, float]) -> None:
-        self._keys[u] = key
-        heapq.heappush(self._heap, (key[0], key[1], u))
-
-    def _top(self) -> tuple[float, float, int] | None:
-        heap, keys = self._heap, self._keys
-        while heap:
-            k1, k2, u = heap[0]
-            if keys.get(u) == (k1, k2):
-                return k1, k2, u
-            heapq.heappop(heap)
-        return None
-
-    def _edges(self, u: int, blocked: bytearray | None = None) -> list[tuple[int, float]]:
-        """Neighbours of padded cell ``u`` with edge costs (the graph is symmetric)."""
-        b = self._blocked if blocked is None else blocked
-        if b[u]:
-            return [(u + off, INF) for off, _, _, _ in self._moves]
-        return [
-            (u + off, INF if b[u + off] or b[u + sa] or b[u + sb] else cost)
-            for off, cost, sa, sb in self._moves
-        ]
-
-    def neighbours(self, u: int) -> list[tuple[int, float]]:
-        """Neighbours of cell ``u`` inside the grid with edge costs (row-major indices)."""
-        out = []
-        for v, cost in self._edges(self._pad(int(u))):
-            r, c = divmod(v, self._wide)
-            if 0 < r <= self.height and 0 < c <= self.width:
-                out.append((self._unpad(v), cost / UNIT))
-        return out
-
-    def _best_rhs(self, u: int) -> float:
-        g = self._g
-        best = INF
-        for v, cost in self._edges(u):
-            t = cost + g[v]
-            if t < best:
-                best = t
-        return best
-
-    def _update_vertex(self, u: int) -> None:
-        if self._g[u] != self._rhs[u]:
-            key = self._key(u)
-            if self._keys.get(u) != key:
-                self._insert(u, key)
-        elif u in self._keys:
-            del self._keys[u]
-
-    def compute_shortest_path(self) -> None:
-        """Fig. 4's ComputeShortestPath: expand until the start is locally consistent."""
-        g, rhs, goal, keys = self._g, self._rhs, self._goal, self._keys
-        s = self._start
-        update = self._update_vertex
-        while True:
-            top = self._top()
-            if top is None:
-                break
-            k_old = (top[0], top[1])
-            if not (k_old < self._key(s) or rhs[s] > g[s]):
-                break
-            u = top[2]
-            k_new = self._key(u)
-            if k_old < k_new:
-                self._insert(u, k_new)
-                continue
-            heapq.heappop(self._heap)
-            del keys[u]
-            self.expansions += 1
-            if g[u] > rhs[u]:
-                g[u] = gu = rhs[u]
-                for v, cost in self._edges(u):
-                    if cost + gu < rhs[v] and v != goal:
-                        rhs[v] = cost + gu
-                    update(v)
-            else:
-                g_old = g[u]
-                g[u] = INF
-                for v, cost in self._edges(u):
-                    if cost < INF and v != goal and rhs[v] == cost + g_old:
-                        rhs[v] = self._best_rhs(v)
-                    update(v)
-                update(u)
-        if len(self._heap) > 4 * len(keys) + 1024:
-            self._heap = [(k[0], k[1], u) for u, k in keys.items()]
-            heapq.heapify(self._heap)
-
-    def move_start(self, start: int) -> None:
-        """The robot is now at ``start``: ``km += h(s_last, s_start)`` (Fig. 4)."""
-        start = self._pad(int(start))
-        if start != self._start:
-            self._start = start
-            self._start_rc = divmod(start, self._wide)
-            self.km += self._h(self._last)
-            self._last = start
-
-    def update_cells(self, cells: np.ndarray, blocked: np.ndarray) -> int:
-        """Set the blocked status of ``cells`` (flat indices) to ``blocked`` (bools).
-
-        Every directed edge whose cost changes is handled as in Fig. 4 (the optimised
-        version); returns how many edges changed. Call :meth:`move_start` first.
-        """
-        old_blocked = bytearray(self._blocked)
-        touched: set[int] = set()
-        wide = self._wide
-        around = (-wide - 1, -wide, -wide + 1, -1, 0, 1, wide - 1, wide, wide + 1)
-        for cell, value in zip(cells.tolist(), blocked.tolist(), strict=True):
-            p = self._pad(cell)
-            if p == self._goal or self._blocked[p] == value:
-                continue
-            self._blocked[p] = 1 if value else 0
-            touched.update(p + d for d in around)
-        h, w = self.height, self.width
-        touched = {u for u in touched if 0 < u // wide <= h and 0 < u % wide <= w}
-        g, rhs, goal = self._g, self._rhs, self._goal
-        changed = 0
-        for u in sorted(touched):
-            for (v, c_old), (_, c_new) in zip(
-                self._edges(u, old_blocked), self._edges(u), strict=True
-            ):
-                if c_old == c_new:
-                    continue
-                changed += 1
-                if c_old > c_new:
-                    if u != goal and c_new + g[v] < rhs[u]:
-                        rhs[u] = c_new + g[v]
-                elif u != goal and rhs[u] == c_old + g[v]:
-                    rhs[u] = self._best_rhs(u)
-                self._update_vertex(u)
-        return changed
-
-    def path(self, limit: int) -> list[int]:
-        """Up to ``limit`` cells from the start, each the successor minimising ``c + g``."""
-        g = self._g
-        node = self._start
-        out = [node]
-        seen = {node}
-        for _ in range(limit):
-            if node == self._goal:
-                break
-            best, best_cost = -1, INF
-            for v, cost in self._edges(node):
-                t = cost + g[v]
-                if t < best_cost:
-                    best, best_cost = v, t
-            if best < 0 or best in seen:
-                break
-            out.append(best)
-            seen.add(best)
-            node = best
-        return [self._unpad(c) for c in out]
-
-    def cost_to_goal(self) -> float:
-        """``rhs(s_start)`` in cells; ``inf`` means no known path (Fig. 4's Main)."""
-        return self._rhs[self._start] / UNIT
-
-
-class CompiledDStarLite(DStarLite):
-    """:class:`DStarLite` with its state in arrays and its loops compiled
-    (:mod:`wolfnav.planners.dstar_kernel`): the same expansions, costs and paths, bit for
-    bit. Made by :func:`dstar_search` when Numba is installed."""
-
-    def _init_state(self, padded: np.ndarray) -> None:
-        n = padded.shape[0]
-        self._blocked = padded
-        self._g = np.full(n, INF)
-        self._rhs = np.full(n, INF)
-        self._rhs[self._goal] = 0.0
-        self._key1 = np.zeros(n)
-        self._key2 = np.zeros(n)
-        self._queued = np.zeros(n, dtype=np.uint8)
-        self._hk1, self._hk2 = np.empty(1024), np.empty(1024)
-        self._hu = np.empty(1024, dtype=np.int64)
-        self._state = np.zeros(8, dtype=np.int64)
-        self._state[dk.GOAL] = self._goal
-        self._state[dk.WIDE] = self._wide
-        self._sync_start()
-        self._move_table = np.array([(off, sa, sb) for off, _, sa, sb in self._moves], np.int64)
-        self._costs = np.array([cost for _, cost, _, _ in self._moves], dtype=float)
-        self._room(1)
-        h = float(self._h(self._goal))
-        self._key1[self._goal] = h
-        self._queued[self._goal] = 1
-        self._state[dk.QUEUED] = 1
-        self._hk1[0], self._hk2[0], self._hu[0] = h, 0.0, self._goal
-        self._state[dk.SIZE] = 1
+        return float((DIAGONAL - UNIT) * dc + UNIT * dr)
 
     def _sync_start(self) -> None:
         self._state[dk.START] = self._start
-        self._state[dk.START_ROW], self._state[dk.START_COL] = self._start_rc
+        self._state[dk.START_ROW], self._state[dk.START_COL] = divmod(self._start, self._wide)
 
     def _room(self, pushes: int) -> None:
         """Heap arrays with room for ``pushes`` more entries."""
@@ -337,7 +158,8 @@ class CompiledDStarLite(DStarLite):
             new[:size] = old[:size]
             setattr(self, name, new)
 
-    def _args(self) -> tuple:
+    def _queue(self) -> tuple:
+        """The search's state as the compiled loops take it (after the grid and the moves)."""
         return (
             self._g,
             self._rhs,
@@ -349,16 +171,24 @@ class CompiledDStarLite(DStarLite):
             self._hu,
             self._state,
             float(self.km),
-            float(DIAGONAL),
-            float(UNIT),
         )
 
-    def move_start(self, start: int) -> None:
-        super().move_start(start)
-        self._sync_start()
+    def neighbours(self, u: int) -> list[tuple[int, float]]:
+        """Neighbours of cell ``u`` inside the grid with edge costs in cells (row-major)."""
+        p = self._pad(int(u))
+        b = self._blocked
+        out = []
+        for (off, sa, sb), cost in zip(self._moves.tolist(), self._costs.tolist(), strict=True):
+            v = p + off
+            r, c = divmod(v, self._wide)
+            if 0 < r <= self.height and 0 < c <= self.width:
+                closed = b[p] or b[v] or b[p + sa] or b[p + sb]
+                out.append((self._unpad(v), INF if closed else cost / UNIT))
+        return out
 
     def compute_shortest_path(self) -> None:
-        while dk.SEARCH(self._blocked, self._move_table, self._costs, *self._args()):
+        """Fig. 4's ComputeShortestPath: expand until the start is locally consistent."""
+        while dk.search(self._blocked, self._moves, self._costs, *self._queue()):
             self._room(dk.PUSHES_PER_EXPANSION)
         self.expansions = int(self._state[dk.EXPANSIONS])
         queued = int(self._state[dk.QUEUED])
@@ -370,37 +200,37 @@ class CompiledDStarLite(DStarLite):
             self._hu[:queued] = cells[order]
             self._state[dk.SIZE] = queued
 
+    def move_start(self, start: int) -> None:
+        """The robot is now at ``start``: ``km += h(s_last, s_start)`` (Fig. 4)."""
+        start = self._pad(int(start))
+        if start != self._start:
+            self._start = start
+            self.km += self._h(self._last)
+            self._last = start
+            self._sync_start()
+
     def update_cells(self, cells: np.ndarray, blocked: np.ndarray) -> int:
+        """Set the blocked status of ``cells`` (flat indices) to ``blocked`` (bools).
+
+        Every directed edge whose cost changes is handled as in Fig. 4 (the optimised
+        version); returns how many edges changed. Call :meth:`move_start` first.
+        """
         rows, cols = np.divmod(np.asarray(cells, dtype=np.int64), self.width)
         padded = (rows + 1) * self._wide + cols + 1
         self._room(72 * padded.shape[0])
-        return int(
-            dk.UPDATE_CELLS(
-                self._blocked,
-                padded,
-                np.asarray(blocked, dtype=bool),
-                self.height,
-                self.width,
-                self._move_table,
-                self._costs,
-                *self._args(),
-            )
-        )
+        values = np.asarray(blocked, dtype=bool)
+        grid = (self._blocked, padded, values, self.height, self.width, self._moves, self._costs)
+        return int(dk.update_cells(*grid, *self._queue()))
 
     def path(self, limit: int) -> list[int]:
-        chain = dk.PATH(self._blocked, self._move_table, self._costs, self._g, self._state, limit)
+        """Up to ``limit`` cells from the start, each the successor minimising ``c + g``."""
+        chain = dk.path(self._blocked, self._moves, self._costs, self._g, self._state, limit)
         rows, cols = np.divmod(chain, self._wide)
         return ((rows - 1) * self.width + cols - 1).tolist()
 
     def cost_to_goal(self) -> float:
+        """``rhs(s_start)`` in cells; ``inf`` means no known path (Fig. 4's Main)."""
         return float(self._rhs[self._start]) / UNIT
-
-
-def dstar_search(blocked: np.ndarray, start: int, goal: int) -> DStarLite:
-    """A D* Lite search: compiled when Numba is installed, else the Python one."""
-    if dk.SEARCH is None:
-        return DStarLite(blocked, start, goal)
-    return CompiledDStarLite(blocked, start, goal)
 
 
 class DStarLitePlanner(Planner):
@@ -484,7 +314,7 @@ class DStarLitePlanner(Planner):
         search = self.search
         if search is None or search.goal != goal_cell:
             blocked = mem.blocked
-            search = dstar_search(blocked, start, goal_cell)
+            search = DStarLite(blocked, start, goal_cell)
             self.search = search
             self.searches += 1
             self._known = blocked.ravel()
