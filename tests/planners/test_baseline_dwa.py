@@ -114,3 +114,50 @@ def test_same_seed_same_trajectory():
     a = simulate("paper-dynamic-obstacles", "dwa", seed=2, max_steps=250)
     b = simulate("paper-dynamic-obstacles", "dwa", seed=2, max_steps=250)
     assert np.array_equal(a.trajectory, b.trajectory)
+
+
+def sampled_arc(pose, v, w, dt, steps, samples=4001):
+    """Brute force: ``samples`` positions along the rollout of one (v, w) (the circle through
+    the stepped positions, or the line), and the distance travelled to each."""
+    t = np.linspace(0.0, 1.0, samples)
+    travelled = t * steps * abs(v) * dt
+    delta = w * dt
+    if delta == 0.0:
+        heading = pose[2]
+        xy = pose[:2] + (t * steps * v * dt)[:, None] * [math.cos(heading), math.sin(heading)]
+        return xy, travelled
+    rho = v * dt / (2.0 * math.sin(0.5 * delta))
+    b0 = pose[2] + 0.5 * delta - 0.5 * math.pi
+    centre = pose[:2] - rho * np.array([math.cos(b0), math.sin(b0)])
+    b = b0 + t * steps * delta
+    return centre + rho * np.stack((np.cos(b), np.sin(b)), axis=1), travelled
+
+
+def test_arc_clearance_against_sampled_arcs():
+    rng = np.random.default_rng(11)
+    contacts = 0
+    for trial in range(40):
+        pose = np.array([*rng.uniform(-5, 5, 2), rng.uniform(-np.pi, np.pi)])
+        v, w = np.meshgrid(np.linspace(-0.5, 1.0, 4), np.linspace(-2.0, 2.0, 5))
+        v, w = v.ravel(), w.ravel()
+        w[::4] = 0.0
+        points = pose[:2] + rng.normal(
+            0.0, 1.5 if trial % 2 else 0.4, (int(rng.integers(1, 40)), 2)
+        )
+        need = float(rng.uniform(0.05, 0.6))
+        steps = int(rng.integers(1, 40))
+        min_dist, entry = arc_clearance(pose, v, w, 0.1, steps, points, need)
+        for i in range(v.size):
+            xy, travelled = sampled_arc(pose, v[i], w[i], 0.1, steps)
+            gap = np.linalg.norm(xy[:, None] - points[None], axis=2).min(axis=1)
+            spacing = travelled[1] * 1.01 + 1e-12
+            assert min_dist[i] == pytest.approx(gap.min(), abs=spacing)
+            if v[i] == 0.0:
+                continue  # standing still: nothing is travelled, whatever the entry says
+            inside = np.flatnonzero(gap < need)
+            if inside.size and gap[inside].min() < need - spacing:
+                assert entry[i] == pytest.approx(travelled[inside[0]], abs=2 * spacing)
+                contacts += 1
+            elif not inside.size and gap.min() > need + spacing:
+                assert math.isinf(entry[i])
+    assert contacts > 50  # first contacts were checked, not only misses

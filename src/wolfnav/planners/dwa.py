@@ -10,8 +10,8 @@ Fox, Burgard & Thrun, "The dynamic window approach to collision avoidance" (IEEE
 2. **Samples and rollouts.** A ``v_samples x w_samples`` grid over the window; each pair
    is held for the prediction ``horizon`` under the simulator's kinematics (heading first,
    then position). Those positions lie on a circle (a line for ``w = 0``), so distances
-   and first contacts are computed in closed form (:func:`arc_clearance`) for all pairs
-   and sensed points in one NumPy computation.
+   and first contacts are computed in closed form (:func:`arc_clearance`, compiled loops
+   over the pairs and the sensed points).
 3. **Admissible velocities** (§4.1, ``V_a``): with ``dist(v, w)`` the distance travelled on
    the rollout before the disc comes within ``radius + margin`` of a sensed point, a pair
    is kept only if ``|v| <= sqrt(2 dist v_acc)`` and ``|w| <= sqrt(2 dist w_acc)`` (the
@@ -42,8 +42,8 @@ import math
 
 import numpy as np
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
-from wolfnav.planners.arc_kernel import ARC_CANDIDATES, ARC_ENTRY, ARC_NEAR, WINDOW
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import (
     non_negative,
@@ -56,6 +56,9 @@ from wolfnav.planners.sensed import SensedObstacles, default_margin
 __all__ = ["DWAPlanner", "arc_clearance", "arc_end"]
 
 _STRAIGHT = 1e-9
+_TWO_PI = 2.0 * math.pi
+# Relative rounding slack of the bound that skips far points (several units in the last place).
+_SLACK = 64 * 2.0**-52
 
 
 def _count(name: str, value: object, minimum: int) -> int:
@@ -86,6 +89,7 @@ def arc_end(
     return out, heading
 
 
+@jit
 def arc_clearance(
     pose: np.ndarray,
     v: np.ndarray,
@@ -103,133 +107,70 @@ def arc_clearance(
     of a constant (v, w) lie on a circle, ``P_j = C + rho (cos b_j, sin b_j)`` with
     ``rho = v dt / (2 sin(w dt / 2))`` and ``b_j = theta + (j + 1/2) w dt - pi/2``, and on a
     straight line when ``w = 0``; the distances are measured to that arc (a chord of
-    ``v dt`` lies within ``(v dt)^2 / (8 |rho|)`` of it). The work is (n, k), not
-    (n, steps, k).
+    ``v dt`` lies within ``(v dt)^2 / (8 |rho|)`` of it). On an arc, a point is looked at
+    closely (its angle along the arc) only when it comes within ``need`` of the circle or
+    may be the closest: when ``(|q| - r)^2``, a lower bound of its squared distance, is at
+    most the smallest squared distance to an end of the arc (up to rounding).
     """
-    n = v.shape[0]
+    n, k = v.shape[0], points.shape[0]
     min_dist = np.empty(n)
     entry = np.full(n, np.inf)
-    x0, y0, th0 = float(pose[0]), float(pose[1]), float(pose[2])
-    delta = w * dt
+    x0, y0, th0 = pose[0], pose[1], pose[2]
     need2 = need * need
-    straight = np.abs(delta) < _STRAIGHT
-    if straight.any():
-        vs = v[straight]
-        th1 = th0 + delta[straight]
-        ux, uy = np.cos(th1)[:, None], np.sin(th1)[:, None]
-        rx, ry = points[:, 0] - x0, points[:, 1] - y0
-        r2 = rx * rx + ry * ry
-        proj = rx * ux + ry * uy
-        length = (vs * dt * steps)[:, None]
-        s = np.clip(proj, np.minimum(0.0, length), np.maximum(0.0, length))
-        min_dist[straight] = np.sqrt(np.maximum((r2 - 2.0 * s * proj + s * s).min(axis=1), 0.0))
-        ahead = proj * np.sign(vs)[:, None]
-        perp2 = np.maximum(r2 - proj * proj, 0.0)
-        enter = ahead - np.sqrt(np.maximum(need2 - perp2, 0.0))
-        hit = (perp2 < need2) & (enter <= np.abs(length)) & (ahead >= -np.sqrt(need2))
-        entry[straight] = np.where(hit, np.maximum(enter, 0.0), np.inf).min(axis=1)
-    curved = ~straight
-    if curved.any():
-        vc, d = v[curved], delta[curved]
-        rho = vc * dt / (2.0 * np.sin(0.5 * d))
-        b0 = th0 + 0.5 * d - 0.5 * math.pi
-        cx, cy = x0 - rho * np.cos(b0), y0 - rho * np.sin(b0)
-        b0 = b0 + np.where(rho < 0, math.pi, 0.0)
-        arcs = _arcs_numpy if ARC_NEAR is None or not points.shape[0] else _arcs_compiled
-        min_dist[curved], entry[curved] = arcs(
-            points, cx, cy, np.abs(rho), b0, np.sign(d), np.abs(d) * steps, vc, d, dt, need
-        )
-    return min_dist, entry
-
-
-def _arcs_numpy(
-    points: np.ndarray,
-    cx: np.ndarray,
-    cy: np.ndarray,
-    r: np.ndarray,
-    b0: np.ndarray,
-    sign: np.ndarray,
-    sweep: np.ndarray,
-    v: np.ndarray,
-    d: np.ndarray,
-    dt: float,
-    need: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Closest approach and first contact of the curved pairs (:func:`arc_clearance`): the
-    points (k, 2), each arc's centre ``cx``, ``cy``, its radius ``r``, start angle ``b0``,
-    turning ``sign`` and swept angle ``sweep``, each (n,)."""
-    qx, qy = points[:, 0] - cx[:, None], points[:, 1] - cy[:, None]
-    r, b0, sign, sweep = r[:, None], b0[:, None], sign[:, None], sweep[:, None]
-    dist = np.hypot(qx, qy)
-    gamma = np.remainder(sign * (np.arctan2(qy, qx) - b0), 2 * math.pi)
-    b_end = b0 + sign * sweep
-    ends = np.maximum(qx * np.cos(b0) + qy * np.sin(b0), qx * np.cos(b_end) + qy * np.sin(b_end))
-    closest = np.where(gamma <= sweep, dist, ends)
-    d2 = r * r + dist * dist - 2.0 * r * closest
-    min_dist = np.sqrt(np.maximum(d2.min(axis=1), 0.0))
-    reach = np.abs(dist - r) < need
-    row, col = np.nonzero(reach)
-    hits = np.full(dist.shape, np.inf)
-    if row.size:
-        need2 = need * need
-        rr, dd = r[row, 0], dist[row, col]
-        kappa = (rr * rr + dd * dd - need2) / np.maximum(2.0 * rr * dd, 1e-300)
-        alpha = np.arccos(np.clip(kappa, -1.0, 1.0))
-        g = gamma[row, col]
-        start = np.where(g + alpha >= 2 * math.pi, 0.0, np.maximum(g - alpha, 0.0))
-        ok = start <= sweep[row, 0]
-        rate = np.abs(v)[row] / np.abs(d)[row] * dt
-        hits[row[ok], col[ok]] = (rate * start)[ok]
-    return min_dist, hits.min(axis=1)
-
-
-def _arcs_compiled(
-    points: np.ndarray,
-    cx: np.ndarray,
-    cy: np.ndarray,
-    r: np.ndarray,
-    b0: np.ndarray,
-    sign: np.ndarray,
-    sweep: np.ndarray,
-    v: np.ndarray,
-    d: np.ndarray,
-    dt: float,
-    need: float,
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_arcs_numpy` with its per-(pair, point) loops compiled
-    (:mod:`wolfnav.planners.arc_kernel`), over the entries that can matter; the same values
-    bit for bit."""
-    ends = np.concatenate((b0, b0 + sign * sweep))
-    cos_ends, sin_ends = np.cos(ends), np.sin(ends)
-    n, size = v.shape[0], v.shape[0] * points.shape[0]
-    pairs = np.empty(size, dtype=np.int64)
-    qx, qy = np.empty(size), np.empty(size)
-    k = ARC_CANDIDATES(points, cx, cy, r, cos_ends, sin_ends, need, pairs, qx, qy)
-    pairs, qx, qy = pairs[:k], qx[:k], qy[:k]
-    min_dist = np.empty(n)
-    rows, kappa, gamma = np.empty(k, dtype=np.int64), np.empty(k), np.empty(k)
-    angle = np.arctan2(qy, qx)
-    m = ARC_NEAR(
-        pairs,
-        qx,
-        qy,
-        angle,
-        r,
-        b0,
-        sign,
-        sweep,
-        cos_ends,
-        sin_ends,
-        need,
-        min_dist,
-        rows,
-        kappa,
-        gamma,
-    )
-    entry = np.full(n, np.inf)
-    if m:
-        rate = np.abs(v) / np.abs(d) * dt
-        ARC_ENTRY(rows[:m], np.arccos(kappa[:m]), gamma[:m], sweep, rate, entry)
+    for i in range(n):
+        delta = w[i] * dt
+        best = np.inf
+        if abs(delta) < _STRAIGHT:
+            ux, uy = math.cos(th0 + delta), math.sin(th0 + delta)
+            length = v[i] * dt * steps
+            lo, hi = min(0.0, length), max(0.0, length)
+            ahead_sign = 1.0 if v[i] > 0 else (-1.0 if v[i] < 0 else 0.0)
+            for j in range(k):
+                rx, ry = points[j, 0] - x0, points[j, 1] - y0
+                r2 = rx * rx + ry * ry
+                proj = rx * ux + ry * uy
+                s = min(max(proj, lo), hi)
+                best = min(best, r2 - 2.0 * s * proj + s * s)
+                ahead = proj * ahead_sign
+                perp2 = max(r2 - proj * proj, 0.0)
+                half = math.sqrt(max(need2 - perp2, 0.0))  # half the chord inside the disc
+                enter = ahead - half
+                if perp2 < need2 and enter <= abs(length) and ahead + half >= 0.0:
+                    entry[i] = min(entry[i], max(enter, 0.0))
+            min_dist[i] = math.sqrt(max(best, 0.0))
+            continue
+        rho = v[i] * dt / (2.0 * math.sin(0.5 * delta))
+        b0 = th0 + 0.5 * delta - 0.5 * math.pi
+        cx, cy = x0 - rho * math.cos(b0), y0 - rho * math.sin(b0)
+        if rho < 0:
+            b0 += math.pi
+        r = abs(rho)
+        sign = 1.0 if delta > 0 else -1.0
+        sweep = abs(delta) * steps
+        c0, s0 = math.cos(b0), math.sin(b0)
+        c1, s1 = math.cos(b0 + sign * sweep), math.sin(b0 + sign * sweep)
+        rate = abs(v[i]) / abs(delta) * dt
+        bound = np.inf
+        for j in range(k):
+            x, y = points[j, 0] - cx, points[j, 1] - cy
+            end = max(x * c0 + y * s0, x * c1 + y * s1)
+            bound = min(bound, r * r + x * x + y * y - 2.0 * r * end)
+        for j in range(k):
+            x, y = points[j, 0] - cx, points[j, 1] - cy
+            dist = math.sqrt(x * x + y * y)
+            near = abs(dist - r) < need
+            if not near and (dist - r) ** 2 - _SLACK * (r * r + dist * dist) > bound:
+                continue
+            gamma = (sign * (math.atan2(y, x) - b0)) % _TWO_PI
+            closest = dist if gamma <= sweep else max(x * c0 + y * s0, x * c1 + y * s1)
+            best = min(best, r * r + dist * dist - 2.0 * r * closest)
+            if near:
+                kappa = (r * r + dist * dist - need2) / max(2.0 * r * dist, 1e-300)
+                alpha = math.acos(min(max(kappa, -1.0), 1.0))
+                start = 0.0 if gamma + alpha >= _TWO_PI else max(gamma - alpha, 0.0)
+                if start <= sweep:
+                    entry[i] = min(entry[i], rate * start)
+        min_dist[i] = math.sqrt(max(best, 0.0))
     return min_dist, entry
 
 
@@ -313,11 +254,6 @@ class DWAPlanner(Planner):
         v_hi = min(spec.max_speed, self.v + dv)
         w_lo = max(-self._w_max, self.w - dw)
         w_hi = min(self._w_max, self.w + dw)
-        if WINDOW is not None:
-            v = np.empty(self.v_samples * self.w_samples)
-            w = np.empty(v.shape[0])
-            WINDOW(v_lo, v_hi, self.v_samples, w_lo, w_hi, self.w_samples, v, w)
-            return v, w
         v, w = np.meshgrid(
             np.linspace(v_lo, v_hi, self.v_samples), np.linspace(w_lo, w_hi, self.w_samples)
         )
@@ -350,7 +286,9 @@ class DWAPlanner(Planner):
             rel = points - p
             here = float(np.sqrt(np.einsum("ij,ij->i", rel, rel).min()))
             need = min(self.sensing.limit, here - 1e-9)
-            min_dist, travelled = arc_clearance(pose, v, w, spec.dt, steps, points, need)
+            min_dist, travelled = arc_clearance(
+                pose, v, w, spec.dt, steps, np.ascontiguousarray(points, dtype=float), need
+            )
             ok = (np.abs(v) <= np.sqrt(2.0 * travelled * self._v_acc)) & (
                 np.abs(w) <= np.sqrt(2.0 * travelled * self._w_acc)
             )
