@@ -7,8 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
+from planners.grid_reference import octile_field
 
 from wolfnav.errors import ParameterError
 from wolfnav.planners import DStarLite, DStarLitePlanner, make
@@ -16,22 +15,10 @@ from wolfnav.sim import simulate
 
 
 def dijkstra(blocked: np.ndarray, goal: int) -> np.ndarray:
-    """From-scratch reference: SciPy's Dijkstra over the 8-connected moves between free
-    cells (a diagonal also needs both cells beside it free; the goal cell counts as free)."""
+    """From-scratch reference: SciPy's Dijkstra on the same graph (goal cell free)."""
     free = ~blocked
     free.ravel()[goal] = True
-    h, w = free.shape
-    src, dst, cost = [], [], []
-    for r, c in itertools.product(range(h), range(w)):
-        for dr, dc in itertools.product((-1, 0, 1), repeat=2):
-            r2, c2 = r + dr, c + dc
-            if (dr or dc) and 0 <= r2 < h and 0 <= c2 < w:
-                if free[r, c] and free[r2, c2] and free[r, c2] and free[r2, c]:
-                    src.append(r * w + c)
-                    dst.append(r2 * w + c2)
-                    cost.append(math.hypot(dr, dc))
-    graph = csr_matrix((cost, (src, dst)), shape=(h * w, h * w))
-    return csgraph_dijkstra(graph, directed=True, indices=goal)
+    return octile_field(free, goal)
 
 
 def path_cost(search: DStarLite, cells: list[int]) -> float:

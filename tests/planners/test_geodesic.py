@@ -10,15 +10,22 @@ import pytest
 
 from wolfnav.errors import ParameterError
 from wolfnav.planners import geodesic
-from wolfnav.planners.geodesic import CostToGo, GridGraph
+from wolfnav.planners.field_kernel import search, whole_search
+from wolfnav.planners.geodesic import CostToGo
 from wolfnav.sensing.lidar import Lidar
 from wolfnav.sensing.memory import OccupancyMemory
 
 
+def field_of(free: np.ndarray, source: int) -> np.ndarray:
+    """The cost-to-go's whole-grid search over a free grid (the outside blocked)."""
+    h, w = free.shape
+    counts = np.ones((h + 2, w + 2), dtype=np.int32)
+    counts[1:-1, 1:-1] = ~free
+    return whole_search(counts, 1, h, w, source)[0]
+
+
 def test_empty_grid_distances_are_octile():
-    graph = GridGraph(7, 9)
-    free = np.ones((7, 9), dtype=bool)
-    dist, _ = graph.distances(free, source=0)
+    dist = field_of(np.ones((7, 9), dtype=bool), 0)
     row, col = np.divmod(np.arange(63), 9)
     dx, dy = col, row
     octile = np.maximum(dx, dy) + (math.sqrt(2) - 1) * np.minimum(dx, dy)
@@ -26,11 +33,10 @@ def test_empty_grid_distances_are_octile():
 
 
 def test_no_corner_cutting_and_blocked_cells_unreachable():
-    graph = GridGraph(3, 3)
     free = np.ones((3, 3), dtype=bool)
     free[0, 1] = False
     free[1, 0] = False
-    dist, _ = graph.distances(free, source=0)
+    dist = field_of(free, 0)
     assert math.isinf(dist[4])
     assert math.isinf(dist[1]) and math.isinf(dist[3])
 
@@ -88,7 +94,6 @@ def test_a_field_too_large_for_memory_is_refused_at_the_start(monkeypatch):
     CostToGo(OccupancyMemory((0.0, 0.0, 100.0, 100.0), suggested, 0.5), lookahead=5.0)
 
 
-@pytest.mark.skipif(geodesic.SEARCH is None, reason="the paused search is the compiled one")
 @pytest.mark.parametrize("rewound", [False, True])
 def test_a_settled_cell_skips_the_search_call_exactly_when_the_call_would_do_nothing(rewound):
     """``_Search._settled`` answers the search's own first test: where it says settled, a
@@ -98,7 +103,7 @@ def test_a_settled_cell_skips_the_search_call_exactly_when_the_call_would_do_not
     memory = memory_with_wall()
     paused = 0
 
-    def search() -> geodesic._Search:
+    def paused_search() -> geodesic._Search:
         s = geodesic._Search(memory, memory.width * 20 + 50, record=True)
         s.settle(memory.width * 30 + 10)
         if rewound:
@@ -109,14 +114,14 @@ def test_a_settled_cell_skips_the_search_call_exactly_when_the_call_would_do_not
             assert not s.done and s._at[6] > 0  # taken back, not to the start
         return s
 
-    s = search()
+    s = paused_search()
     for cell in range(0, memory.height * memory.width, 7):
         before = (s._at.copy(), s.dist.copy())
         settled = s._settled(cell)
-        geodesic.SEARCH(s._grid, s.dist, s.pred, s._queues, s._log, s._at, cell)
+        search(s._grid, s.dist, s.pred, s._queues, s._log, s._at, cell)
         unchanged = np.array_equal(before[0], s._at) and np.array_equal(before[1], s.dist)
         assert settled == unchanged, cell
         if not settled:  # back to the paused search for the next cell
             paused += 1
-            s = search()
+            s = paused_search()
     assert 0 < paused < memory.height * memory.width // 7

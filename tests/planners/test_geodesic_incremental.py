@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from planners.grid_reference import octile_field
 
 import wolfnav
 from wolfnav.planners import geodesic, make
-from wolfnav.planners.geodesic import CostToGo, GridGraph
+from wolfnav.planners.geodesic import CostToGo
 from wolfnav.sensing.lidar import Lidar
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.world.maps import OccupancyGrid
@@ -55,7 +56,7 @@ def assert_exact(field: CostToGo, goal_cell: int) -> None:
     h, w = mem.height, mem.width
     free = ~mem.blocked
     free.ravel()[goal_cell] = True
-    want, _ = GridGraph(h, w).distances(free, goal_cell)
+    want = octile_field(free, goal_cell)
     dist, pred = field.dist, field.pred
     reach = np.isfinite(want)
     assert np.array_equal(np.isfinite(dist), reach), "reachable sets differ"

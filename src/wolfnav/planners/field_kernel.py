@@ -1,32 +1,25 @@
-"""The cost-to-go's grid work as compiled loops (see :mod:`wolfnav._jit`).
+"""The cost-to-go's grid work as compiled loops (:mod:`wolfnav.planners.geodesic`).
 
-:func:`chain_broken_loops` is the test of :meth:`wolfnav.planners.geodesic.CostToGo._broken`
-(integer work only). :func:`search_loops` is the whole-grid Dijkstra of the cost-to-go,
-popping in SciPy's order so that its sums are SciPy's, resumable: it stops once a cell asked
-about is settled and goes on when called again (:func:`start_search` makes its state), and
-a recording search can be taken back to the memory as it is later (:func:`rewind_loops`);
-:func:`blocked_dijkstra_loops` runs it to the end over the memory's padded counts and
-:func:`grid_dijkstra_loops` over a free grid
-(:meth:`wolfnav.planners.geodesic.GridGraph.distances`).
-:func:`chain_loops`, :func:`mark_chain_loops` and :func:`carrot_loops` follow the field's
-path from the robot and pick the carrot on it, :func:`carrot_path_loops` all three in one
-call.
-All give the NumPy/SciPy answer bit for bit. :data:`CHAIN_BROKEN`, :data:`SEARCH`,
-:data:`REWIND`, :data:`CHAIN`, :data:`MARK_CHAIN`, :data:`CARROT` and :data:`CARROT_PATH`
-are the compiled kernels, or ``None`` without Numba; :data:`GRID_DIJKSTRA` is
-:func:`grid_dijkstra_loops` when :data:`SEARCH` is compiled, else ``None`` (SciPy's is
-used).
+:func:`search` is the whole-grid Dijkstra of the cost-to-go, resumable: it stops once a
+cell asked about is settled and goes on when called again (:func:`start_search` makes its
+state), and a recording search can be taken back to the memory as it is later
+(:func:`rewind`); :func:`whole_search` runs it to the end. :func:`chain`, :func:`mark_chain`
+and :func:`chain_broken` follow and test the field's path from the robot, and
+:func:`carrot_path` does all that and picks the carrot on the path in one call.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from wolfnav._jit import helper, kernel
+from wolfnav._jit import jit
 from wolfnav.sensing.segment_kernel import first_sampled, samples_needed
 
 
-def chain_broken_loops(
+@jit
+def chain_broken(
     cells: np.ndarray, blocked: np.ndarray, pad: int, goal_cell: int, edges: bool
 ) -> bool:
     """Whether a move along ``cells`` (row-major indices) is closed in ``blocked`` (the
@@ -50,13 +43,13 @@ def chain_broken_loops(
     return False
 
 
-CHAIN_BROKEN = kernel(chain_broken_loops)
-
-
+# The eight moves' lengths in cells, in the order of the search's moves.
+WEIGHTS = np.array([1.0] * 4 + [math.sqrt(2.0)] * 4)
 # How a run of the search ended.
 DONE, ROOM, SETTLED = 0, 1, 2
 
 
+@jit
 def _room(
     keys: np.ndarray, cells: np.ndarray, head: int, tail: int, need: int, compact: bool
 ) -> tuple[np.ndarray, np.ndarray, int, int]:
@@ -83,9 +76,7 @@ def _room(
     return grown_keys, grown_cells, head - start, tail - start
 
 
-_room = helper(_room)
-
-
+@jit
 def _settle(
     grid: tuple[np.ndarray, int, int, int, int, np.ndarray],
     dist: np.ndarray,
@@ -103,7 +94,7 @@ def _settle(
     at: np.ndarray,
     target: int,
 ) -> int:
-    """Run :func:`grid_dijkstra_loops`' search from the queue state ``at`` (head and tail of
+    """Run :func:`search`'s Dijkstra from the queue state ``at`` (head and tail of
     each queue, written back on return) until the queues are empty (:data:`DONE`), the cell
     ``target`` (if >= 0) is settled (:data:`SETTLED`: its distance is at most the next key,
     so no later pop changes it or its predecessors), or the next group of tied entries may
@@ -112,7 +103,7 @@ def _settle(
     which keeps the compiled loop free of reference counting.
 
     A *recording* search (``group_of`` has a slot per cell) also logs what
-    :func:`rewind_loops` needs to take it back to the start of any group of tied entries:
+    :func:`rewind` needs to take it back to the start of any group of tied entries:
     each group's queue heads and tails and log lengths (six entries of ``groups``), the vertices
     in the order they were expanded (``expanded``) and the group each was expanded in
     (``group_of``), and the cell and the predecessor every write replaced (``undo_*``; the
@@ -237,9 +228,7 @@ def _settle(
     return DONE
 
 
-_settle = helper(_settle, inline=False)
-
-
+@jit
 def _grown(a: np.ndarray, used: int, need: int) -> np.ndarray:
     """``a`` when it has room for ``need`` entries after its first ``used``, else a copy of
     those in an array at least twice as long."""
@@ -253,10 +242,8 @@ def _grown(a: np.ndarray, used: int, need: int) -> np.ndarray:
     return out
 
 
-_grown = helper(_grown)
-
-
-def search_loops(
+@jit
+def search(
     grid: tuple[np.ndarray, int, int, int, int, np.ndarray],
     dist: np.ndarray,
     pred: np.ndarray,
@@ -265,13 +252,21 @@ def search_loops(
     at: np.ndarray,
     target: int,
 ) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...], bool]:
-    """Resume the search of :func:`blocked_dijkstra_loops` over ``grid`` = (blocked, pad,
-    height, width, source, weights) (state ``dist``, ``pred``,
+    """Resume the cost-to-go's Dijkstra over ``grid`` = (blocked, pad, height, width,
+    source, weights) (state ``dist``, ``pred``,
     ``queues`` = (keys0, cells0, keys1, cells1, tie), ``log`` = (undo_cell, undo_pred,
     groups, expanded, group_of), empty unless it records, and ``at``) until
     ``target`` is settled (``target < 0``: until the end); the queues and the log (grown if
     they had to) and whether the search is over. Pausing and resuming pops the same cells in
-    the same order as one run, so the field is the same."""
+    the same order as one run, so the field is the same.
+
+    The moves cost ``weights[0]`` (moves 0-3) or ``weights[4]`` (4-7). A vertex pushes
+    ``dist + weight`` and vertices are popped in order of distance, so each weight's queue
+    is a FIFO already sorted by key: no heap and no edge list, the work of a breadth-first
+    search. The entries that tie on the smallest key are taken from both queues at once (no
+    later push can tie them: it adds a positive weight) and popped larger index first, and
+    a move is relaxed with ``dist + weight`` and a strict ``>``, so ties are broken the same
+    way on every machine."""
     keys0, cells0, keys1, cells1, tie = queues
     undo_cell, undo_pred, groups, expanded, group_of = log
     record = group_of.shape[0] > 0
@@ -309,16 +304,12 @@ def search_loops(
             expanded = _grown(expanded, at[7], m)
 
 
-SEARCH = kernel(search_loops)
-_search = SEARCH if SEARCH is not None else search_loops
-
-
 def start_search(
     height: int, width: int, source: int, record: bool = False
 ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, ...], tuple[np.ndarray, ...], np.ndarray]:
     """The state of a search from ``source`` before its first pop: ``dist``, ``pred``, the
     queues, the log (of a ``record``-ing search, else empty arrays) and the queues' heads
-    and tails and the log's lengths (:func:`search_loops`)."""
+    and tails and the log's lengths (:func:`search`)."""
     n = height * width
     dist = np.full(n, np.inf)
     pred = np.full(n, -9999, dtype=np.int32)
@@ -341,7 +332,8 @@ def start_search(
     return dist, pred, (keys0, cells0, keys1, cells1, tie), log, at
 
 
-def rewind_loops(
+@jit
+def rewind(
     grid: tuple[np.ndarray, int, int, int, int, np.ndarray],
     blocked: np.ndarray,
     dist: np.ndarray,
@@ -402,56 +394,19 @@ def rewind_loops(
     return True
 
 
-REWIND = kernel(rewind_loops)
-
-
-def blocked_dijkstra_loops(
-    blocked: np.ndarray, pad: int, height: int, width: int, source: int, weights: np.ndarray
+def whole_search(
+    blocked: np.ndarray, pad: int, height: int, width: int, source: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`grid_dijkstra_loops` over the cells whose count in ``blocked`` (the memory's
-    grid padded by ``pad``, :attr:`~wolfnav.sensing.memory.OccupancyMemory.padded_blocked`)
-    is at most 0, and the source: the cost-to-go's field, read straight off the memory."""
+    """The cost-to-go's field from ``source`` over the cells whose count in ``blocked`` (the
+    memory's grid padded by ``pad``) is at most 0, and the source: distances and
+    predecessors (``int32``, -9999 where none), :func:`search` run to the end."""
     dist, pred, queues, log, at = start_search(height, width, source)
-    grid = (blocked, pad, height, width, source, weights)
-    _search(grid, dist, pred, queues, log, at, -1)
+    search((blocked, pad, height, width, source, WEIGHTS), dist, pred, queues, log, at, -1)
     return dist, pred
 
 
-def grid_dijkstra_loops(
-    free: np.ndarray,
-    height: int,
-    width: int,
-    source: int,
-    weights: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Shortest path lengths from ``source`` over the open 8-connected moves of ``free``
-    (flat, row-major; both cells free and, for a diagonal, both cells beside it free), and
-    the predecessors (``int32``, -9999 where none): what SciPy's ``dijkstra`` returns for
-    the graph :meth:`~wolfnav.planners.geodesic.GridGraph.open_edges` builds, bit for bit.
-
-    SciPy (1.14 on) pops its queue in the order of (distance, then the *larger* vertex
-    index), and relaxes a vertex's moves with ``dist + weight`` and a strict ``>``. Any
-    queue that pops in that order gives its distances and predecessors, so this one uses
-    the grid's two weights (moves ``0-3`` cost ``weights[0]``, moves ``4-7``
-    ``weights[4]``): a vertex pushes ``dist + weight``, and vertices are popped in order of
-    distance, so each weight's queue is a FIFO already sorted by key. The entries that tie
-    on the smallest key are taken from both queues at once (no later push can tie them:
-    it adds a positive weight) and popped larger index first. The work is that of a
-    breadth-first search, with no heap and no edge list.
-    """
-    if not free[source]:  # no open move from a blocked cell, as in the CSR graph
-        dist = np.full(height * width, np.inf)
-        dist[source] = 0.0
-        return dist, np.full(height * width, -9999, dtype=np.int32)
-    blocked = np.ones((height + 2, width + 2), dtype=np.int32)
-    blocked[1:-1, 1:-1] = ~free.reshape(height, width)
-    return blocked_dijkstra_loops(blocked, 1, height, width, source, weights)
-
-
-GRID_DIJKSTRA = None if SEARCH is None else grid_dijkstra_loops
-
-
-def chain_loops(pred: np.ndarray, start: int, out: np.ndarray) -> int:
+@jit
+def chain(pred: np.ndarray, start: int, out: np.ndarray) -> int:
     """The cells from ``start`` along ``pred`` (each cell's next one towards the goal) into
     ``out``, at most ``out.shape[0]``; returns how many (:meth:`CostToGo._chain`)."""
     out[0] = start
@@ -466,10 +421,8 @@ def chain_loops(pred: np.ndarray, start: int, out: np.ndarray) -> int:
     return count
 
 
-CHAIN = kernel(chain_loops)
-
-
-def mark_chain_loops(pred: np.ndarray, start: int, on_path: np.ndarray) -> None:
+@jit
+def mark_chain(pred: np.ndarray, start: int, on_path: np.ndarray) -> None:
     """``on_path`` set on every cell from ``start`` along ``pred`` to its end (at most one
     pass over the grid)."""
     node = start
@@ -481,10 +434,8 @@ def mark_chain_loops(pred: np.ndarray, start: int, on_path: np.ndarray) -> None:
         on_path[node] = True
 
 
-MARK_CHAIN = kernel(mark_chain_loops)
-
-
-def carrot_loops(
+@jit
+def _carrot(
     chain: np.ndarray,
     position: np.ndarray,
     goal: np.ndarray,
@@ -498,11 +449,11 @@ def carrot_loops(
     """The carrot of :meth:`CostToGo.carrot` on a memory that is not aligned: of the centres
     of ``chain``'s cells (the goal itself for the goal cell at its end), the last one in
     straight sight of ``position`` (the first, when none is), into ``out``; returns its
-    index, or -1 for the coordinates the NumPy code must answer.
+    index, or -1 for coordinates too large to sample (the caller then asks the memory).
 
     Sight is :meth:`~wolfnav.sensing.memory.OccupancyMemory.segments_clear` over the whole
     chain (the samples per segment are the chain's), tested from the far end back: the
-    first clear one is the last of the NumPy answer.
+    first clear one is the carrot.
     """
     width = blocked.shape[1] - 2 * pad
     count = chain.shape[0]
@@ -527,14 +478,8 @@ def carrot_loops(
     return k
 
 
-CARROT = kernel(carrot_loops)
-_chain = CHAIN if CHAIN is not None else chain_loops
-_chain_broken = CHAIN_BROKEN if CHAIN_BROKEN is not None else chain_broken_loops
-_mark_chain = MARK_CHAIN if MARK_CHAIN is not None else mark_chain_loops
-_carrot = CARROT if CARROT is not None else carrot_loops
-
-
-def carrot_path_loops(
+@jit
+def carrot_path(
     pred: np.ndarray,
     entry: int,
     limit: int,
@@ -551,23 +496,20 @@ def carrot_path_loops(
 ) -> tuple[int, int]:
     """What :meth:`CostToGo.carrot` does on a memory that is not aligned once the robot's
     entry cell is known, in one call: the path of at most ``limit`` moves from ``entry``
-    (:func:`chain_loops`); unless the field was just made (``stale``), whether a cell of it
-    is now blocked (:func:`chain_broken_loops`), which ends the call with ``(-2, -1)`` and
+    (:func:`chain`); unless the field was just made (``stale``), whether a cell of it
+    is now blocked (:func:`chain_broken`), which ends the call with ``(-2, -1)`` and
     nothing changed; the path marked in ``on_path`` (to the goal when ``stale``,
-    :func:`mark_chain_loops`, else the part found); and the carrot on it into ``out``
-    (:func:`carrot_loops`). Returns the carrot's index on the path and its cell, or
-    ``(-1, -1)`` for the coordinates the NumPy code must answer (``on_path`` marked)."""
+    :func:`mark_chain`, else the part found); and the carrot on it into ``out``
+    (:func:`_carrot`). Returns the carrot's index on the path and its cell, or
+    ``(-1, -1)`` for coordinates too large to sample (``on_path`` marked)."""
     cells = np.empty(limit + 1, dtype=np.intp)
-    chain = cells[: _chain(pred, entry, cells)]
-    if not stale and _chain_broken(chain, blocked, pad, goal_cell, False):
+    path = cells[: chain(pred, entry, cells)]
+    if not stale and chain_broken(path, blocked, pad, goal_cell, False):
         return -2, -1
     if stale:
-        _mark_chain(pred, entry, on_path)
+        mark_chain(pred, entry, on_path)
     else:
-        for c in chain:
+        for c in path:
             on_path[c] = True
-    k = _carrot(chain, position, goal, goal_cell, origin, cell, blocked, pad, out)
-    return k, chain[k] if k >= 0 else -1
-
-
-CARROT_PATH = kernel(carrot_path_loops)
+    k = _carrot(path, position, goal, goal_cell, origin, cell, blocked, pad, out)
+    return k, path[k] if k >= 0 else -1

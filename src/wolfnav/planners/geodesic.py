@@ -2,16 +2,15 @@
 
 The field holds, for every memory cell, the length of the shortest 8-connected path (no
 corner cutting) to the goal cell through unblocked cells, unseen space assumed free. It is
-computed with Dijkstra (SciPy's over the grid graph's edge list, or a compiled loop that
-returns SciPy's answer bit for bit, :mod:`wolfnav.planners.field_kernel`, which searches only
-as far as the cells asked about need and goes on when asked for more), and it is
+computed with Dijkstra (compiled loops, :mod:`wolfnav.planners.field_kernel`, which search
+only as far as the cells asked about need and go on when asked for more), and it is
 *repaired lazily*: it is recomputed only when the memory change invalidates the path the
 robot is following (a newly blocked cell on it), when the goal moves to another cell, or
 when freed cells have accumulated. Obstacles that appear off the path cannot shorten it
 and leave its values exact, so most memory changes cost nothing. A recompute for the same
 goal cell *rewinds* the last search to just before it first looked at a changed cell and
-goes on from there (:func:`~wolfnav.planners.field_kernel.rewind_loops`), which gives a
-new search's field bit for bit for a fraction of its work.
+goes on from there (:func:`~wolfnav.planners.field_kernel.rewind`), which gives a new
+search's field for a fraction of its work.
 
 On an *aligned* memory (a grid world, see :mod:`wolfnav.sensing.memory`) the field is kept
 exact instead, and repaired *incrementally*: every newly blocked cell is remembered, and when
@@ -34,7 +33,6 @@ in a straight line through unblocked cells, and the goal term becomes
 from __future__ import annotations
 
 import math
-from functools import cached_property
 
 import numpy as np
 from scipy.sparse import csr_matrix
@@ -42,46 +40,32 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
 from wolfnav.planners.field_kernel import (
-    CARROT_PATH,
-    CHAIN,
-    CHAIN_BROKEN,
-    GRID_DIJKSTRA,
-    MARK_CHAIN,
-    REWIND,
-    SEARCH,
+    WEIGHTS,
+    carrot_path,
+    chain,
+    chain_broken,
+    mark_chain,
+    rewind,
+    search,
     start_search,
 )
 from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
-_NEIGHBOURS = (
-    (0, 1, 1.0),
-    (0, -1, 1.0),
-    (1, 0, 1.0),
-    (-1, 0, 1.0),
-    (1, 1, math.sqrt(2)),
-    (1, -1, math.sqrt(2)),
-    (-1, 1, math.sqrt(2)),
-    (-1, -1, math.sqrt(2)),
-)
-
-
-_DR = np.array([n[0] for n in _NEIGHBOURS])
-_DC = np.array([n[1] for n in _NEIGHBOURS])
-_WEIGHTS = np.array([n[2] for n in _NEIGHBOURS])
+# The eight moves (row and column steps) in the order of the search's (field_kernel.WEIGHTS).
+_DR = np.array([0, 0, 1, -1, 1, 1, -1, -1])
+_DC = np.array([1, -1, 0, 0, 1, -1, 1, -1])
+_WEIGHTS = WEIGHTS
 # A repair walks the subtrees below its cut edges down at most this many levels before it
 # labels the whole forest instead (see CostToGo._subtrees).
 WALK_LEVELS = 64
 
 
-# Peak memory of the cost-to-go per cell, measured on open 1000 x 1000 and 3000 x 3000
-# grids: a whole-grid Dijkstra takes 12 bytes with the compiled search (the distances and
-# predecessors; its queues hold about the frontier) and about 750 with SciPy's over NumPy's
-# edge list (which holds every move of the grid); a repair that labels the whole
-# predecessor forest (aligned memories) adds about 36 (SciPy's connected components).
-# The compiled search of a shape world records itself to be rewound (``_Search``): 51 to
-# 79 bytes held and up to 111 at the peak, measured on open and cluttered 600 x 600 and
-# 1000 x 1000 grids.
-FIELD_BYTES_PER_CELL = {True: 64, False: 800}
+# Peak memory of the cost-to-go per cell: a whole-grid search holds 12 bytes (the distances
+# and predecessors; its queues hold about the frontier), a repair that labels the whole
+# predecessor forest (aligned memories) adds about 36 (SciPy's connected components), and the
+# search of a shape world records itself to be rewound (``_Search``): 51 to 79 bytes held and
+# up to 111 at the peak, measured on open and cluttered 600 x 600 and 1000 x 1000 grids.
+FIELD_BYTES_PER_CELL = 64
 RECORDING_BYTES_PER_CELL = 128
 FIELD_BUDGET_BYTES = 4 << 30
 
@@ -89,89 +73,24 @@ FIELD_BUDGET_BYTES = 4 << 30
 def _check_field_size(memory: OccupancyMemory) -> None:
     """ParameterError when a cost-to-go over the whole memory grid would need more than
     :data:`FIELD_BUDGET_BYTES`: better at the start than killed for memory mid-episode."""
-    cells = memory.height * memory.width
-    compiled = GRID_DIJKSTRA is not None
-    if compiled and not memory.aligned:
-        per_cell = RECORDING_BYTES_PER_CELL
-    else:
-        per_cell = FIELD_BYTES_PER_CELL[compiled]
-    need = cells * per_cell
+    per_cell = FIELD_BYTES_PER_CELL if memory.aligned else RECORDING_BYTES_PER_CELL
+    need = memory.height * memory.width * per_cell
     if need <= FIELD_BUDGET_BYTES:
         return
     fits = FIELD_BUDGET_BYTES // per_cell
     width, height = memory.width * memory.cell, memory.height * memory.cell
-    hint = "" if compiled else "; with the fast extra (Numba) it needs about 128 bytes a cell"
     coarser = cell_for(width, height, fits)
     raise ParameterError(
         f"the cost-to-go over the planner's {memory.width} x {memory.height} memory grid would "
         f"need about {need / 2**30:.1f} GiB (at most {FIELD_BUDGET_BYTES / 2**30:.0f} GiB): use "
         f"cells of at least {coarser:.3g} m (the planners' cell_size parameter) or smaller "
-        f"world bounds{hint}"
+        f"world bounds"
     )
-
-
-class GridGraph:
-    """The 8-connected grid graph of a ``height`` x ``width`` grid, edges in CSR order.
-
-    The edge list is built on first use: the compiled :data:`GRID_DIJKSTRA` walks the grid
-    without it.
-    """
-
-    def __init__(self, height: int, width: int) -> None:
-        self.height, self.width = height, width
-
-    @cached_property
-    def _edges(self) -> tuple[np.ndarray, ...]:
-        """Every move (source, target, weight, the two cells beside it), sorted by source
-        with the neighbour order kept within a source."""
-        height, width = self.height, self.width
-        row, col = np.divmod(np.arange(height * width), width)
-        src, dst, weight, side_a, side_b = [], [], [], [], []
-        for dr, dc, w in _NEIGHBOURS:
-            r2, c2 = row + dr, col + dc
-            ok = (r2 >= 0) & (r2 < height) & (c2 >= 0) & (c2 < width)
-            src.append(np.flatnonzero(ok))
-            dst.append(r2[ok] * width + c2[ok])
-            weight.append(np.full(int(ok.sum()), w))
-            if dr and dc:
-                side_a.append(row[ok] * width + c2[ok])
-                side_b.append(r2[ok] * width + col[ok])
-            else:
-                side_a.append(dst[-1])
-                side_b.append(dst[-1])
-        order = np.argsort(np.concatenate(src), kind="stable")
-        return tuple(np.concatenate(x)[order] for x in (src, dst, weight, side_a, side_b))
-
-    def open_edges(self, free: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """CSR ``(data, indices, indptr)`` of the moves open over ``free`` cells: both cells
-        and, for a diagonal, both cells beside it free."""
-        flat = free.ravel()
-        src, dst, weight, side_a, side_b = self._edges
-        ok = flat[src] & flat[dst] & flat[side_a] & flat[side_b]
-        n = self.height * self.width
-        indptr = np.zeros(n + 1, dtype=np.int64)
-        np.cumsum(np.bincount(src[ok], minlength=n), out=indptr[1:])
-        return weight[ok], dst[ok], indptr
-
-    def distances(self, free: np.ndarray, source: int) -> tuple[np.ndarray, np.ndarray]:
-        """Shortest path lengths from ``source`` over ``free`` cells and the predecessors
-        (SciPy's Dijkstra over :meth:`open_edges`, or the compiled equal of it)."""
-        if free.shape != (self.height, self.width) or free.dtype != bool:
-            raise ValueError(f"free must be a {self.height} x {self.width} bool grid")
-        if not 0 <= source < self.height * self.width:
-            raise ValueError(f"source must be a cell index in 0..{self.height * self.width - 1}")
-        if GRID_DIJKSTRA is not None:
-            flat = np.ascontiguousarray(free).ravel()
-            return GRID_DIJKSTRA(flat, self.height, self.width, source, _WEIGHTS)
-        n = self.height * self.width
-        graph = csr_matrix(self.open_edges(free), shape=(n, n))
-        dist, pred = dijkstra(graph, directed=True, indices=source, return_predecessors=True)
-        return dist, pred
 
 
 class _Search:
     """The cost-to-go's whole-grid Dijkstra from ``source`` over ``memory`` as it is now, run
-    on demand (:func:`~wolfnav.planners.field_kernel.search_loops`): :meth:`settle` pops
+    on demand (:func:`~wolfnav.planners.field_kernel.search`): :meth:`settle` pops
     cells, in the order of one whole run, until the one asked for is final. It searches a
     copy of the memory's grid, so that the memory's changes do not reach a search under way.
     A ``record``-ing search can be :meth:`rewind`-ed to the memory as it is later (its
@@ -191,7 +110,7 @@ class _Search:
         """Search on until ``cell`` is settled, or to the end (``cell = -1``)."""
         if cell >= 0 and self._settled(cell):
             return  # what the search's first test would find, without the call
-        self._queues, self._log, self.done = SEARCH(
+        self._queues, self._log, self.done = search(
             self._grid, self.dist, self.pred, self._queues, self._log, self._at, cell
         )
         self._next = self._next_key()
@@ -217,9 +136,9 @@ class _Search:
     def rewind(self, memory: OccupancyMemory) -> None:
         """Become the search a new one over ``memory`` would be (same ``dist`` and ``pred``
         arrays, changed in place), redoing only the part the memory's changes reach
-        (:func:`~wolfnav.planners.field_kernel.rewind_loops`)."""
+        (:func:`~wolfnav.planners.field_kernel.rewind`)."""
         blocked, _ = memory.padded_blocked
-        if REWIND(self._grid, blocked, self.dist, self.pred, self._log, self._at):
+        if rewind(self._grid, blocked, self.dist, self.pred, self._log, self._at):
             self.done = False
             self._next = self._next_key()
 
@@ -238,7 +157,6 @@ class CostToGo:
     ) -> None:
         self.memory = memory
         _check_field_size(memory)
-        self.graph = GridGraph(memory.height, memory.width)
         self.lookahead_cells = max(2, math.ceil(lookahead / memory.cell))
         self.repair_after_freed = repair_after_freed
         self.incremental = memory.aligned
@@ -256,11 +174,6 @@ class CostToGo:
     def _flat(self, point: np.ndarray) -> int:
         row, col = self.memory.cell_of(point)
         return row * self.memory.width + col
-
-    def _free(self, goal_cell: int) -> np.ndarray:
-        free = ~self.memory.blocked
-        free.ravel()[goal_cell] = True
-        return free
 
     @property
     def dist(self) -> np.ndarray | None:
@@ -287,18 +200,14 @@ class CostToGo:
         (the robot's, then its path's) need, which gives their values as a whole search
         would, and for the same goal cell rewound from the last search rather than started
         anew; an incremental field is searched to the end (its repairs need all of it)."""
-        if SEARCH is not None:
-            search = self._search
-            if not self.incremental and search is not None and search.source == goal_cell:
-                search.rewind(self.memory)
-            else:
-                self._search = search = _Search(self.memory, goal_cell, not self.incremental)
-            self._dist, self._pred = search.dist, search.pred
-            if self.incremental:
-                self._settle(-1)
+        search = self._search
+        if not self.incremental and search is not None and search.source == goal_cell:
+            search.rewind(self.memory)
         else:
-            self._search = None
-            self._dist, self._pred = self.graph.distances(self._free(goal_cell), goal_cell)
+            self._search = search = _Search(self.memory, goal_cell, not self.incremental)
+        self._dist, self._pred = search.dist, search.pred
+        if self.incremental:
+            self._settle(-1)
         self._goal_cell = goal_cell
         self._on_path[:] = False
         self._freed = 0
@@ -400,33 +309,15 @@ class CostToGo:
         _, labels = connected_components(forest, directed=False)
         return np.flatnonzero(np.isfinite(self.dist) & (labels != labels[goal_cell]))
 
-    def _chain(self, start: int, limit: int) -> np.ndarray | list[int]:
+    def _chain(self, start: int, limit: int) -> np.ndarray:
         """The cells from ``start`` along the field's path, at most ``limit`` moves."""
-        pred = self._pred  # a settled cell's predecessors are settled
-        if CHAIN is not None:
-            cells = np.empty(limit + 1, dtype=np.intp)
-            return cells[: CHAIN(pred, start, cells)]
-        chain = [start]
-        node = start
-        item = pred.item
-        for _ in range(limit):
-            node = item(node)
-            if node < 0:
-                break
-            chain.append(node)
-        return chain
+        cells = np.empty(limit + 1, dtype=np.intp)
+        return cells[: chain(self._pred, start, cells)]  # a settled cell's path is settled
 
-    def _broken(self, chain: list[int]) -> bool:
-        """Whether a move of ``chain`` is no longer open in the memory."""
-        if len(chain) < 2:
-            return False
-        cells = np.asarray(chain)
-        if CHAIN_BROKEN is not None:
-            blocked, pad = self.memory.padded_blocked
-            return CHAIN_BROKEN(cells, blocked, pad, self._goal_cell, self.incremental)
-        if not self.incremental:
-            return bool(self.memory.cells_blocked(cells[1:]).any())
-        return not self._edges_ok(cells[:-1], cells[1:]).all()
+    def _broken(self, path: np.ndarray) -> bool:
+        """Whether a move of ``path`` is no longer open in the memory."""
+        blocked, pad = self.memory.padded_blocked
+        return chain_broken(path, blocked, pad, self._goal_cell, self.incremental)
 
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest reachable cell around it when it is blocked."""
@@ -492,29 +383,27 @@ class CostToGo:
         entry = self._entry(position)
         if entry < 0:
             return goal, math.inf
-        if CARROT_PATH is not None and not self.incremental:
+        if not self.incremental:
             return self._carrot_compiled(position, goal, goal_cell, entry, stale)
-        chain = self._chain(entry, self.lookahead_cells)
-        if not stale and self._broken(chain):
+        path = self._chain(entry, self.lookahead_cells)
+        if not stale and self._broken(path):
             self._refresh(goal_cell)
             stale = True
             entry = self._entry(position)
             if entry < 0:
                 return goal, math.inf
-            chain = self._chain(entry, self.lookahead_cells)
-        if stale and MARK_CHAIN is not None:
-            MARK_CHAIN(self._pred, entry, self._on_path)
-        elif stale:
-            self._on_path[self._chain(entry, mem.height * mem.width)] = True
+            path = self._chain(entry, self.lookahead_cells)
+        if stale:
+            mark_chain(self._pred, entry, self._on_path)
         else:
-            self._on_path[chain] = True
-        return self._carrot_on(np.asarray(chain), position, goal, goal_cell)
+            self._on_path[path] = True
+        return self._carrot_on(path, position, goal, goal_cell)
 
     def _carrot_on(
         self, chain: np.ndarray, position: np.ndarray, goal: np.ndarray, goal_cell: int
     ) -> tuple[np.ndarray, float]:
-        """The carrot on the path ``chain`` (cells) and its cost-to-go, by NumPy: the last
-        of its cells' centres (the goal for the goal cell) in straight sight."""
+        """The carrot on the path ``chain`` (cells) and its cost-to-go: the last of its
+        cells' centres (the goal for the goal cell) in straight sight of the memory."""
         mem = self.memory
         centres = mem.centers(*np.divmod(chain, mem.width))
         if chain[-1] == goal_cell:
@@ -528,20 +417,19 @@ class CostToGo:
     ) -> tuple[np.ndarray, float]:
         """The rest of :meth:`carrot` on a memory that is not aligned, from the robot's
         ``entry`` cell, as one compiled call
-        (:func:`~wolfnav.planners.field_kernel.carrot_path_loops`), made again after a
+        (:func:`~wolfnav.planners.field_kernel.carrot_path`), made again after a
         refresh when it finds the path broken."""
         mem = self.memory
         blocked, pad = mem.padded_blocked
         point = np.empty(2)
         rest = (blocked, pad, goal_cell, position, goal, mem.origin, mem.cell, self._on_path, point)
-        k, cell = CARROT_PATH(self._pred, entry, self.lookahead_cells, stale, *rest)
+        k, cell = carrot_path(self._pred, entry, self.lookahead_cells, stale, *rest)
         if k == -2:  # a cell of the path is blocked now: a new field
             self._refresh(goal_cell)
             entry = self._entry(position)
             if entry < 0:
                 return goal, math.inf
-            k, cell = CARROT_PATH(self._pred, entry, self.lookahead_cells, True, *rest)
+            k, cell = carrot_path(self._pred, entry, self.lookahead_cells, True, *rest)
         if k >= 0:
             return point, float(self._dist[cell])
-        chain = np.asarray(self._chain(entry, self.lookahead_cells))
-        return self._carrot_on(chain, position, goal, goal_cell)
+        return self._carrot_on(self._chain(entry, self.lookahead_cells), position, goal, goal_cell)
