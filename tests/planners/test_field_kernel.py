@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from planners.grid_reference import octile_field
 
+from wolfnav.planners.carrot_kernel import chain_broken
 from wolfnav.planners.field_kernel import (
     WEIGHTS,
     _grown,
     _room,
-    chain_broken,
     rewind,
     search,
     start_search,

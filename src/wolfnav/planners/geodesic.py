@@ -39,16 +39,8 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
 from wolfnav.errors import ParameterError
-from wolfnav.planners.field_kernel import (
-    WEIGHTS,
-    carrot_path,
-    chain,
-    chain_broken,
-    mark_chain,
-    rewind,
-    search,
-    start_search,
-)
+from wolfnav.planners.carrot_kernel import carrot_path, chain, chain_broken, mark_chain
+from wolfnav.planners.field_kernel import WEIGHTS, rewind, search, start_search
 from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
 # The eight moves (row and column steps) in the order of the search's (field_kernel.WEIGHTS).
@@ -417,7 +409,7 @@ class CostToGo:
     ) -> tuple[np.ndarray, float]:
         """The rest of :meth:`carrot` on a memory that is not aligned, from the robot's
         ``entry`` cell, as one compiled call
-        (:func:`~wolfnav.planners.field_kernel.carrot_path`), made again after a
+        (:func:`~wolfnav.planners.carrot_kernel.carrot_path`), made again after a
         refresh when it finds the path broken."""
         mem = self.memory
         blocked, pad = mem.padded_blocked
