@@ -33,8 +33,9 @@ def _room(
     if tail + need <= keys.shape[0]:
         return keys, cells, head, tail
     if compact and live + need <= keys.shape[0]:
-        keys[:live] = keys[head:tail]  # overlapping moves to the front are safe here
-        cells[:live] = cells[head:tail]
+        for i in range(live):  # to the front: every entry is read before it is overwritten
+            keys[i] = keys[head + i]
+            cells[i] = cells[head + i]
         return keys, cells, 0, live
     keep = live if compact else tail
     start = head if compact else 0
@@ -43,8 +44,9 @@ def _room(
         size *= 2
     grown_keys = np.empty(size)
     grown_cells = np.empty(size, dtype=np.int64)
-    grown_keys[:keep] = keys[start:tail]
-    grown_cells[:keep] = cells[start:tail]
+    for i in range(keep):
+        grown_keys[i] = keys[start + i]
+        grown_cells[i] = cells[start + i]
     return grown_keys, grown_cells, head - start, tail - start
 
 
@@ -210,7 +212,8 @@ def _grown(a: np.ndarray, used: int, need: int) -> np.ndarray:
     while size < used + need:
         size *= 2
     out = np.empty(size, dtype=a.dtype)
-    out[:used] = a[:used]
+    for i in range(used):
+        out[i] = a[i]
     return out
 
 
