@@ -238,7 +238,8 @@ def update_cells(
 ) -> int:
     """:meth:`DStarLite.update_cells` on padded ``cells`` (the heap has room for 72 pushes
     per cell): set their blocked status, handle every directed edge whose cost changed from
-    the touched cells in ascending order; returns how many edges changed."""
+    each touched cell once (the result does not depend on their order: the new ``rhs`` values
+    read only ``g``, which this leaves alone); returns how many edges changed."""
     goal = state[GOAL]
     wide = state[WIDE]
     old = blocked.copy()
@@ -257,12 +258,13 @@ def update_cells(
                 if 0 < r <= height and 0 < u - r * wide <= width:
                     touched[m] = u
                     m += 1
-    touched = np.sort(touched[:m])
+    seen = np.zeros(blocked.shape[0], dtype=np.uint8)
     changed = 0
     for i in range(m):
         u = touched[i]
-        if i and u == touched[i - 1]:
+        if seen[u]:
             continue
+        seen[u] = 1
         for k in range(8):
             c_old = _cost(old, moves, costs, u, k)
             c_new = _cost(blocked, moves, costs, u, k)
