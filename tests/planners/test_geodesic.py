@@ -84,9 +84,7 @@ def test_field_is_not_recomputed_when_nothing_changes():
 
 def test_a_field_too_large_for_memory_is_refused_at_the_start(monkeypatch):
     """Refused when the planner is reset, with a cell size that fits, which then works."""
-    from wolfnav.planners import geodesic as geodesic_module
-
-    monkeypatch.setattr(geodesic_module, "FIELD_BUDGET_BYTES", 1 << 20)
+    monkeypatch.setattr(geodesic, "FIELD_BUDGET_BYTES", 1 << 20)
     mem = OccupancyMemory((0.0, 0.0, 100.0, 100.0), 0.1, 0.5)  # 10^6 cells
     with pytest.raises(ParameterError, match=r"1000 x 1000 memory grid .* at least") as err:
         CostToGo(mem, lookahead=5.0)
