@@ -46,7 +46,6 @@ from wolfnav.sensing.memory import OccupancyMemory, cell_for
 # The eight moves (row and column steps) in the order of the search's (field_kernel.WEIGHTS).
 _DR = np.array([0, 0, 1, -1, 1, 1, -1, -1])
 _DC = np.array([1, -1, 0, 0, 1, -1, 1, -1])
-_WEIGHTS = WEIGHTS
 # A repair walks the subtrees below its cut edges down at most this many levels before it
 # labels the whole forest instead (see CostToGo._subtrees).
 WALK_LEVELS = 64
@@ -91,7 +90,7 @@ class _Search:
     def __init__(self, memory: OccupancyMemory, source: int, record: bool = False) -> None:
         blocked, pad = memory.padded_blocked
         self.source = source
-        self._grid = (blocked.copy(), pad, memory.height, memory.width, source, _WEIGHTS)
+        self._grid = (blocked.copy(), pad, memory.height, memory.width, source, WEIGHTS)
         self.dist, self.pred, self._queues, self._log, self._at = start_search(
             memory.height, memory.width, source, record
         )
@@ -246,14 +245,14 @@ class CostToGo:
         at = np.minimum(np.searchsorted(region, nb), k - 1)
         nb_local = np.where(region[at] == nb, at, -1)  # index in region, or -1 outside it
         internal = open_ & (nb_local >= 0)
-        via = np.where(open_ & (nb_local < 0), dist[nb] + _WEIGHTS, np.inf)
+        via = np.where(open_ & (nb_local < 0), dist[nb] + WEIGHTS, np.inf)
         best = via.argmin(axis=1)
         seed = via[np.arange(k), best]
         seeded = np.flatnonzero(np.isfinite(seed))
         src_i, src_j = np.nonzero(internal)
         graph = csr_matrix(
             (
-                np.concatenate([_WEIGHTS[src_j], seed[seeded]]),
+                np.concatenate([WEIGHTS[src_j], seed[seeded]]),
                 (
                     np.concatenate([src_i, np.full(seeded.size, k)]),
                     np.concatenate([nb_local[src_i, src_j], seeded]),
