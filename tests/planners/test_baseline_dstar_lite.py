@@ -7,19 +7,18 @@ import math
 
 import numpy as np
 import pytest
+from planners.grid_reference import octile_field
 
 from wolfnav.errors import ParameterError
 from wolfnav.planners import DStarLite, DStarLitePlanner, make
-from wolfnav.planners.geodesic import GridGraph
 from wolfnav.sim import simulate
 
 
 def dijkstra(blocked: np.ndarray, goal: int) -> np.ndarray:
-    """From-scratch reference: SciPy Dijkstra on the same graph (goal cell free)."""
+    """From-scratch reference: SciPy's Dijkstra on the same graph (goal cell free)."""
     free = ~blocked
     free.ravel()[goal] = True
-    dist, _ = GridGraph(*blocked.shape).distances(free, goal)
-    return dist
+    return octile_field(free, goal)
 
 
 def path_cost(search: DStarLite, cells: list[int]) -> float:
