@@ -88,15 +88,10 @@ def test_bad_parameters_raise(cell, inflation):
         OccupancyMemory(BOUNDS, cell, inflation)
 
 
-@pytest.mark.parametrize("jit", [True, False])
-def test_a_range_beyond_the_grid_folds_as_if_sampled_in_full(monkeypatch, jit):
+def test_a_range_beyond_the_grid_folds_as_if_sampled_in_full():
     """A sensor range far beyond the grid's diagonal: the samples are cut to the scan's
     longest beam, which gives the memory of the full sampling (and no allocation of
     range / cell samples per beam)."""
-    from wolfnav.sensing import memory as memory_module
-
-    if not jit:
-        monkeypatch.setattr(memory_module, "FOLD_SCAN", None)
     box = np.array([[0, 0, 20, 0], [20, 0, 20, 10], [20, 10, 0, 10], [0, 10, 0, 0]], float)
     walls = np.vstack([box, wall_segments(8.0, 2.0, 6.0)])
     cut = OccupancyMemory(BOUNDS, 0.25, 0.5)

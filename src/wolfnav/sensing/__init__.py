@@ -1,4 +1,4 @@
-"""wolfnav.sensing layer: the range sensor (ray casting)."""
+"""wolfnav.sensing layer: the range sensor (ray casting), the occupancy memory, the tracker."""
 
 from __future__ import annotations
 

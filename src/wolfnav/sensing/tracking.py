@@ -18,10 +18,142 @@ from typing import NamedTuple
 
 import numpy as np
 
+from wolfnav._jit import jit
+from wolfnav.sensing.evidence import hit_cells
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
-from wolfnav.sensing.sense_kernel import TRACK_AND_FOLD
-from wolfnav.sensing.tracking_kernel import TRACK
+
+__all__ = ["MotionTracker", "TrackedScan", "cluster_hits"]
+
+
+@jit
+def cluster_labels(
+    hits: np.ndarray, points: np.ndarray, gap: float, full_circle: bool, labels: np.ndarray
+) -> int:
+    """Write to ``labels`` (h,) the cluster of each hit ``points[i]`` (of the beams ``hits``,
+    in beam order) and return the number of clusters: a cluster is a run of neighbouring
+    beams whose hit points are at most ``gap`` apart; on a ``full_circle`` the run through
+    the last beam continues into the first."""
+    h = points.shape[0]
+    if h == 0:
+        return 0
+    labels[0] = 0
+    prev = -1
+    first = -1
+    i = 0
+    for b in range(hits.shape[0]):
+        if not hits[b]:
+            continue
+        if i == 0:
+            first = b
+        else:
+            dx = points[i, 0] - points[i - 1, 0]
+            dy = points[i, 1] - points[i - 1, 1]
+            cut = b - prev > 1 or math.sqrt(dx * dx + dy * dy) > gap
+            labels[i] = labels[i - 1] + (1 if cut else 0)
+        prev = b
+        i += 1
+    last = labels[h - 1]
+    if last > 0 and full_circle and first == 0 and prev == hits.shape[0] - 1:
+        dx = points[h - 1, 0] - points[0, 0]
+        dy = points[h - 1, 1] - points[0, 1]
+        if math.sqrt(dx * dx + dy * dy) <= gap:
+            for i in range(h):
+                if labels[i] == last:
+                    labels[i] = 0
+            return last
+    return last + 1
+
+
+@jit
+def track(
+    hits: np.ndarray,
+    points: np.ndarray,
+    dirs: np.ndarray,
+    full_circle: bool,
+    grids: tuple[np.ndarray, np.ndarray, np.ndarray],
+    hit_prm: tuple[float, float, float, float, float, float],
+    aligned: bool,
+    previous: tuple[np.ndarray, np.ndarray, np.ndarray],
+    dt: float,
+    prm: tuple[float, float, float, float],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Classify the hits ``points`` (h, 2) of one scan (beams ``hits``, directions ``dirs``).
+
+    ``grids`` = the memory's (evidence, seen_free, appeared), ``hit_prm`` and ``aligned`` as
+    :func:`~wolfnav.sensing.evidence.hit_cells` takes them; ``previous`` = the last scan's
+    cluster centroids, velocities and moving flags; ``dt`` the time since it (≤ 0: nothing
+    to match); ``prm`` = (gap, max_speed, smoothing, min_speed). Returns the static flags
+    (b,), this scan's centroids, velocities and moving flags, and the moving hits' points
+    and their cluster's velocities.
+    """
+    gap, max_speed, smoothing, min_speed = prm
+    evidence, seen_free, appeared = grids
+    prev_centroids, prev_velocities, prev_moving = previous
+    h = points.shape[0]
+    rows = np.empty(h, dtype=np.intp)
+    cols = np.empty(h, dtype=np.intp)
+    void = np.empty(h, dtype=np.bool_)
+    hit_cells(points, hits, dirs, hit_prm, aligned, evidence.shape, rows, cols, void)
+    labels = np.empty(h, dtype=np.intp)
+    k = cluster_labels(hits, points, gap, full_circle, labels)
+    count = np.zeros(k, dtype=np.intp)
+    suspicious = np.zeros(k)
+    centroids = np.zeros((k, 2))
+    for i in range(h):
+        c = labels[i]
+        count[c] += 1
+        r, q = rows[i], cols[i]
+        # Something arrived where beams had found nothing.
+        if not void[i] and (appeared[r, q] or (seen_free[r, q] and evidence[r, q] == 0)):
+            suspicious[c] += 1.0
+        centroids[c, 0] += points[i, 0]
+        centroids[c, 1] += points[i, 1]
+    velocities = np.zeros((k, 2))
+    moving = np.empty(k, dtype=np.bool_)
+    m = prev_centroids.shape[0]
+    for c in range(k):
+        centroids[c, 0] /= count[c]
+        centroids[c, 1] /= count[c]
+        was_moving = False
+        if dt > 0 and m > 0:
+            nearest = 0
+            best = math.inf
+            for p in range(m):  # the nearest predicted centroid of the previous scan
+                dx = centroids[c, 0] - (prev_centroids[p, 0] + prev_velocities[p, 0] * dt)
+                dy = centroids[c, 1] - (prev_centroids[p, 1] + prev_velocities[p, 1] * dt)
+                d = math.sqrt(dx * dx + dy * dy)
+                if p == 0 or d < best:
+                    nearest, best = p, d
+            if best <= max_speed * dt + gap:
+                for a in range(2):
+                    raw = (centroids[c, a] - prev_centroids[nearest, a]) / dt
+                    velocities[c, a] = (
+                        smoothing * raw + (1 - smoothing) * prev_velocities[nearest, a]
+                    )
+                was_moving = prev_moving[nearest]
+        vx, vy = velocities[c, 0], velocities[c, 1]
+        speed = math.sqrt(vx * vx + vy * vy)
+        moving[c] = (suspicious[c] / count[c] >= 0.5 or was_moving) and speed >= min_speed
+    static = hits.copy()
+    n_moving = 0
+    for i in range(h):
+        n_moving += moving[labels[i]]
+    moving_points = np.empty((n_moving, 2))
+    moving_velocities = np.empty((n_moving, 2))
+    i = 0
+    n = 0
+    for b in range(hits.shape[0]):
+        if not hits[b]:
+            continue
+        c = labels[i]
+        if moving[c]:
+            static[b] = False
+            moving_points[n, 0], moving_points[n, 1] = points[i, 0], points[i, 1]
+            moving_velocities[n, 0], moving_velocities[n, 1] = velocities[c, 0], velocities[c, 1]
+            n += 1
+        i += 1
+    return static, centroids, velocities, moving, moving_points, moving_velocities
 
 
 class TrackedScan(NamedTuple):
@@ -62,135 +194,29 @@ class MotionTracker:
 
     def update(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
         """Classify the hits of ``scan`` (before it is folded into ``memory``)."""
-        if TRACK is not None and scan.points().shape[0]:
-            return self._update_compiled(scan, memory, time)
-        static = scan.hits.copy()
-        beams, labels = cluster_hits(scan, self.gap)
-        if beams.size == 0:
-            self.reset()
-            self._time = time
-            return TrackedScan(static, np.empty((0, 2)), np.empty((0, 2)))
-        points = scan.points()
-        n_clusters = int(labels.max()) + 1
-
-        row, col, void = memory.scan_hit_cells(scan)
-        suspicious = ~void & (
-            memory.appeared[row, col]
-            | (memory.seen_free[row, col] & (memory.evidence[row, col] == 0))
+        dt = -1.0 if self._time is None else time - self._time
+        static, *tracks, moving_points, moving_velocities = track(
+            scan.hits,
+            scan.points(),
+            scan.directions,
+            scan.full_circle,
+            (memory.evidence, memory.seen_free, memory.appeared),
+            memory._hit_prm,
+            memory.aligned,
+            (self._centroids, self._velocities, self._moving),
+            dt,
+            (self.gap, self.max_speed, self.smoothing, self.min_speed),
         )
-        count = np.bincount(labels, minlength=n_clusters)
-        frac = np.bincount(labels, weights=suspicious, minlength=n_clusters) / count
-        centroids = np.empty((n_clusters, 2))
-        centroids[:, 0] = np.bincount(labels, weights=points[:, 0], minlength=n_clusters)
-        centroids[:, 1] = np.bincount(labels, weights=points[:, 1], minlength=n_clusters)
-        centroids /= count[:, None]
-
-        velocities = np.zeros((n_clusters, 2))
-        was_moving = np.zeros(n_clusters, dtype=bool)
-        dt = None if self._time is None else time - self._time
-        if dt is not None and dt > 0 and self._centroids.shape[0]:
-            predicted = self._centroids + self._velocities * dt
-            dx = centroids[:, 0, None] - predicted[None, :, 0]
-            dy = centroids[:, 1, None] - predicted[None, :, 1]
-            dist = np.sqrt(dx * dx + dy * dy)
-            nearest = dist.argmin(axis=1)
-            matched = dist[np.arange(n_clusters), nearest] <= self.max_speed * dt + self.gap
-            raw = (centroids - self._centroids[nearest]) / dt
-            blended = self.smoothing * raw + (1 - self.smoothing) * self._velocities[nearest]
-            velocities[matched] = blended[matched]
-            was_moving[matched] = self._moving[nearest][matched]
-        vx, vy = velocities[:, 0], velocities[:, 1]
-        speed = np.sqrt(vx * vx + vy * vy)
-        moving = ((frac >= 0.5) | was_moving) & (speed >= self.min_speed)
-
-        self._centroids = centroids
-        self._velocities = velocities
-        self._moving = moving
+        self._centroids, self._velocities, self._moving = tracks
         self._time = time
-        moving_hit = moving[labels]
-        static[beams[moving_hit]] = False
-        return TrackedScan(static, points[moving_hit], velocities[labels[moving_hit]])
+        return TrackedScan(static, moving_points, moving_velocities)
 
     def update_and_fold(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
         """:meth:`update`, then ``memory.update(scan, static)`` with the static hits: what
-        the planners do with every scan, as one compiled call when it can be
-        (:func:`~wolfnav.sensing.sense_kernel.track_and_fold_loops`, the same loops on the
-        same arrays, so the same tracks and memory); a subclass that overrides either
-        ``update`` has them called."""
-        points = scan.points()
-        overridden = type(self).update is not MotionTracker.update
-        if (
-            TRACK_AND_FOLD is None
-            or overridden
-            or type(memory).update is not OccupancyMemory.update
-        ):
-            tracked = self.update(scan, memory, time)
-            memory.update(scan, tracked.static)
-            return tracked
-        dt, prm, join = self._track_inputs(scan, points, time)
-        tracks = (self._centroids, self._velocities, self._moving)
-        beams = (scan.ranges, scan.hits, scan.directions, points)
-        done = TRACK_AND_FOLD(beams, tracks, dt, prm, join, *memory._fold_inputs(scan))
-        static, _, centroids, velocities, moving, mpts, mvel, *changes = done
-        self._centroids, self._velocities, self._moving = centroids, velocities, moving
-        self._time = time
-        memory._folded(*changes)
-        return TrackedScan(static, mpts, mvel)
-
-    def _track_inputs(
-        self, scan: Scan, points: np.ndarray, time: float
-    ) -> tuple[float, tuple[float, ...], bool]:
-        """The compiled update's time since the last scan (-1 when none), parameters, and
-        whether a full circle's first and last hits join (``math.dist``, whose rounding a
-        loop would not reproduce)."""
-        dt = -1.0 if self._time is None else time - self._time
-        join = (
-            points.shape[0] > 0
-            and scan.full_circle
-            and math.dist(points[0].tolist(), points[-1].tolist()) <= self.gap
-        )
-        prm = (self.gap, self.max_speed, self.smoothing, self.min_speed)
-        return dt, prm, join
-
-    def _update_compiled(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
-        """:meth:`update` of a scan with hits, as one compiled loop (``tracking_kernel``)."""
-        points = scan.points()
-        h = points.shape[0]
-        row, col, void = memory.scan_hit_cells(scan)
-        dt, prm, join = self._track_inputs(scan, points, time)
-        static = np.empty(scan.hits.shape[0], dtype=bool)
-        labels = np.empty(h, dtype=np.intp)
-        centroids = np.empty((h, 2))
-        velocities = np.empty((h, 2))
-        moving = np.empty(h, dtype=bool)
-        moving_hit = np.empty(h, dtype=bool)
-        k = TRACK(
-            scan.hits,
-            points,
-            row,
-            col,
-            void,
-            memory.appeared,
-            memory.seen_free,
-            memory.evidence,
-            self._centroids,
-            self._velocities,
-            self._moving,
-            dt,
-            prm,
-            join,
-            static,
-            labels,
-            centroids,
-            velocities,
-            moving,
-            moving_hit,
-        )
-        self._centroids = centroids[:k]
-        self._velocities = velocities[:k]
-        self._moving = moving[:k]
-        self._time = time
-        return TrackedScan(static, points[moving_hit], velocities[labels[moving_hit]])
+        the planners do with every scan."""
+        tracked = self.update(scan, memory, time)
+        memory.update(scan, tracked.static)
+        return tracked
 
 
 def cluster_hits(scan: Scan, gap: float) -> tuple[np.ndarray, np.ndarray]:
@@ -199,24 +225,7 @@ def cluster_hits(scan: Scan, gap: float) -> tuple[np.ndarray, np.ndarray]:
     A cluster is a run of neighbouring beams whose hit points are at most ``gap`` apart; on
     a full circle the run through the last beam continues into the first.
     """
-    beams = np.flatnonzero(scan.hits)
-    if beams.size == 0:
-        return beams, beams
     points = scan.points()
-    step = np.diff(points, axis=0)
-    dx, dy = step[:, 0], step[:, 1]
-    breaks = (np.diff(beams) > 1) | (np.sqrt(dx * dx + dy * dy) > gap)
-    labels = np.empty(beams.size, dtype=np.intp)
-    labels[0] = 0
-    np.cumsum(breaks, out=labels[1:])
-    last = labels[-1]
-    if (
-        last > 0
-        and scan.full_circle
-        and beams[0] == 0
-        and beams[-1] == scan.ranges.size - 1
-        and math.dist(points[0], points[-1]) <= gap
-    ):
-        # The labels left are 0 .. last - 1, still contiguous.
-        labels[labels == last] = 0
-    return beams, labels
+    labels = np.empty(points.shape[0], dtype=np.intp)
+    cluster_labels(scan.hits, points, float(gap), scan.full_circle, labels)
+    return np.flatnonzero(scan.hits), labels
