@@ -65,7 +65,7 @@ def hit_cells(
             r = math.floor((points[i, 1] - y0) / cell)
         cols[i] = min(max(c, 0), width - 1)
         rows[i] = min(max(r, 0), height - 1)
-        void[i] = (on_x and on_y) or cols[i] != c or rows[i] != r
+        void[i] = aligned and ((on_x and on_y) or cols[i] != c or rows[i] != r)
         i += 1
 
 
