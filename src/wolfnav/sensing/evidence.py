@@ -15,11 +15,40 @@ import numpy as np
 
 from wolfnav._jit import jit
 
-__all__ = ["fold_scan", "hit_cells", "near_points", "stamp"]
+__all__ = ["fold_scan", "hit_cells", "near_points", "near_scan_points", "stamp"]
 
 HIT_GAIN = 3
 MISS_LOSS = 1
 EVIDENCE_CAP = 6
+
+
+@jit
+def sorted_unique(a: np.ndarray) -> np.ndarray:
+    """The distinct values of the integer array ``a``, ascending (a bottom-up merge sort:
+    ``numpy.unique`` would cost seconds of compile time)."""
+    n = a.shape[0]
+    src = a.copy()
+    dst = np.empty_like(src)
+    width = 1
+    while width < n:
+        for lo in range(0, n, 2 * width):
+            mid, hi = min(lo + width, n), min(lo + 2 * width, n)
+            i, j = lo, mid
+            for k in range(lo, hi):
+                if i < mid and (j >= hi or src[i] <= src[j]):
+                    dst[k] = src[i]
+                    i += 1
+                else:
+                    dst[k] = src[j]
+                    j += 1
+        src, dst = dst, src
+        width *= 2
+    m = 0
+    for k in range(n):
+        if m == 0 or src[k] != src[m - 1]:
+            src[m] = src[k]
+            m += 1
+    return src[:m]
 
 
 @jit
@@ -93,7 +122,7 @@ def stamp(
                     fresh[n] = prow * width + pcol
                     n += 1
             grid[idx] += sign
-    return np.unique(fresh[:n])
+    return sorted_unique(fresh[:n])
 
 
 @jit
@@ -181,7 +210,7 @@ def fold_scan(
                 seen[miss] = True
     freed = np.empty(n_cand, dtype=np.intp)
     n_freed = 0
-    for c in np.unique(cand[:n_cand]):
+    for c in sorted_unique(cand[:n_cand]):
         ev[c] = max(ev[c] - MISS_LOSS, 0)
         if ev[c] == 0:
             came[c] = False
@@ -207,7 +236,7 @@ def fold_scan(
             freed[n_still] = freed[i]
             n_still += 1
     stamps = 0
-    added = np.unique(fresh[:n_fresh])
+    added = sorted_unique(fresh[:n_fresh])
     newly = added[:0]
     if added.shape[0]:
         stamps += 1
@@ -275,3 +304,26 @@ def near_points(
                 out[n, 0], out[n, 1] = extra[i, 0], extra[i, 1]
                 n += 1
     return out[:n]
+
+
+@jit
+def near_scan_points(
+    evidence: np.ndarray,
+    points: np.ndarray,
+    corners: bool,
+    prm: tuple[float, float, float, float, float, float, float, float],
+    scan_points: np.ndarray,
+    hits: np.ndarray,
+    ranges: np.ndarray,
+    static: np.ndarray,
+    within: float,
+) -> np.ndarray:
+    """:func:`near_points` with the extra points a scan's hit points (of the beams ``hits``)
+    whose beams are ``static`` and reach at most ``within``."""
+    take = np.empty(scan_points.shape[0], dtype=np.bool_)
+    j = 0
+    for b in range(hits.shape[0]):
+        if hits[b]:
+            take[j] = static[b] and ranges[b] <= within
+            j += 1
+    return near_points(evidence, points, corners, prm, scan_points, take)

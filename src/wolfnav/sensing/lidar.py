@@ -29,8 +29,19 @@ _FULL_CIRCLE_TOL = 1e-4
 _FULL_CIRCLE_BOUND = 2 * math.pi - 1e-6  # beams times their spacing, for a full circle
 _TWO_PI = 2.0 * math.pi
 _NO_GRID = np.ones((0, 0), dtype=bool)
+_NO_GRID.setflags(write=False)  # as a grid's padded occupancy: one compiled read
 _NO_NOISE = np.empty(0)
 _ZERO_XY = np.zeros(2)
+
+
+def _frozen(a: NDArray[np.float64], cols: int) -> NDArray[np.float64]:
+    """``a`` as a read-only C-contiguous (n, cols) view (a world's primitives are read-only
+    or not: one layout, one compiled read)."""
+    a = np.ascontiguousarray(a, dtype=np.float64).reshape(-1, cols)
+    if a.flags.writeable:
+        a = a.view()
+        a.flags.writeable = False
+    return a
 
 
 @jit
@@ -295,8 +306,8 @@ class Lidar:
             heading,
             origin,
             self._limits,
-            np.ascontiguousarray(circles, dtype=np.float64).reshape(-1, 3),
-            np.ascontiguousarray(segments, dtype=np.float64).reshape(-1, 4),
+            _frozen(circles, 3),
+            _frozen(segments, 4),
             padded,
             grid_at,
             noise,

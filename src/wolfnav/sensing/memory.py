@@ -32,6 +32,7 @@ from wolfnav.sensing.evidence import (
     fold_scan,
     hit_cells,
     near_points,
+    near_scan_points,
     stamp,
 )
 from wolfnav.sensing.lidar import Scan, beam_spacing
@@ -308,8 +309,19 @@ class OccupancyMemory:
     ) -> np.ndarray:
         """:meth:`obstacles_near` with the hits of ``scan`` added: those of its beams that are
         ``static`` (b,) and no longer than ``within``."""
-        take = (static & (scan.ranges <= within))[scan.hits]
-        return self.obstacles_near(center, reach, reach2, scan.points(), take)
+        x0, y0 = self._origin_xy
+        prm = (float(center[0]), float(center[1]), float(reach), float(reach2), math.inf)
+        return near_scan_points(
+            self.evidence,
+            self.points,
+            self.aligned,
+            (*prm, x0, y0, self.cell),
+            scan.points(),
+            scan.hits,
+            scan.ranges,
+            static,
+            float(within),
+        )
 
     def points_near(self, center: np.ndarray, radius: float) -> np.ndarray:
         """Remembered obstacle points around ``center``: those of the cells within
