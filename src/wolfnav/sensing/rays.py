@@ -49,17 +49,6 @@ CONTACT_TOL = 1e-10
 
 
 @jit
-def _segment_contact(px: float, py: float, qx: float, qy: float, tol: float) -> bool:
-    """Whether the segment ``p → q`` (relative to the origin) passes within ``tol`` of it."""
-    sx, sy = qx - px, qy - py
-    ss = sx * sx + sy * sy
-    u = -(px * sx + py * sy) / ss if ss > 0.0 else 0.0
-    u = min(max(u, 0.0), 1.0)
-    cx, cy = px + u * sx, py + u * sy
-    return cx * cx + cy * cy <= tol * tol
-
-
-@jit
 def cast_shapes(
     origin: np.ndarray,
     dirs: np.ndarray,
@@ -83,8 +72,10 @@ def cast_shapes(
         sx, sy = qx - px, qy - py
         w = px * sy - py * sx
         length = math.hypot(sx, sy)
-        if not abs(w) > tol * length:  # the line passes through the sensor
-            if _segment_contact(px, py, qx, qy, tol):
+        if not abs(w) > tol * length:  # the line passes within tol of the sensor
+            ss = sx * sx + sy * sy
+            u = min(max(-(px * sx + py * sy) / ss if ss > 0.0 else 0.0, 0.0), 1.0)
+            if (px + u * sx) ** 2 + (py + u * sy) ** 2 <= tol * tol:  # on the segment
                 ranges[:] = 0.0
                 return
             for i in range(nb):
