@@ -1,11 +1,9 @@
-"""Wrapping angles into (−π, π] as one compiled loop (see :mod:`wolfnav._jit`).
+"""Wrapping angles into (−π, π], compiled (see :mod:`wolfnav._jit`).
 
-:func:`wrap_loops` is the array branch of :func:`wolfnav.robot.kinematics.wrap_angle`
-(of ``a + offset``: the lidar's beam angles are its relative angles plus the heading),
-operation for operation: ``fmod`` by the float ``2π`` (exact in every implementation),
-then one correction by ±2π, so it returns NumPy's result bit for bit. :func:`wrap_one` is the same
-for one angle (the compiled kernels' scalar wrap). :data:`WRAP` is it compiled, or ``None``
-without Numba.
+``fmod`` by the float ``2π`` is exact, and the one correction by ±2π that follows is exact
+too (Sterbenz's lemma), so wrapping an angle twice gives the same float and an angle already
+in range comes back unchanged. The lidar wraps its beam angles with :func:`wrap_loops`;
+:func:`wolfnav.robot.kinematics.wrap_angle` is the NumPy-facing entry point.
 """
 
 from __future__ import annotations
@@ -14,32 +12,29 @@ import math
 
 import numpy as np
 
-from wolfnav._jit import helper, kernel
+from wolfnav._jit import jit
 
-_TWO_PI = 2.0 * math.pi
-_PI = math.pi
-
-
-def wrap_one(v: float) -> float:
-    """One angle wrapped into (−π, π]; NaN if it is not finite (``fmod`` would give NaN)."""
-    if not math.isfinite(v):
-        return np.nan
-    v = np.fmod(v, _TWO_PI)
-    if v > _PI:
-        v -= _TWO_PI
-    if v <= -_PI:
-        v += _TWO_PI
-    return v
+TWO_PI = 2.0 * math.pi
 
 
-wrap_one = helper(wrap_one)
+@jit
+def wrap_one(x: float) -> float:
+    """One angle wrapped into (−π, π]; NaN if it is not finite."""
+    if not math.isfinite(x):
+        return math.nan
+    x = np.fmod(x, TWO_PI)  # exact; Numba has no math.fmod
+    if x > math.pi:
+        x -= TWO_PI
+    elif x <= -math.pi:
+        x += TWO_PI
+    return x
 
 
-def wrap_loops(a: np.ndarray, offset: float, shift: bool, out: np.ndarray) -> None:
-    """Write ``a`` (n,), plus ``offset`` if ``shift``, wrapped into (−π, π] to ``out`` (n,);
-    non-finite angles give NaN."""
-    for i in range(a.shape[0]):
-        out[i] = wrap_one(a[i] + offset if shift else a[i])
+@jit
+def wrap_loops(angles: np.ndarray, out: np.ndarray) -> None:
+    """Write ``angles`` (n,) wrapped into (−π, π] to ``out`` (n,)."""
+    for i in range(angles.shape[0]):
+        out[i] = wrap_one(angles[i])
 
 
-WRAP = kernel(wrap_loops)
+WRAP = wrap_loops  # the name the lidar's kernels imported

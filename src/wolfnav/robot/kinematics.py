@@ -16,12 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
-from wolfnav.robot.angle_kernel import WRAP
+from wolfnav.robot.angle_kernel import wrap_loops, wrap_one
 
-_TWO_PI = 2.0 * math.pi
-
-__all__ = ["Unicycle", "wrap_angle"]
+__all__ = ["Unicycle", "unicycle_step", "wrap_angle"]
 
 
 def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
@@ -30,42 +29,45 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
     Works element-wise on arrays; a scalar in gives a Python float out. ``−π`` maps to
     ``π`` so that every direction has exactly one representative. Angles already in
     range come back unchanged, bit for bit, and the others are reduced exactly modulo
-    the float ``2π`` (``fmod`` is exact and the one correcting ±2π is exact by Sterbenz's
-    lemma), so repeated wrapping never drifts. Non-finite angles give NaN.
+    the float ``2π`` (:mod:`wolfnav.robot.angle_kernel`), so repeated wrapping never
+    drifts. Non-finite angles give NaN.
     """
     arr = np.asarray(a, dtype=np.float64)
     if arr.ndim == 0:
-        return _wrap_float(float(arr))
-    if WRAP is not None and arr.ndim == 1:
-        out = np.empty(arr.shape[0])
-        WRAP(arr, 0.0, False, out)
-        return out
-    out = np.fmod(arr, _TWO_PI)
-    np.subtract(out, _TWO_PI, out=out, where=out > math.pi)
-    np.add(out, _TWO_PI, out=out, where=out <= -math.pi)
-    return out
+        return float(wrap_one(float(arr)))
+    flat = np.ascontiguousarray(arr).reshape(-1)
+    out = np.empty(flat.shape[0])
+    wrap_loops(flat, out)
+    return out.reshape(arr.shape)
 
 
 def wrap_shifted(a: NDArray[np.float64], offset: float) -> NDArray[np.float64]:
-    """``wrap_angle(a + offset)`` for a float64 vector ``a`` and a float ``offset``, in one
-    compiled loop when Numba is there (the lidar's beam angles, every control step)."""
-    if WRAP is None:
-        return wrap_angle(a + offset)
+    """``wrap_angle(a + offset)`` for a float64 vector ``a`` and a float ``offset`` (the
+    lidar's beam angles about the heading, every control step)."""
     out = np.empty(a.shape[0])
-    WRAP(a, offset, True, out)
+    wrap_loops(np.ascontiguousarray(a + offset), out)
     return out
 
 
-def _wrap_float(v: float) -> float:
-    """The scalar branch of :func:`wrap_angle`."""
-    if not math.isfinite(v):
-        return math.nan
-    v = math.fmod(v, _TWO_PI)
-    if v > math.pi:
-        v -= _TWO_PI
-    elif v <= -math.pi:
-        v += _TWO_PI
-    return v
+@jit
+def unicycle_step(
+    x: float,
+    y: float,
+    heading: float,
+    speed: float,
+    turn_rate: float,
+    max_speed: float,
+    max_turn_rate: float,
+    dt: float,
+) -> tuple[float, float, float]:
+    """Eqs (1)-(2) with a platform's limits: the heading turns by the clipped
+    ``turn_rate·dt`` and is wrapped, then the robot drives the clipped ``speed·dt`` (the
+    paper's ``V``) along the new heading. Returns the new ``(x, y, heading)``."""
+    v = min(max(speed, -max_speed), max_speed)
+    w = min(max(turn_rate, -max_turn_rate), max_turn_rate)
+    theta = wrap_one(heading + w * dt)
+    dist = v * dt
+    return x + dist * math.cos(theta), y + dist * math.sin(theta), theta
 
 
 def _positive(name: str, value: float, *, allow_inf: bool = False) -> float:
@@ -136,11 +138,8 @@ class Unicycle:
         """:meth:`step` without checking its inputs (the simulator's, already checked): a
         float64 (3,) ``pose``, finite ``speed`` and ``turn_rate``, a positive ``dt``."""
         x, y, theta = pose.tolist()
-        v = min(max(speed, -self.max_speed), self.max_speed)
-        w = min(max(turn_rate, -self.max_turn_rate), self.max_turn_rate)
-        heading = _wrap_float(theta + w * dt)
-        dist = v * dt
-        return np.array([x + dist * math.cos(heading), y + dist * math.sin(heading), heading])
+        limits = (self.max_speed, self.max_turn_rate)
+        return np.array(unicycle_step(x, y, theta, float(speed), float(turn_rate), *limits, dt))
 
     def turn_rate_toward(
         self, heading: ArrayLike, target_heading: ArrayLike, dt: float
@@ -166,7 +165,7 @@ class Unicycle:
         :meth:`turn_rate_toward` (so a φ beyond the turn-rate limit is only partly
         reached), ``speed`` (scalar or (n,)) is clipped to ``±max_speed``, and the
         result equals ``step(pose, speed, turn_rate_toward(pose[2], φ, dt), dt)[:2]``
-        for every candidate, but without a Python loop.
+        for every candidate (:func:`unicycle_step` of each).
         """
         p = _pose(pose)
         dt = _positive("dt", dt)
@@ -176,11 +175,11 @@ class Unicycle:
         v = np.asarray(speed, dtype=np.float64)
         if v.ndim > 1 or (v.ndim == 1 and v.shape != phi.shape) or not np.isfinite(v).all():
             raise ParameterError("speed must be a finite scalar or an array shaped like headings")
-        v = np.clip(v, -self.max_speed, self.max_speed)
-        rate = np.clip(wrap_angle(phi - p[2]) / dt, -self.max_turn_rate, self.max_turn_rate)
-        new_heading = wrap_angle(p[2] + rate * dt)
-        dist = v * dt
+        speeds = np.broadcast_to(v, phi.shape).tolist()
+        rates = np.asarray(self.turn_rate_toward(p[2], phi, dt)).tolist()
+        x, y, theta = p.tolist()
+        limits = (self.max_speed, self.max_turn_rate)
         out = np.empty((phi.shape[0], 2))
-        out[:, 0] = p[0] + dist * np.cos(new_heading)
-        out[:, 1] = p[1] + dist * np.sin(new_heading)
+        for i, (vi, wi) in enumerate(zip(speeds, rates, strict=True)):
+            out[i] = unicycle_step(x, y, theta, vi, wi, *limits, dt)[:2]
         return out

@@ -1,6 +1,8 @@
 """The episode loop: sense, plan, move, check, until reached, collision, timeout or stuck.
 
-Only this loop and the metrics see the world's obstacles; the planner gets an
+Only this loop and the metrics see the world's obstacles; the robot's motion, its collision
+check against the static shapes and walls, and the stuck rule of one step are one compiled
+call (:func:`move_and_check`). the planner gets an
 :class:`~wolfnav.planners.base.Observation`. Random draws come from two streams spawned
 from the seed (sensor noise, planner), so the same scenario, planner and seed give the
 same trajectory bit for bit, and turning sensor noise on does not change the planner's
@@ -16,17 +18,18 @@ from typing import Any
 
 import numpy as np
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError, ScenarioError, WolfnavError
 from wolfnav.planners import Observation, Planner, PlannerSpec, make
 from wolfnav.planners.grid_oracle import grid_shortest_path
 from wolfnav.planners.oracle import OraclePath, shortest_path
-from wolfnav.robot.kinematics import Unicycle
+from wolfnav.robot.kinematics import Unicycle, unicycle_step
 from wolfnav.sensing.lidar import Lidar
-from wolfnav.sim.episode_kernel import MOVE_AND_CHECK, stayed
 from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, total_turn
 from wolfnav.world import Scenario, load_scenario
 from wolfnav.world._util import as_count
-from wolfnav.world.scenario import MAX_STEPS, goal_leaves_bounds
+from wolfnav.world.geometry import point_signed_distance
+from wolfnav.world.specs import MAX_STEPS, goal_leaves_bounds
 
 
 @dataclass(frozen=True)
@@ -128,6 +131,56 @@ def _arrived(pose: np.ndarray, goal: np.ndarray, tolerance: float) -> bool:
     return _distance(pose[:2] - goal) <= tolerance
 
 
+@jit
+def stayed(trajectory: np.ndarray, start: int, stop: int, progress: float) -> bool:
+    """The stuck rule: whether rows ``start .. stop - 1`` of ``trajectory`` (n, >= 2) all
+    lie less than ``progress`` from row ``start`` (a NaN distance is not less)."""
+    x0 = trajectory[start, 0]
+    y0 = trajectory[start, 1]
+    for i in range(start, stop):
+        dx = trajectory[i, 0] - x0
+        dy = trajectory[i, 1] - y0
+        if not math.sqrt(dx * dx + dy * dy) < progress:
+            return False
+    return True
+
+
+@jit
+def move_and_check(
+    pose: np.ndarray,
+    speed: float,
+    turn_rate: float,
+    motion: tuple[float, float, float, float],
+    trajectory: np.ndarray,
+    steps: int,
+    shapes: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    stuck: tuple[int, float],
+) -> tuple[np.ndarray, float, bool]:
+    """One control step's motion and checks: the new pose (eqs (1)-(2),
+    :func:`~wolfnav.robot.kinematics.unicycle_step` with ``motion`` = (max speed, max turn
+    rate, dt, radius)), written to ``trajectory[steps]``; its gap to the static shapes and
+    walls (:func:`~wolfnav.world.geometry.point_signed_distance` to ``shapes``, as
+    :meth:`~wolfnav.world.World.static_distance_inputs` gives them, minus the radius); and
+    the stuck rule (:func:`stayed`) over the last ``stuck`` = (window, progress) rows,
+    False before a full window."""
+    max_speed, max_turn, dt, radius = motion
+    x, y, heading = unicycle_step(
+        pose[0], pose[1], pose[2], speed, turn_rate, max_speed, max_turn, dt
+    )
+    new = np.empty(3)
+    new[0] = x
+    new[1] = y
+    new[2] = heading
+    trajectory[steps, 0] = x
+    trajectory[steps, 1] = y
+    trajectory[steps, 2] = heading
+    circles, segments, ring_starts, center, half = shapes
+    gap = point_signed_distance(x, y, circles, segments, ring_starts, center, half, True)
+    window, progress = stuck
+    still = steps >= window and stayed(trajectory, steps - window, steps + 1, progress)
+    return new, gap - radius, still
+
+
 def _planner_spec(scenario: Scenario) -> PlannerSpec:
     robot, sensor = scenario.robot, scenario.sensor
     return PlannerSpec(
@@ -219,9 +272,8 @@ def simulate(
     static_collision = 0
     steps = 0
     noise = noise_rng if sensor.noise_std > 0 else None
-    # The motion, the static clearance and the stuck rule as one compiled call where the
-    # world's static clearance is one (a world of shapes).
-    shapes = world.static_distance_inputs() if MOVE_AND_CHECK is not None else None
+    shapes = world.static_distance_inputs()
+    grid = world.grid
     motion = (body.max_speed, body.max_turn_rate, dt, robot.radius)
     stuck_rule = (window, sim.stuck_progress)
     for k in range(steps_cap):
@@ -245,17 +297,12 @@ def simulate(
             raise WolfnavError(f"planner {name!r} returned a non-finite action {action}")
         steps = k + 1
         t_next = steps * dt
-        stuck = None
-        if shapes is not None:
-            pose, static_gap, stuck = MOVE_AND_CHECK(
-                pose, speed, turn_rate, motion, trajectory, steps, shapes, stuck_rule
-            )
-            moving_gap = world.moving_gap(pose[:2], t_next)
-        else:
-            pose = body.advance(pose, speed, turn_rate, dt)
-            trajectory[steps] = pose
-            static_gap, moving_gap = world.gaps(pose[:2], t_next)
-            static_gap -= robot.radius
+        pose, static_gap, stuck = move_and_check(
+            pose, speed, turn_rate, motion, trajectory, steps, shapes, stuck_rule
+        )
+        if grid is not None:
+            static_gap = min(static_gap, float(grid.distance(pose[None, :2])[0]) - robot.radius)
+        moving_gap = world.moving_gap(pose[:2], t_next)
         goals[steps] = scenario.goal.position_at(t_next) if fixed_goal is None else fixed_goal
         moving_gap -= robot.radius
         clearances[steps] = min(static_gap, moving_gap)
@@ -269,10 +316,6 @@ def simulate(
             static_collision = 1
             status = "collision"
             break
-        if stuck is None:
-            stuck = steps >= window and stayed(
-                trajectory, steps - window, steps + 1, sim.stuck_progress
-            )
         if stuck:
             status = "stuck"
             break

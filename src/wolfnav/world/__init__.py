@@ -1,11 +1,16 @@
 """wolfnav.world: obstacle geometry, obstacle and target motion, scenarios and their files.
 
-Real maps (occupancy grids, their readers and map scenarios) are in :mod:`wolfnav.world.maps`.
+The modules, lowest first: ``geometry`` (shapes and the compiled signed distance),
+``motion``, ``world`` (``World``), ``specs`` (robot, sensor, goal, timing, ``Scenario``),
+``parse`` (the YAML form) and ``load`` (built-in names, files, maps). Real maps (occupancy
+grids, their readers and map scenarios) are in :mod:`wolfnav.world.maps`.
 """
 
 from __future__ import annotations
 
 from wolfnav.world.geometry import SHAPE_TYPES, Circle, Polygon, Primitives, Rectangle, Shape
+from wolfnav.world.load import list_scenarios, load_scenario
+from wolfnav.world.maps.scenarios import load_map_scenario, scenario_from_grid
 from wolfnav.world.motion import (
     MOTION_TYPES,
     LinearMotion,
@@ -14,19 +19,9 @@ from wolfnav.world.motion import (
     StaticMotion,
     WaypointMotion,
 )
-from wolfnav.world.scenario import (
-    GoalSpec,
-    Obstacle,
-    RobotSpec,
-    Scenario,
-    ScenRef,
-    SensorSpec,
-    SimSpec,
-    World,
-    list_scenarios,
-    load_scenario,
-    scenario_from_dict,
-)
+from wolfnav.world.parse import scenario_from_dict
+from wolfnav.world.specs import GoalSpec, RobotSpec, Scenario, ScenRef, SensorSpec, SimSpec
+from wolfnav.world.world import Obstacle, World
 
 __all__ = [
     "MOTION_TYPES",
@@ -50,6 +45,8 @@ __all__ = [
     "WaypointMotion",
     "World",
     "list_scenarios",
+    "load_map_scenario",
     "load_scenario",
     "scenario_from_dict",
+    "scenario_from_grid",
 ]

@@ -1,28 +1,34 @@
 """Obstacle shapes (circle, axis-aligned rectangle, simple polygon) and their exact distances.
 
 Every shape answers ``signed_distance(points)``: negative inside, positive outside, computed
-exactly (point-to-segment distances and an even-odd inside test, vectorised over points and
-edges), and lowers itself to ``Primitives``: circles ``[cx, cy, r]`` and segments
+exactly, and lowers itself to ``Primitives``: circles ``[cx, cy, r]`` and segments
 ``[x1, y1, x2, y2]``, the two things the ray caster and the collision checker understand.
+:func:`point_signed_distance` is the one signed distance to stacked discs, closed rings and
+the bounds' walls (point-to-segment distances and an even-odd inside test), compiled; the
+shapes, the world and the simulator's collision check all use it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 import shapely
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.world._util import ArrayEq, as_point, as_points, as_real, fmt, readonly
 
 BBox = tuple[float, float, float, float]
 
-# Above this many (point, primitive) pairs the distance kernels work on chunks of points,
-# which bounds the temporary (n, k) arrays to a few tens of megabytes.
-_MAX_PAIRS = 1 << 20
+_NO_CIRCLES = np.empty((0, 3))
+_NO_SEGMENTS = np.empty((0, 4))
+_NO_RINGS = np.empty(0, dtype=np.intp)
+_ONE_RING = np.zeros(1, dtype=np.intp)
+_ORIGIN = np.zeros(2)
 
 
 def as_query(points: Any) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -30,48 +36,93 @@ def as_query(points: Any) -> tuple[np.ndarray, tuple[int, ...]]:
     pts = np.asarray(points, dtype=float)
     if pts.ndim == 0 or pts.shape[-1] != 2:
         raise ParameterError(f"points: expected an array of shape (n, 2), got shape {pts.shape}")
-    return pts.reshape(-1, 2), pts.shape[:-1]
+    return np.ascontiguousarray(pts.reshape(-1, 2)), pts.shape[:-1]
 
 
-def chunked(kernel: Callable[[np.ndarray], np.ndarray], pts: np.ndarray, width: int) -> np.ndarray:
-    """Apply a per-point kernel whose temporaries are (n, width), in bounded-size chunks."""
-    step = max(1, _MAX_PAIRS // max(width, 1))
-    if pts.shape[0] <= step:
-        return kernel(pts)
-    return np.concatenate([kernel(pts[i : i + step]) for i in range(0, pts.shape[0], step)])
+@jit
+def point_signed_distance(
+    px: float,
+    py: float,
+    circles: np.ndarray,
+    segments: np.ndarray,
+    ring_starts: np.ndarray,
+    center: np.ndarray,
+    half: np.ndarray,
+    walls: bool,
+) -> float:
+    """Signed distance from ``(px, py)`` to the discs ``circles`` (m, 3) and the closed rings
+    of ``segments`` (k, 4) (ring i owns ``segments[ring_starts[i]:`` the next start ``]``),
+    and with ``walls`` the minimum with minus the box distance to the walls around
+    ``center`` with half sizes ``half``. Exact outside every shape; inside one it is minus
+    the distance to the nearest edge of its ring (the disc's own value for a disc); inf
+    when there is nothing."""
+    best = math.inf
+    for m in range(circles.shape[0]):
+        rx = px - circles[m, 0]
+        ry = py - circles[m, 1]
+        best = min(best, math.sqrt(rx * rx + ry * ry) - circles[m, 2])
+    near = math.inf
+    inside = False
+    rings = ring_starts.shape[0]
+    for i in range(rings):
+        stop = ring_starts[i + 1] if i + 1 < rings else segments.shape[0]
+        parity = False
+        for k in range(ring_starts[i], stop):
+            x1, y1, x2, y2 = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
+            dx = x2 - x1
+            dy = y2 - y1
+            dd = dx * dx + dy * dy
+            rx = px - x1
+            ry = py - y1
+            t = min(max((rx * dx + ry * dy) / (dd if dd > 0 else 1.0), 0.0), 1.0)
+            ex = rx - t * dx
+            ey = ry - t * dy
+            near = min(near, math.sqrt(ex * ex + ey * ey))
+            # Even-odd rule: the half-open test counts a vertex on the +x ray once.
+            if (y1 > py) != (y2 > py) and px < x1 + (py - y1) * dx / dy:
+                parity = not parity
+        inside = inside or parity
+    best = min(best, -near if inside else near)
+    if walls:
+        qx = abs(px - center[0]) - half[0]
+        qy = abs(py - center[1]) - half[1]
+        ox = max(qx, 0.0)
+        oy = max(qy, 0.0)
+        best = min(best, -(math.sqrt(ox * ox + oy * oy) + min(max(qx, qy), 0.0)))
+    return best
 
 
-def segment_distances(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """Euclidean distance from each of n points to each of k segments: (n, k)."""
-    a = segments[:, 0:2]
-    d = segments[:, 2:4] - a
-    dd = np.einsum("kj,kj->k", d, d)
-    safe = np.where(dd > 0, dd, 1.0)
-    rel = points[:, None, :] - a[None, :, :]
-    t = np.clip(np.einsum("nkj,kj->nk", rel, d) / safe, 0.0, 1.0)
-    diff = rel - t[:, :, None] * d[None, :, :]
-    return np.sqrt(np.einsum("nkj,nkj->nk", diff, diff))
+@jit
+def signed_distance_loops(
+    pts: np.ndarray,
+    circles: np.ndarray,
+    segments: np.ndarray,
+    ring_starts: np.ndarray,
+    center: np.ndarray,
+    half: np.ndarray,
+    walls: bool,
+    out: np.ndarray,
+) -> None:
+    """:func:`point_signed_distance` of each point of ``pts`` (n, 2), written to ``out``."""
+    for n in range(pts.shape[0]):
+        out[n] = point_signed_distance(
+            pts[n, 0], pts[n, 1], circles, segments, ring_starts, center, half, walls
+        )
 
 
-def edge_crossings(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """Whether the ray from each point towards +x crosses each segment: (n, k) bool.
-
-    A point is inside a closed ring when the count over its edges is odd (even-odd rule); the
-    half-open test ``(y1 > py) != (y2 > py)`` counts a vertex exactly once.
-    """
-    x1, y1, x2, y2 = (segments[:, i][None, :] for i in range(4))
-    px = points[:, 0:1]
-    py = points[:, 1:2]
-    straddles = (y1 > py) != (y2 > py)
-    dy = np.where(y2 != y1, y2 - y1, 1.0)
-    x_cross = x1 + (py - y1) * (x2 - x1) / dy
-    return straddles & (px < x_cross)
-
-
-def circle_distances(points: np.ndarray, circles: np.ndarray) -> np.ndarray:
-    """Signed distance from each of n points to each of m circles ``[cx, cy, r]``: (n, m)."""
-    rel = points[:, None, :] - circles[None, :, 0:2]
-    return np.sqrt(np.einsum("nmj,nmj->nm", rel, rel)) - circles[None, :, 2]
+def signed_distance(
+    pts: np.ndarray,
+    circles: np.ndarray = _NO_CIRCLES,
+    segments: np.ndarray = _NO_SEGMENTS,
+    ring_starts: np.ndarray = _NO_RINGS,
+    walls: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
+    """:func:`signed_distance_loops` of flat points (n, 2) (see :func:`as_query`); ``walls``
+    is the bounds' centre and half sizes, or None for the shapes alone."""
+    out = np.empty(pts.shape[0])
+    center, half = (_ORIGIN, _ORIGIN) if walls is None else walls
+    signed_distance_loops(pts, circles, segments, ring_starts, center, half, walls is not None, out)
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,26 +163,15 @@ class Primitives(ArrayEq):
         point inside a polygon gets its distance to the nearest edge, not a negative value.
         """
         pts, lead = as_query(points)
-        out = np.full(pts.shape[0], np.inf)
-        if self.circles.shape[0]:
-            width = self.circles.shape[0]
-            dist = chunked(lambda p: circle_distances(p, self.circles).min(axis=1), pts, width)
-            out = np.minimum(out, dist)
-        if self.segments.shape[0]:
-            width = self.segments.shape[0]
-            dist = chunked(lambda p: segment_distances(p, self.segments).min(axis=1), pts, width)
-            out = np.minimum(out, dist)
-        return out.reshape(lead)
+        # Each segment as the closed ring a -> b -> a, which has no inside.
+        rings = np.concatenate([self.segments, self.segments[:, [2, 3, 0, 1]]], axis=1)
+        rings = rings.reshape(-1, 4)
+        starts = np.arange(0, rings.shape[0], 2, dtype=np.intp)
+        return signed_distance(pts, self.circles, rings, starts).reshape(lead)
 
 
 def _closed_ring_segments(points: np.ndarray) -> np.ndarray:
     return np.hstack([points, np.roll(points, -1, axis=0)])
-
-
-def _ring_signed_distance(pts: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    dist = segment_distances(pts, segments).min(axis=1)
-    inside = edge_crossings(pts, segments).sum(axis=1) % 2 == 1
-    return np.where(inside, -dist, dist)
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,7 +216,7 @@ class Circle(ArrayEq):
     def signed_distance(self, points: Any) -> np.ndarray:
         """``|p - c| - r`` for points (..., 2)."""
         pts, lead = as_query(points)
-        return (np.linalg.norm(pts - self.center, axis=1) - self.radius).reshape(lead)
+        return signed_distance(pts, self.primitives().circles).reshape(lead)
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario-file form of this shape."""
@@ -233,13 +273,9 @@ class Rectangle(ArrayEq):
         return (float(self.min[0]), float(self.min[1]), float(self.max[0]), float(self.max[1]))
 
     def signed_distance(self, points: Any) -> np.ndarray:
-        """Exact box distance: Euclidean outside, minus the nearest-edge distance inside."""
+        """Exact: Euclidean outside, minus the nearest-edge distance inside."""
         pts, lead = as_query(points)
-        half = (self.max - self.min) / 2.0
-        q = np.abs(pts - (self.min + self.max) / 2.0) - half
-        outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-        inside = np.minimum(q.max(axis=1), 0.0)
-        return (outside + inside).reshape(lead)
+        return signed_distance(pts, segments=self.segments(), ring_starts=_ONE_RING).reshape(lead)
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario-file form of this shape."""
@@ -319,8 +355,7 @@ class Polygon(ArrayEq):
     def signed_distance(self, points: Any) -> np.ndarray:
         """Exact: nearest-edge distance, negated where the even-odd test says inside."""
         pts, lead = as_query(points)
-        segs = self.segments()
-        return chunked(lambda p: _ring_signed_distance(p, segs), pts, segs.shape[0]).reshape(lead)
+        return signed_distance(pts, segments=self.segments(), ring_starts=_ONE_RING).reshape(lead)
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario-file form of this shape."""

@@ -2,8 +2,9 @@
 
 A motion never knows the shape it moves; it answers ``offset(t)``, the displacement (2,)
 of the moved thing from where it was at t = 0, and ``velocity(t)``. Obstacles and the goal
-use the same classes. ``MotionGroup`` evaluates many motions at once (one NumPy pass per
-motion type), which is what the world does every control step.
+use the same classes. ``MotionGroup`` evaluates many motions at once (one compiled pass per
+motion type: :func:`linear_loops`, :func:`waypoint_loops`), which is what the world does
+every control step.
 """
 
 from __future__ import annotations
@@ -16,9 +17,9 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.world._util import ArrayEq, as_bounds, as_point, as_points, as_real, fmt, readonly
-from wolfnav.world.motion_kernel import LINEAR, WAYPOINTS
 
 BBox = tuple[float, float, float, float]
 
@@ -47,11 +48,11 @@ class Motion(ABC):
 
     def offset(self, t: float) -> np.ndarray:
         """Displacement (2,) at time t from the position at t = 0."""
-        return self._single(t)[0][0]
+        return self._single(float(t))[0][0]
 
     def velocity(self, t: float) -> np.ndarray:
         """Velocity (2,) at time t."""
-        return self._single(t)[1][0]
+        return self._single(float(t))[1][0]
 
     @property
     @abstractmethod
@@ -106,21 +107,40 @@ class _LinearKernel(_Kernel):
         self._span = np.where(self._has_room, span, 1.0)
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        if LINEAR is not None:
-            off, vel = np.empty(self._v.shape), np.empty(self._v.shape)
-            LINEAR(self._v, self._bounce, self._lo, self._span, self._has_room, t, off, vel)
-            return off, vel
-        free = self._v * t
-        if not self._bounce.any():
-            return free, self._v.copy()
-        span = self._span
-        u = np.mod(free - self._lo, 2.0 * span)
-        forward = u <= span
-        reflected = self._lo + np.where(forward, u, 2.0 * span - u)
-        bounced = np.where(self._has_room, reflected, 0.0)
-        bounced_v = np.where(self._has_room, np.where(forward, self._v, -self._v), 0.0)
-        rows = self._bounce[:, None]
-        return np.where(rows, bounced, free), np.where(rows, bounced_v, self._v)
+        off, vel = np.empty(self._v.shape), np.empty(self._v.shape)
+        linear_loops(self._v, self._bounce, self._lo, self._span, self._has_room, t, off, vel)
+        return off, vel
+
+
+@jit
+def linear_loops(
+    v: np.ndarray,
+    bounce: np.ndarray,
+    lo: np.ndarray,
+    span: np.ndarray,
+    has_room: np.ndarray,
+    t: float,
+    off: np.ndarray,
+    vel: np.ndarray,
+) -> None:
+    """Offsets ``off`` and velocities ``vel`` (m, 2) at time ``t`` of constant velocities
+    ``v``. A ``bounce`` row reflects off its box like a billiard ball, each axis on its own:
+    the free offset folded into ``[lo, lo + span]`` with period ``2·span`` (the velocity
+    flips on the way back); an axis without room (``has_room`` false) stays put."""
+    for i in range(v.shape[0]):
+        for j in range(2):
+            free = v[i, j] * t
+            if not bounce[i]:
+                off[i, j] = free
+                vel[i, j] = v[i, j]
+            elif not has_room[i, j]:
+                off[i, j] = 0.0
+                vel[i, j] = 0.0
+            else:
+                u = (free - lo[i, j]) % (2.0 * span[i, j])
+                forward = u <= span[i, j]
+                off[i, j] = lo[i, j] + (u if forward else 2.0 * span[i, j] - u)
+                vel[i, j] = v[i, j] if forward else -v[i, j]
 
 
 @dataclass(frozen=True, eq=False, init=False)
@@ -217,26 +237,45 @@ class _WaypointKernel(_Kernel):
         self._total = np.array([mo.path_length for mo in motions])
         self._speed = np.array([mo.speed for mo in motions])
         self._loop = np.array([mo.loop for mo in motions], dtype=bool)
-        self._rows = np.arange(m)
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        if WAYPOINTS is not None:
-            off, vel = np.empty(self._origin.shape), np.empty(self._origin.shape)
-            arrays = (self._start, self._unit, self._arc, self._origin, self._total, self._speed)
-            WAYPOINTS(*arrays, self._loop, t, off, vel)
-            return off, vel
-        travelled = self._speed * t
-        along = np.where(
-            self._loop, np.mod(travelled, self._total), np.clip(travelled, 0.0, self._total)
-        )
-        idx = np.maximum((self._arc <= along[:, None]).sum(axis=1) - 1, 0)
-        unit = self._unit[self._rows, idx]
-        position = (
-            self._start[self._rows, idx] + (along - self._arc[self._rows, idx])[:, None] * unit
-        )
-        moving = self._loop | ((travelled >= 0.0) & (travelled < self._total))
-        velocity = np.where(moving[:, None], self._speed[:, None] * unit, 0.0)
-        return position - self._origin, velocity
+        off, vel = np.empty(self._origin.shape), np.empty(self._origin.shape)
+        arrays = (self._start, self._unit, self._arc, self._origin, self._total, self._speed)
+        waypoint_loops(*arrays, self._loop, t, off, vel)
+        return off, vel
+
+
+@jit
+def waypoint_loops(
+    start: np.ndarray,
+    unit: np.ndarray,
+    arc: np.ndarray,
+    origin: np.ndarray,
+    total: np.ndarray,
+    speed: np.ndarray,
+    loop: np.ndarray,
+    t: float,
+    off: np.ndarray,
+    vel: np.ndarray,
+) -> None:
+    """Offsets ``off`` and velocities ``vel`` (m, 2) at time ``t`` along polylines: segment
+    ``k`` of row ``i`` starts at ``start[i, k]`` with direction ``unit[i, k]`` at arc length
+    ``arc[i, k]`` (``inf`` past the row's last); ``loop`` rows go round, the others stop at
+    their end (and wait at their start before t = 0)."""
+    for i in range(start.shape[0]):
+        travelled = speed[i] * t
+        if loop[i]:
+            along = travelled % total[i]
+        else:
+            along = min(max(travelled, 0.0), total[i])
+        k = 0
+        while k + 1 < arc.shape[1] and arc[i, k + 1] <= along:
+            k += 1
+        moving = loop[i] or (travelled >= 0.0 and travelled < total[i])
+        for j in range(2):
+            position = start[i, k, j] + (along - arc[i, k]) * unit[i, k, j]
+            off[i, j] = position - origin[i, j]
+            vel[i, j] = speed[i] * unit[i, k, j] if moving else 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -319,7 +358,7 @@ class MotionGroup:
         offsets = np.zeros((self._count, 2))
         velocities = np.zeros((self._count, 2))
         for idx, kernel in self._parts:
-            offsets[idx], velocities[idx] = kernel(t)
+            offsets[idx], velocities[idx] = kernel(float(t))
         return offsets, velocities
 
     def offsets(self, t: float) -> np.ndarray:

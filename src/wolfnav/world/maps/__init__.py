@@ -2,15 +2,13 @@
 
 Every reader returns an :class:`OccupancyGrid` (row 0 at the bottom, world y up) or raises
 :class:`~wolfnav.errors.MapError` naming the file, the line or field and what was expected.
-:class:`MapFile` names a map on disk for scenario files; ``scenario_from_grid`` and
-``load_map_scenario`` (module ``scenarios``, imported on first use because it needs the
-scenario module) build scenarios on maps.
+:class:`MapFile` names a map on disk for scenario files. Scenarios on maps
+(``scenario_from_grid``, ``load_map_scenario``) are in :mod:`wolfnav.world.maps.scenarios`,
+which this package does not import: they are built of :class:`wolfnav.world.World`, which
+itself reads grids from here.
 """
 
 from __future__ import annotations
-
-import importlib
-from typing import Any
 
 from wolfnav.world.maps.grid import OccupancyGrid
 from wolfnav.world.maps.mapfile import MAP_FORMATS, MapFile, map_file_of, map_format
@@ -28,8 +26,6 @@ from wolfnav.world.maps.movingai import (
 from wolfnav.world.maps.octile import OctileGraph, octile_length, octile_lengths
 from wolfnav.world.maps.rosmap import MAP_MODES, UNKNOWN_RULES, read_ros_map
 
-_LAZY = {"scenario_from_grid", "load_map_scenario"}
-
 __all__ = [
     "MAP_FORMATS",
     "MAP_MODES",
@@ -39,7 +35,6 @@ __all__ = [
     "OctileGraph",
     "ScenRow",
     "check_scen_rows",
-    "load_map_scenario",
     "map_file_of",
     "map_format",
     "movingai_to_cell",
@@ -51,12 +46,5 @@ __all__ = [
     "read_movingai_map",
     "read_movingai_scen",
     "read_ros_map",
-    "scenario_from_grid",
     "world_to_movingai",
 ]
-
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        return getattr(importlib.import_module("wolfnav.world.maps.scenarios"), name)
-    raise AttributeError(f"module 'wolfnav.world.maps' has no attribute {name!r}")

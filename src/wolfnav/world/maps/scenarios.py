@@ -35,15 +35,8 @@ from wolfnav.world.maps.movingai import (
 )
 from wolfnav.world.maps.octile import OctileGraph
 from wolfnav.world.maps.rosmap import UNKNOWN_RULES, read_ros_map
-from wolfnav.world.scenario import (
-    GoalSpec,
-    RobotSpec,
-    Scenario,
-    ScenRef,
-    SensorSpec,
-    SimSpec,
-    World,
-)
+from wolfnav.world.specs import GoalSpec, RobotSpec, Scenario, ScenRef, SensorSpec, SimSpec
+from wolfnav.world.world import World
 
 __all__ = [
     "MIN_STEPS",
