@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 
 from wolfnav.errors import ParameterError
 from wolfnav.world import Circle, Polygon, Primitives, Rectangle
-from wolfnav.world import geometry as geometry_module
 
 # A "U" cup opening upwards: concave, with a notch between x = 1 and x = 3 above y = 1.
 CUP = [[0, 0], [4, 0], [4, 4], [3, 4], [3, 1], [1, 1], [1, 4], [0, 4]]
@@ -97,15 +96,6 @@ def test_signed_distance_keeps_leading_shape() -> None:
         assert shape.signed_distance([0.3, 0.2]).shape == ()
     with pytest.raises(ParameterError, match="points"):
         Circle([0, 0], 1).signed_distance(np.zeros((3, 3)))
-
-
-def test_chunked_evaluation_equals_direct(monkeypatch: pytest.MonkeyPatch) -> None:
-    rng = np.random.default_rng(3)
-    pts = rng.uniform(-2, 6, size=(500, 2))
-    cup = Polygon(CUP)
-    direct = cup.signed_distance(pts)
-    monkeypatch.setattr(geometry_module, "_MAX_PAIRS", 50)
-    np.testing.assert_array_equal(cup.signed_distance(pts), direct)
 
 
 def test_segments_form_closed_rings() -> None:

@@ -11,8 +11,8 @@ import pytest
 import yaml
 
 from wolfnav.errors import ScenarioError
+from wolfnav.world import load as load_module
 from wolfnav.world import load_scenario, scenario_from_dict
-from wolfnav.world import scenario as scenario_module
 
 BASE: dict[str, Any] = {
     "name": "cup",
@@ -425,7 +425,7 @@ def test_missing_file_lists_builtins_and_suggests(tmp_path: Path, monkeypatch) -
     library.mkdir()
     for name in ("cup", "maze", "narrow"):
         write(library, yaml.safe_dump(BASE), f"{name}.yaml")
-    monkeypatch.setattr(scenario_module, "BUILTIN_DIR", library)
+    monkeypatch.setattr(load_module, "BUILTIN_DIR", library)
     missing = tmp_path / "mazee.yaml"
     with pytest.raises(ScenarioError) as info:
         load_scenario(missing)

@@ -25,7 +25,7 @@ from wolfnav.world import (
     load_scenario,
     scenario_from_dict,
 )
-from wolfnav.world import scenario as scenario_module
+from wolfnav.world import load as load_module
 
 DESIGN_EXAMPLE = """\
 name: my-cup
@@ -118,7 +118,7 @@ def test_every_builtin_loads_and_round_trips(name: str) -> None:
     assert s.source == f"{name}.yaml"
     again = scenario_from_dict(yaml.safe_load(yaml.safe_dump(s.to_dict())))
     assert again == s
-    assert load_scenario(Path(scenario_module.BUILTIN_DIR.joinpath(f"{name}.yaml"))) == s
+    assert load_scenario(Path(load_module.BUILTIN_DIR.joinpath(f"{name}.yaml"))) == s
 
 
 def test_list_scenarios_is_sorted_and_described(tmp_path: Path, monkeypatch) -> None:
@@ -129,7 +129,7 @@ def test_list_scenarios_is_sorted_and_described(tmp_path: Path, monkeypatch) -> 
     (library / "a-open.yml").write_text(f"description: First.\n{body}", encoding="utf-8")
     (library / "c-plain.yaml").write_text(body, encoding="utf-8")
     (library / "notes.txt").write_text("not a scenario", encoding="utf-8")
-    monkeypatch.setattr(scenario_module, "BUILTIN_DIR", library)
+    monkeypatch.setattr(load_module, "BUILTIN_DIR", library)
     assert list_scenarios() == [("a-open", "First."), ("b-room", "Second."), ("c-plain", "")]
     s = load_scenario("b-room")
     assert s.name == "b-room" and s.description == "Second." and s.source == "b-room.yaml"
@@ -147,7 +147,7 @@ def test_builtin_error_messages_name_the_file(tmp_path: Path, monkeypatch) -> No
         "  - {type: circle, center: [3, 7], radius: -1}\n",
         encoding="utf-8",
     )
-    monkeypatch.setattr(scenario_module, "BUILTIN_DIR", library)
+    monkeypatch.setattr(load_module, "BUILTIN_DIR", library)
     with pytest.raises(ScenarioError) as info:
         load_scenario("cup")
     assert str(info.value) == "cup.yaml: obstacles[2].radius: expected a positive number, got -1"
@@ -195,7 +195,7 @@ def test_bare_name_prefers_builtin_over_local_file(tmp_path: Path, monkeypatch) 
     work.mkdir()
     (work / "cup").write_text("description: local\n" + body, encoding="utf-8")
     (work / "mine").write_text("description: local\n" + body, encoding="utf-8")
-    monkeypatch.setattr(scenario_module, "BUILTIN_DIR", library)
+    monkeypatch.setattr(load_module, "BUILTIN_DIR", library)
     monkeypatch.chdir(work)
     assert load_scenario("cup").description == "built-in"
     assert load_scenario("mine").description == "local"

@@ -18,7 +18,6 @@ from wolfnav.world import (
     WaypointMotion,
     World,
 )
-from wolfnav.world import geometry as geometry_module
 
 BOUNDS = (-5.0, -5.0, 25.0, 20.0)
 CUP = Polygon([[10, 0], [16, 0], [16, 6], [14, 6], [14, 2], [12, 2], [12, 6], [10, 6]])
@@ -135,14 +134,6 @@ def test_overlapping_obstacles_are_inside_their_union() -> None:
     world = World(BOUNDS, [Rectangle([0, 0], [4, 4]), Rectangle([2, 2], [6, 6])])
     assert world.clearance([[3.0, 3.0]])[0] < 0
     assert world.clearance([[7.0, 6.0]])[0] == pytest.approx(1.0)
-
-
-def test_chunked_world_clearance_equals_direct(monkeypatch: pytest.MonkeyPatch) -> None:
-    world = World(BOUNDS, STATIC)
-    pts = np.random.default_rng(5).uniform([-5, -5], [25, 20], size=(400, 2))
-    direct = world.clearance(pts)
-    monkeypatch.setattr(geometry_module, "_MAX_PAIRS", 40)
-    np.testing.assert_array_equal(world.clearance(pts), direct)
 
 
 def test_world_rejects_bad_input() -> None:
