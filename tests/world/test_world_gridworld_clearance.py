@@ -53,26 +53,6 @@ def test_grid_distance_matches_shapely(occ: np.ndarray, res: float, seed: int) -
     assert np.all(got[~inside] <= 1e-9)
 
 
-@settings(max_examples=40, deadline=None)
-@given(
-    arrays(np.bool_, st.tuples(st.integers(1, 40), st.integers(1, 40))),
-    st.sampled_from([1.0, 0.25]),
-    st.integers(0, 2**31 - 1),
-)
-def test_one_point_distance_is_the_many_point_distance_bit_for_bit(
-    occ: np.ndarray, res: float, seed: int
-) -> None:
-    """The simulator asks for one point per step (a faster path): same values, same bits."""
-    grid = OccupancyGrid(occ, res, (-1.0, 2.0))
-    rng = np.random.default_rng(seed)
-    x0, y0, x1, y1 = grid.bounds
-    pts = rng.uniform([x0 - res, y0 - res], [x1 + res, y1 + res], (60, 2))
-    pts[:15] = x0 + np.round((pts[:15] - x0) / res) * res  # lattice points
-    many = grid.distance(pts)
-    one = np.array([grid.distance(p[None, :])[0] for p in pts])
-    assert np.array_equal(many.view(np.int64), one.view(np.int64))
-
-
 def test_distance_window_caps_far_values() -> None:
     occ = np.zeros((60, 60), dtype=bool)
     occ[0, 0] = True

@@ -25,6 +25,7 @@ import numpy as np
 import shapely
 from scipy.ndimage import distance_transform_cdt
 
+from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.world._util import ArrayEq, readonly
 
@@ -198,88 +199,18 @@ class OccupancyGrid(ArrayEq):
         occupied cells the value is the exact distance to the nearest one; inside, minus the
         exact distance to the nearest free cell (0 on a boundary); off the grid, minus the
         distance to the grid's box. The search runs in a window of cells around each point,
-        sized from a chessboard distance transform (vectorised over points and window cells);
-        values beyond ``CLEARANCE_WINDOW - 1`` cells are reported as that many cells.
+        sized from a chessboard distance transform (:func:`grid_distance_loops`); values
+        beyond ``CLEARANCE_WINDOW - 1`` cells are reported as that many cells.
         """
         pts = np.asarray(points, dtype=float)
         if pts.ndim == 0 or pts.shape[-1] != 2:
             raise ParameterError(f"points: expected shape (..., 2), got {pts.shape}")
-        lead = pts.shape[:-1]
-        flat = pts.reshape(-1, 2)
-        res = self.resolution
-        u = (flat - np.asarray(self.origin)) / res
-        if u.shape[0] == 1:  # the simulator's collision check: one point per step
-            one = self._point_distance(float(u[0, 0]), float(u[0, 1]))
-            if one is not None:
-                return np.full(lead, one * res)
+        u = np.ascontiguousarray((pts.reshape(-1, 2) - np.asarray(self.origin)) / self.resolution)
         out = np.empty(u.shape[0])
-        h, w = self.shape
-        inside = (u[:, 0] >= 0) & (u[:, 0] <= w) & (u[:, 1] >= 0) & (u[:, 1] <= h)
-        inside &= np.isfinite(u).all(axis=1)
-        off = ~inside
-        if off.any():
-            gap = np.maximum(np.maximum(-u[off], u[off] - (w, h)), 0.0)
-            out[off] = -np.nan_to_num(np.hypot(gap[:, 0], gap[:, 1]), nan=0.0)
-        if inside.any():
-            out[inside] = self._window_distance(u[inside])
-        return (out * res).reshape(lead)
-
-    def _point_distance(self, ux: float, uy: float) -> float | None:
-        """:meth:`_window_distance` of one point inside the grid's box, the same arithmetic
-        on a window slice; None when the point is off the box or its window leaves the
-        padded grid (the general path handles those)."""
-        h, w = self.shape
-        if not (0.0 <= ux <= w and 0.0 <= uy <= h):
-            return None
-        col = min(math.floor(ux), w - 1)
-        row = min(math.floor(uy), h - 1)
-        blocked = bool(self.occupied[row, col])
         to_occupied, to_free = self._ring_distances
-        steps = int((to_free if blocked else to_occupied)[row + 1, col + 1])
-        k = min(math.ceil(steps * _SQRT2) + 1, CLEARANCE_WINDOW)
-        if row + 1 - k < 0 or col + 1 - k < 0 or row + 2 + k > h + 2 or col + 2 + k > w + 2:
-            return None
-        want = self.padded[row + 1 - k : row + 2 + k, col + 1 - k : col + 2 + k] != blocked
-        offs = np.arange(-k, k + 1)
-        cols = col + offs
-        rows = row + offs
-        dx = np.maximum(np.maximum(cols - ux, ux - (cols + 1)), 0.0)
-        dy = np.maximum(np.maximum(rows - uy, uy - (rows + 1)), 0.0)
-        dist = min(
-            float(np.where(want, np.hypot(dx[None, :], dy[:, None]), np.inf).min()),
-            float(CLEARANCE_WINDOW - 1),
-        )
-        return -dist if blocked else dist
-
-    def _window_distance(self, u: np.ndarray) -> np.ndarray:
-        """Signed distance in cells for points ``u`` (cell units) inside the grid's box."""
-        h, w = self.shape
-        col = np.minimum(np.floor(u[:, 0]), w - 1).astype(np.int64)
-        row = np.minimum(np.floor(u[:, 1]), h - 1).astype(np.int64)
-        blocked = self.occupied[row, col]
-        to_occupied, to_free = self._ring_distances
-        steps = np.where(blocked, to_free[row + 1, col + 1], to_occupied[row + 1, col + 1])
-        half = np.minimum(np.ceil(steps * _SQRT2).astype(np.int64) + 1, CLEARANCE_WINDOW)
-        padded = self.padded
-        out = np.empty(u.shape[0])
-        for k in np.unique(half).tolist():
-            pick = np.flatnonzero(half == k)
-            offs = np.arange(-k, k + 1)
-            rows = row[pick, None, None] + offs[None, :, None]
-            cols = col[pick, None, None] + offs[None, None, :]
-            cell = padded[
-                np.minimum(np.maximum(rows + 1, 0), h + 1),
-                np.minimum(np.maximum(cols + 1, 0), w + 1),
-            ]
-            want = cell != blocked[pick, None, None]
-            px = u[pick, 0, None, None]
-            py = u[pick, 1, None, None]
-            dx = np.maximum(np.maximum(cols - px, px - (cols + 1)), 0.0)
-            dy = np.maximum(np.maximum(rows - py, py - (rows + 1)), 0.0)
-            dist = np.where(want, np.hypot(dx, dy), np.inf).reshape(pick.size, -1).min(axis=1)
-            dist = np.minimum(dist, CLEARANCE_WINDOW - 1)
-            out[pick] = np.where(blocked[pick], -dist, dist)
-        return out
+        cells = (self.occupied, self.padded, to_occupied, to_free)
+        grid_distance_loops(u, *cells, CLEARANCE_WINDOW, out)
+        return (out * self.resolution).reshape(pts.shape[:-1])
 
     def nearest_occupied(self, point: Any) -> tuple[int, int, float]:
         """``(row, col, distance)`` of the occupied cell nearest ``point`` within the window.
@@ -341,3 +272,43 @@ class OccupancyGrid(ArrayEq):
         if boxes.size == 0:
             return shapely.Polygon()
         return shapely.union_all(shapely.box(boxes[:, 0], boxes[:, 1], boxes[:, 2], boxes[:, 3]))
+
+
+@jit
+def grid_distance_loops(
+    u: np.ndarray,
+    occupied: np.ndarray,
+    padded: np.ndarray,
+    to_occupied: np.ndarray,
+    to_free: np.ndarray,
+    window: int,
+    out: np.ndarray,
+) -> None:
+    """Signed distance in cells from the points ``u`` (n, 2; in cells from the origin) to
+    the occupied cells (closed squares; ``padded`` is ``occupied`` in a ring of occupied
+    cells, ``to_occupied``/``to_free`` its chessboard distances to the nearest occupied and
+    free cell). Each point searches the cells within ``ceil(√2 · chessboard distance) + 1``
+    of its own (at most ``window``; farther is reported as ``window - 1``); a point off the
+    grid gets minus its distance to the grid's box (a NaN coordinate counts as 0 off)."""
+    h, w = occupied.shape
+    for n in range(u.shape[0]):
+        ux = u[n, 0]
+        uy = u[n, 1]
+        if not (0.0 <= ux <= w and 0.0 <= uy <= h):
+            gx = 0.0 if math.isnan(ux) else max(-ux, ux - w, 0.0)
+            gy = 0.0 if math.isnan(uy) else max(-uy, uy - h, 0.0)
+            out[n] = -math.hypot(gx, gy)
+            continue
+        col = min(math.floor(ux), w - 1)
+        row = min(math.floor(uy), h - 1)
+        blocked = occupied[row, col]
+        steps = to_free[row + 1, col + 1] if blocked else to_occupied[row + 1, col + 1]
+        k = min(math.ceil(steps * _SQRT2) + 1, window)
+        best = window - 1.0
+        for r in range(row - k, row + k + 1):
+            dy = max(r - uy, uy - (r + 1), 0.0)
+            pr = min(max(r + 1, 0), h + 1)
+            for c in range(col - k, col + k + 1):
+                if padded[pr, min(max(c + 1, 0), w + 1)] != blocked:
+                    best = min(best, math.hypot(max(c - ux, ux - (c + 1), 0.0), dy))
+        out[n] = -best if blocked else best
