@@ -152,12 +152,10 @@ def test_world_equality_and_static_shapely() -> None:
     assert geoms[1].equals(shapely.box(4, 10, 9, 12))
 
 
-def test_gaps_are_the_static_and_moving_clearances() -> None:
+def test_moving_gap_is_the_moving_clearance() -> None:
     mover = Obstacle(Circle([0.0, 0.0], 1.0), LinearMotion([1.0, 0.5]))
     world = World(BOUNDS, [*STATIC, mover])
     rng = np.random.default_rng(5)
     for point in rng.uniform(-5, 25, (50, 2)):
         t = float(rng.uniform(0, 5))
-        static, moving = world.gaps(point, t)
-        assert static == float(world.static_clearance(point[None])[0])
-        assert moving == float(world.moving_clearance(point[None], t)[0])
+        assert world.moving_gap(point, t) == float(world.moving_clearance(point[None], t)[0])

@@ -111,24 +111,11 @@ def oracle_path(scenario: Scenario, goal: np.ndarray) -> OraclePath | None:
     return result
 
 
-def _distance(d: np.ndarray) -> float:
-    """``np.linalg.norm`` of a 1-D vector, as it computes it (``sqrt(d.dot(d))``)."""
-    return math.sqrt(d.dot(d))
-
-
 def _arrived(pose: np.ndarray, goal: np.ndarray, tolerance: float) -> bool:
-    """Whether ``_distance(pose[:2] - goal) <= tolerance``, mostly without NumPy's calls:
-    Python's ``hypot`` of the same differences is within a few units in the last place of
-    that distance, so it decides unless it falls within a relative ``1e-12`` of the
-    tolerance, where the NumPy expression does; so it does too where its squares could
-    overflow or lose digits (a distance or tolerance beyond 1e150 or below 1e-150)."""
+    """Whether the robot at ``pose`` is within ``tolerance`` of ``goal`` (2,)."""
     x, y, _ = pose.tolist()
     gx, gy = goal.tolist()
-    near = math.hypot(x - gx, y - gy)
-    if 1e-150 < tolerance < 1e150 and 1e-150 < near < 1e150:
-        if abs(near - tolerance) > 1e-12 * tolerance:
-            return near <= tolerance
-    return _distance(pose[:2] - goal) <= tolerance
+    return math.hypot(x - gx, y - gy) <= tolerance
 
 
 @jit
@@ -320,7 +307,7 @@ def simulate(
             status = "stuck"
             break
     else:
-        if _distance(pose[:2] - goals[steps]) <= tolerance:
+        if _arrived(pose, goals[steps], tolerance):
             status = "reached"
 
     trajectory = trajectory[: steps + 1]

@@ -303,13 +303,6 @@ class World:
         pts, lead = as_query(points)
         return self._moving_flat(pts, t).reshape(lead)
 
-    def gaps(self, point: np.ndarray, t: float) -> tuple[float, float]:
-        """Clearance of one point (2,) from the static obstacles (walls and grid included)
-        and from the moving ones at time t: :meth:`static_clearance` and
-        :meth:`moving_clearance` of it, without their input checks (the simulator's)."""
-        pts = point.reshape(1, 2)
-        return float(self._static_flat(pts)[0]), self.moving_gap(point, t)
-
     def moving_gap(self, point: np.ndarray, t: float) -> float:
         """:meth:`moving_clearance` of one point (2,) at time t, without its input checks."""
         return float(self._moving_flat(point.reshape(1, 2), t)[0]) if self._moving else math.inf
@@ -318,9 +311,9 @@ class World:
         self,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The static shapes and walls as :func:`~wolfnav.world.geometry.point_signed_distance`
-        takes them: the stacked circles, segments and ring starts, the bounds' centre and half
-        sizes (copies). Without the grid: :meth:`static_clearance` is also the grid's
-        :meth:`~wolfnav.world.maps.OccupancyGrid.distance` where there is one."""
+        takes them (copies): the stacked circles, segments and ring starts, the bounds' centre
+        and half sizes. :meth:`static_clearance` is their distance and, in a world with a
+        grid, the grid's :meth:`~wolfnav.world.maps.OccupancyGrid.distance` too."""
         shapes = self._static_set
         arrays = (shapes.circles, shapes.segments, shapes.ring_starts, self._center, self._half)
         return tuple(a.copy() for a in arrays)  # type: ignore[return-value]
