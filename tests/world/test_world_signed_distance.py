@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from wolfnav.world import Circle, Polygon, Rectangle, World
-from wolfnav.world.geometry import point_signed_distance, signed_distance
+from wolfnav.world.geometry import signed_distance
 
 BOUNDS = (-5.0, -5.0, 25.0, 20.0)
 CUP = Polygon([[10, 0], [16, 0], [16, 6], [14, 6], [14, 2], [12, 2], [12, 6], [10, 6]])
@@ -47,12 +47,9 @@ def test_two_rings_and_a_disc_in_one_stack():
     segments = np.ascontiguousarray(np.vstack([square, far]))
     starts = np.array([0, 4], dtype=np.intp)
     circles = np.array([[5.0, 5.0, 1.0]])
-    center, half = np.zeros(2), np.zeros(2)
-    args = (circles, segments, starts, center, half, False)
-    assert point_signed_distance(0.5, 1.0, *args) == -0.5
-    assert point_signed_distance(10.5, 0.25, *args) == -0.25
-    assert point_signed_distance(5.0, 7.0, *args) == 1.0
-    assert point_signed_distance(3.0, 1.0, *args) == 1.0
+    pts = np.array([[0.5, 1.0], [10.5, 0.25], [5.0, 7.0], [3.0, 1.0]])
+    got = signed_distance(pts, circles, segments, starts)
+    np.testing.assert_array_equal(got, [-0.5, -0.25, 1.0, 1.0])
     assert signed_distance(np.array([[0.5, 1.0]])) == np.inf
 
 

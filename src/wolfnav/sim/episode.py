@@ -28,7 +28,7 @@ from wolfnav.sensing.lidar import Lidar
 from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, total_turn
 from wolfnav.world import Scenario, load_scenario
 from wolfnav.world._util import as_count
-from wolfnav.world.geometry import point_signed_distance
+from wolfnav.world.geometry import signed_distance_loops
 from wolfnav.world.specs import MAX_STEPS, goal_leaves_bounds
 
 
@@ -146,7 +146,7 @@ def move_and_check(
     """One control step's motion and checks: the new pose (eqs (1)-(2),
     :func:`~wolfnav.robot.kinematics.unicycle_step` with ``motion`` = (max speed, max turn
     rate, dt, radius)), written to ``trajectory[steps]``; its gap to the static shapes and
-    walls (:func:`~wolfnav.world.geometry.point_signed_distance` to ``shapes``, as
+    walls (:func:`~wolfnav.world.geometry.signed_distance_loops` to ``shapes``, as
     :meth:`~wolfnav.world.World.static_distance_inputs` gives them, minus the radius); and
     the stuck rule (:func:`stayed`) over the last ``stuck`` = (window, progress) rows,
     False before a full window."""
@@ -161,11 +161,15 @@ def move_and_check(
     trajectory[steps, 0] = x
     trajectory[steps, 1] = y
     trajectory[steps, 2] = heading
+    point = np.empty((1, 2))
+    point[0, 0] = x
+    point[0, 1] = y
+    gap = np.empty(1)
     circles, segments, ring_starts, center, half = shapes
-    gap = point_signed_distance(x, y, circles, segments, ring_starts, center, half, True)
+    signed_distance_loops(point, circles, segments, ring_starts, center, half, True, gap)
     window, progress = stuck
     still = steps >= window and stayed(trajectory, steps - window, steps + 1, progress)
-    return new, gap - radius, still
+    return new, gap[0] - radius, still
 
 
 def _planner_spec(scenario: Scenario) -> PlannerSpec:

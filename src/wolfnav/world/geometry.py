@@ -3,7 +3,7 @@
 Every shape answers ``signed_distance(points)``: negative inside, positive outside, computed
 exactly, and lowers itself to ``Primitives``: circles ``[cx, cy, r]`` and segments
 ``[x1, y1, x2, y2]``, the two things the ray caster and the collision checker understand.
-:func:`point_signed_distance` is the one signed distance to stacked discs, closed rings and
+:func:`signed_distance_loops` is the one signed distance to stacked discs, closed rings and
 the bounds' walls (point-to-segment distances and an even-odd inside test), compiled; the
 shapes, the world and the simulator's collision check all use it.
 """
@@ -40,59 +40,6 @@ def as_query(points: Any) -> tuple[np.ndarray, tuple[int, ...]]:
 
 
 @jit
-def point_signed_distance(
-    px: float,
-    py: float,
-    circles: np.ndarray,
-    segments: np.ndarray,
-    ring_starts: np.ndarray,
-    center: np.ndarray,
-    half: np.ndarray,
-    walls: bool,
-) -> float:
-    """Signed distance from ``(px, py)`` to the discs ``circles`` (m, 3) and the closed rings
-    of ``segments`` (k, 4) (ring i owns ``segments[ring_starts[i]:`` the next start ``]``),
-    and with ``walls`` the minimum with minus the box distance to the walls around
-    ``center`` with half sizes ``half``. Exact outside every shape; inside one it is minus
-    the distance to the nearest edge of its ring (the disc's own value for a disc); inf
-    when there is nothing."""
-    best = math.inf
-    for m in range(circles.shape[0]):
-        rx = px - circles[m, 0]
-        ry = py - circles[m, 1]
-        best = min(best, math.sqrt(rx * rx + ry * ry) - circles[m, 2])
-    near = math.inf
-    inside = False
-    rings = ring_starts.shape[0]
-    for i in range(rings):
-        stop = ring_starts[i + 1] if i + 1 < rings else segments.shape[0]
-        parity = False
-        for k in range(ring_starts[i], stop):
-            x1, y1, x2, y2 = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
-            dx = x2 - x1
-            dy = y2 - y1
-            dd = dx * dx + dy * dy
-            rx = px - x1
-            ry = py - y1
-            t = min(max((rx * dx + ry * dy) / (dd if dd > 0 else 1.0), 0.0), 1.0)
-            ex = rx - t * dx
-            ey = ry - t * dy
-            near = min(near, math.sqrt(ex * ex + ey * ey))
-            # Even-odd rule: the half-open test counts a vertex on the +x ray once.
-            if (y1 > py) != (y2 > py) and px < x1 + (py - y1) * dx / dy:
-                parity = not parity
-        inside = inside or parity
-    best = min(best, -near if inside else near)
-    if walls:
-        qx = abs(px - center[0]) - half[0]
-        qy = abs(py - center[1]) - half[1]
-        ox = max(qx, 0.0)
-        oy = max(qy, 0.0)
-        best = min(best, -(math.sqrt(ox * ox + oy * oy) + min(max(qx, qy), 0.0)))
-    return best
-
-
-@jit
 def signed_distance_loops(
     pts: np.ndarray,
     circles: np.ndarray,
@@ -103,11 +50,49 @@ def signed_distance_loops(
     walls: bool,
     out: np.ndarray,
 ) -> None:
-    """:func:`point_signed_distance` of each point of ``pts`` (n, 2), written to ``out``."""
+    """Write to ``out[n]`` the signed distance from ``pts[n]`` (n, 2) to the discs
+    ``circles`` (m, 3) and the closed rings of ``segments`` (k, 4) (ring i owns
+    ``segments[ring_starts[i]:`` the next start ``]``), and with ``walls`` the minimum with
+    minus the box distance to the walls around ``center`` with half sizes ``half``. Exact
+    outside every shape; inside one it is minus the distance to the nearest edge of its
+    ring (the disc's own value for a disc); inf when there is nothing."""
+    rings = ring_starts.shape[0]
     for n in range(pts.shape[0]):
-        out[n] = point_signed_distance(
-            pts[n, 0], pts[n, 1], circles, segments, ring_starts, center, half, walls
-        )
+        px = pts[n, 0]
+        py = pts[n, 1]
+        best = math.inf
+        for m in range(circles.shape[0]):
+            rx = px - circles[m, 0]
+            ry = py - circles[m, 1]
+            best = min(best, math.sqrt(rx * rx + ry * ry) - circles[m, 2])
+        near = math.inf
+        inside = False
+        for i in range(rings):
+            stop = ring_starts[i + 1] if i + 1 < rings else segments.shape[0]
+            parity = False
+            for k in range(ring_starts[i], stop):
+                x1, y1, x2, y2 = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
+                dx = x2 - x1
+                dy = y2 - y1
+                dd = dx * dx + dy * dy
+                rx = px - x1
+                ry = py - y1
+                t = min(max((rx * dx + ry * dy) / (dd if dd > 0 else 1.0), 0.0), 1.0)
+                ex = rx - t * dx
+                ey = ry - t * dy
+                near = min(near, math.sqrt(ex * ex + ey * ey))
+                # Even-odd rule: the half-open test counts a vertex on the +x ray once.
+                if (y1 > py) != (y2 > py) and px < x1 + (py - y1) * dx / dy:
+                    parity = not parity
+            inside = inside or parity
+        best = min(best, -near if inside else near)
+        if walls:
+            qx = abs(px - center[0]) - half[0]
+            qy = abs(py - center[1]) - half[1]
+            ox = max(qx, 0.0)
+            oy = max(qy, 0.0)
+            best = min(best, -(math.sqrt(ox * ox + oy * oy) + min(max(qx, qy), 0.0)))
+        out[n] = best
 
 
 def signed_distance(

@@ -24,8 +24,8 @@ from wolfnav.world._util import ArrayEq, as_bounds, as_point, as_points, as_real
 BBox = tuple[float, float, float, float]
 
 
-class _Kernel(ABC):
-    """Vectorised evaluation of m motions of one type: t -> (offsets (m, 2), velocities (m, 2))."""
+class _Batch(ABC):
+    """m motions of one type evaluated together: t -> (offsets (m, 2), velocities (m, 2))."""
 
     @abstractmethod
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -39,12 +39,12 @@ class Motion(ABC):
 
     @classmethod
     @abstractmethod
-    def _kernel(cls, motions: Sequence[Any]) -> _Kernel:
-        """A vectorised evaluator for several motions of this class."""
+    def _batch(cls, motions: Sequence[Any]) -> _Batch:
+        """An evaluator of several motions of this class at once."""
 
     @cached_property
-    def _single(self) -> _Kernel:
-        return type(self)._kernel([self])
+    def _single(self) -> _Batch:
+        return type(self)._batch([self])
 
     def offset(self, t: float) -> np.ndarray:
         """Displacement (2,) at time t from the position at t = 0."""
@@ -64,7 +64,7 @@ class Motion(ABC):
         """The scenario-file form of this motion."""
 
 
-class _StaticKernel(_Kernel):
+class _StaticBatch(_Batch):
     def __init__(self, count: int) -> None:
         self._zeros = readonly(np.zeros((count, 2)))
 
@@ -79,8 +79,8 @@ class StaticMotion(ArrayEq, Motion):
     type_name: ClassVar[str] = "static"
 
     @classmethod
-    def _kernel(cls, motions: Sequence[Any]) -> _Kernel:
-        return _StaticKernel(len(motions))
+    def _batch(cls, motions: Sequence[Any]) -> _Batch:
+        return _StaticBatch(len(motions))
 
     @property
     def is_static(self) -> bool:
@@ -92,7 +92,7 @@ class StaticMotion(ArrayEq, Motion):
         return {"type": "static"}
 
 
-class _LinearKernel(_Kernel):
+class _LinearBatch(_Batch):
     def __init__(self, motions: Sequence[LinearMotion]) -> None:
         m = len(motions)
         self._v = np.array([mo.velocity_vector for mo in motions]).reshape(m, 2)
@@ -137,7 +137,9 @@ def linear_loops(
                 off[i, j] = 0.0
                 vel[i, j] = 0.0
             else:
-                u = (free - lo[i, j]) % (2.0 * span[i, j])
+                u = np.fmod(free - lo[i, j], 2.0 * span[i, j])  # (cheaper to compile than %)
+                if u < 0.0:
+                    u += 2.0 * span[i, j]
                 forward = u <= span[i, j]
                 off[i, j] = lo[i, j] + (u if forward else 2.0 * span[i, j] - u)
                 vel[i, j] = v[i, j] if forward else -v[i, j]
@@ -205,8 +207,8 @@ class LinearMotion(ArrayEq, Motion):
         return b[:2] - e[:2], b[2:] - e[2:]
 
     @classmethod
-    def _kernel(cls, motions: Sequence[Any]) -> _Kernel:
-        return _LinearKernel(motions)
+    def _batch(cls, motions: Sequence[Any]) -> _Batch:
+        return _LinearBatch(motions)
 
     @property
     def is_static(self) -> bool:
@@ -218,7 +220,7 @@ class LinearMotion(ArrayEq, Motion):
         return {"type": "linear", "velocity": self.velocity_vector.tolist(), "bounce": self.bounce}
 
 
-class _WaypointKernel(_Kernel):
+class _WaypointBatch(_Batch):
     def __init__(self, motions: Sequence[WaypointMotion]) -> None:
         m = len(motions)
         width = max(len(mo.points) for mo in motions)
@@ -265,7 +267,9 @@ def waypoint_loops(
     for i in range(start.shape[0]):
         travelled = speed[i] * t
         if loop[i]:
-            along = travelled % total[i]
+            along = np.fmod(travelled, total[i])
+            if along < 0.0:
+                along += total[i]
         else:
             along = min(max(travelled, 0.0), total[i])
         k = 0
@@ -313,8 +317,8 @@ class WaypointMotion(ArrayEq, Motion):
         return self.path_length / self.speed
 
     @classmethod
-    def _kernel(cls, motions: Sequence[Any]) -> _Kernel:
-        return _WaypointKernel(motions)
+    def _batch(cls, motions: Sequence[Any]) -> _Batch:
+        return _WaypointBatch(motions)
 
     @property
     def is_static(self) -> bool:
@@ -339,7 +343,7 @@ MOTION_TYPES: dict[str, type[Motion]] = {
 
 
 class MotionGroup:
-    """Many motions evaluated together: one vectorised pass per motion type."""
+    """Many motions evaluated together: one compiled pass per motion type."""
 
     def __init__(self, motions: Sequence[Motion]) -> None:
         self._count = len(motions)
@@ -347,7 +351,7 @@ class MotionGroup:
         for i, mo in enumerate(motions):
             by_type.setdefault(type(mo), []).append(i)
         self._parts = [
-            (np.array(idx), cls._kernel([motions[i] for i in idx])) for cls, idx in by_type.items()
+            (np.array(idx), cls._batch([motions[i] for i in idx])) for cls, idx in by_type.items()
         ]
 
     def __len__(self) -> int:
@@ -357,8 +361,8 @@ class MotionGroup:
         """Offsets (m, 2) and velocities (m, 2) of all motions at time t, in input order."""
         offsets = np.zeros((self._count, 2))
         velocities = np.zeros((self._count, 2))
-        for idx, kernel in self._parts:
-            offsets[idx], velocities[idx] = kernel(float(t))
+        for idx, batch in self._parts:
+            offsets[idx], velocities[idx] = batch(float(t))
         return offsets, velocities
 
     def offsets(self, t: float) -> np.ndarray:

@@ -3,7 +3,7 @@
 ``World`` answers the two questions asked every control step, cheaply: ``primitives(t)`` (all
 obstacles and the four walls as circles and segments, for the ray caster and the collision
 checker) and ``clearance(points, t)`` (signed distance to the nearest obstacle or wall, by
-the compiled :func:`~wolfnav.world.geometry.point_signed_distance`). The static part is
+the compiled :func:`~wolfnav.world.geometry.signed_distance_loops`). The static part is
 stacked once at construction; only moving obstacles are recomputed per call. A world may also
 hold an occupancy grid (``world.grid``, a real map) besides its shapes; its occupied cells
 count in the clearances and the ray caster reads it separately.
@@ -310,7 +310,7 @@ class World:
     def static_distance_inputs(
         self,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The static shapes and walls as :func:`~wolfnav.world.geometry.point_signed_distance`
+        """The static shapes and walls as :func:`~wolfnav.world.geometry.signed_distance_loops`
         takes them (copies): the stacked circles, segments and ring starts, the bounds' centre
         and half sizes. :meth:`static_clearance` is their distance and, in a world with a
         grid, the grid's :meth:`~wolfnav.world.maps.OccupancyGrid.distance` too."""
