@@ -13,6 +13,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from PIL import Image
 
 from wolfnav.errors import MapError
 from wolfnav.world.maps._io import MAX_CELLS, show
@@ -106,12 +107,6 @@ def _netpbm(data: bytes, label: str) -> RasterImage:
 
 
 def _pillow(data: bytes, label: str) -> RasterImage:
-    try:
-        from PIL import Image
-    except ImportError:  # pragma: no cover - Pillow comes with matplotlib
-        raise MapError(
-            f"{label}: reading PNG/BMP images needs Pillow (pip install pillow)"
-        ) from None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
