@@ -112,7 +112,8 @@ def oracle_path(scenario: Scenario, goal: np.ndarray) -> OraclePath | None:
 
 
 def _arrived(pose: np.ndarray, goal: np.ndarray, tolerance: float) -> bool:
-    """Whether the robot at ``pose`` is within ``tolerance`` of ``goal`` (2,)."""
+    """Whether the robot at ``pose`` is within ``tolerance`` of ``goal`` (2,): the stop
+    rule on the robot-goal distance dRG of eq (3)."""
     x, y, _ = pose.tolist()
     gx, gy = goal.tolist()
     return math.hypot(x - gx, y - gy) <= tolerance
