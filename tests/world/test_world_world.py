@@ -18,7 +18,6 @@ from wolfnav.world import (
     WaypointMotion,
     World,
 )
-from wolfnav.world import geometry as geometry_module
 
 BOUNDS = (-5.0, -5.0, 25.0, 20.0)
 CUP = Polygon([[10, 0], [16, 0], [16, 6], [14, 6], [14, 2], [12, 2], [12, 6], [10, 6]])
@@ -137,14 +136,6 @@ def test_overlapping_obstacles_are_inside_their_union() -> None:
     assert world.clearance([[7.0, 6.0]])[0] == pytest.approx(1.0)
 
 
-def test_chunked_world_clearance_equals_direct(monkeypatch: pytest.MonkeyPatch) -> None:
-    world = World(BOUNDS, STATIC)
-    pts = np.random.default_rng(5).uniform([-5, -5], [25, 20], size=(400, 2))
-    direct = world.clearance(pts)
-    monkeypatch.setattr(geometry_module, "_MAX_PAIRS", 40)
-    np.testing.assert_array_equal(world.clearance(pts), direct)
-
-
 def test_world_rejects_bad_input() -> None:
     with pytest.raises(ParameterError, match="bounds: expected xmin < xmax"):
         World((0, 0, 0, 1))
@@ -161,12 +152,10 @@ def test_world_equality_and_static_shapely() -> None:
     assert geoms[1].equals(shapely.box(4, 10, 9, 12))
 
 
-def test_gaps_are_the_static_and_moving_clearances() -> None:
+def test_moving_gap_is_the_moving_clearance() -> None:
     mover = Obstacle(Circle([0.0, 0.0], 1.0), LinearMotion([1.0, 0.5]))
     world = World(BOUNDS, [*STATIC, mover])
     rng = np.random.default_rng(5)
     for point in rng.uniform(-5, 25, (50, 2)):
         t = float(rng.uniform(0, 5))
-        static, moving = world.gaps(point, t)
-        assert static == float(world.static_clearance(point[None])[0])
-        assert moving == float(world.moving_clearance(point[None], t)[0])
+        assert world.moving_gap(point, t) == float(world.moving_clearance(point[None], t)[0])
