@@ -238,12 +238,13 @@ def fold_scan(
     stamps = 0
     added = sorted_unique(fresh[:n_fresh])
     newly = added[:0]
-    if added.shape[0]:
-        stamps += 1
-        newly = stamp(added, width, pad, offsets, blocked, 1)
-    if n_still:
-        stamps += 1
-        stamp(freed[:n_still], width, pad, offsets, blocked, -1)
+    for sign in (1, -1):  # the cells that became occupied, then those that became free
+        changed = added if sign > 0 else freed[:n_still]
+        if changed.shape[0]:
+            stamps += 1
+            got = stamp(changed, width, pad, offsets, blocked, sign)
+            if sign > 0:
+                newly = got
     return newly, n_still, stamps
 
 

@@ -105,10 +105,10 @@ def cast_grid(
         # The box exit, a hair beyond so that the crossing of the boundary line itself counts.
         reach = min(exit_x, exit_y) * (1.0 + 1e-12) + 1e-12
         reach = min(reach, max_range / resolution)
-        t = min(
-            _first_crossing(ox, oy, dx, dy, reach, padded, False),
-            _first_crossing(oy, ox, dy, dx, reach, padded, True),
-        )
+        t = math.inf
+        for axis in range(2):  # the vertical lines, then the horizontal ones
+            u, v, du, dv = (ox, oy, dx, dy) if axis == 0 else (oy, ox, dy, dx)
+            t = min(t, _first_crossing(u, v, du, dv, reach, padded, axis == 1))
         ranges[i] = min(t * resolution, max_range)
 
 
