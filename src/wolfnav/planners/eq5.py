@@ -43,10 +43,8 @@ class Eq5Terms(NamedTuple):
     radius: float  # the robot's
     penalty: float  # the infeasible moves' extra cost
     static_rel: np.ndarray  # remembered static points, (k, 2)
-    static_r2: np.ndarray  # their squared distances, (k,)
     static_limit2: float  # squared clearance a move must keep from them
     moving_rel: np.ndarray  # moving points at the prediction times, stacked, (3m, 2)
-    moving_r2: np.ndarray  # their squared distances
     moving_frac: np.ndarray  # the fraction of the move done at each prediction
     moving_limit2: float
 
@@ -102,15 +100,14 @@ def eq5_terms(
     limit = s.radius + s.margin
     k = static_pts.shape[0]
     static_rel = np.empty((k, 2))
-    static_r2 = np.empty(k)
+    static2 = np.inf
     for i in range(k):
         x, y = static_pts[i, 0] - px, static_pts[i, 1] - py
         static_rel[i, 0], static_rel[i, 1] = x, y
-        static_r2[i] = x * x + y * y
+        static2 = min(static2, x * x + y * y)
     near, vel = moving_near(moving_pts, moving_vel, pose, s.reach, s.horizon)
     m = near.shape[0]
     moving_rel = np.empty((3 * m, 2))
-    moving_r2 = np.empty(3 * m)
     moving_frac = np.empty(3 * m)
     now2 = np.inf
     for i in range(m):
@@ -121,7 +118,6 @@ def eq5_terms(
             fx, fy = x + vel[i, 0] * tau, y + vel[i, 1] * tau
             j = a * m + i
             moving_rel[j, 0], moving_rel[j, 1] = fx, fy
-            moving_r2[j] = fx * fx + fy * fy
             moving_frac[j] = tau / s.horizon
     wx, wy = carrot[0] - px, carrot[1] - py
     # No feasible move costs more than the goal term at the look-ahead's far end, a
@@ -129,7 +125,7 @@ def eq5_terms(
     worst = s.alpha_goal * (math.hypot(wx, wy) + s.lookahead + carrot_cost)
     worst += s.alpha_turn * math.pi + s.alpha_obstacle * 1e3
     penalty = INFEASIBLE if worst < INFEASIBLE else 2.0 * worst
-    static_limit2 = clearance_limit2(limit, static_r2.min()) if k else 0.0
+    static_limit2 = clearance_limit2(limit, static2) if k else 0.0
     moving_limit2 = clearance_limit2(limit, now2) if m else 0.0
     return Eq5Terms(
         heading=pose[2],
@@ -143,10 +139,8 @@ def eq5_terms(
         radius=s.radius,
         penalty=penalty,
         static_rel=static_rel,
-        static_r2=static_r2,
         static_limit2=static_limit2,
         moving_rel=moving_rel,
-        moving_r2=moving_r2,
         moving_frac=moving_frac,
         moving_limit2=moving_limit2,
     )
@@ -172,23 +166,24 @@ def eq5_costs(X: np.ndarray, t: Eq5Terms, out: np.ndarray) -> None:
         span = abs(reach)
         seg2 = np.inf
         clear2 = np.inf
-        for j in range(t.static_r2.shape[0]):
-            r2 = t.static_r2[j]
-            proj = (ux * t.static_rel[j, 0] + uy * t.static_rel[j, 1]) * sign
+        for j in range(t.static_rel.shape[0]):
+            x, y = t.static_rel[j, 0], t.static_rel[j, 1]
+            r2 = x * x + y * y
+            proj = (ux * x + uy * y) * sign
             q = min(max(proj, 0.0), span)
             seg2 = min(seg2, r2 - (2.0 * proj - q) * q)
             clear2 = min(clear2, r2 - (2.0 * proj - span) * span)
         violation = max(t.static_limit2 - seg2, 0.0)
         # Moving points: distance from the robot when it is that far along its move.
         moving2 = np.inf
-        for j in range(t.moving_r2.shape[0]):
+        for j in range(t.moving_rel.shape[0]):
+            x, y = t.moving_rel[j, 0], t.moving_rel[j, 1]
             q = t.moving_frac[j] * reach
-            proj = ux * t.moving_rel[j, 0] + uy * t.moving_rel[j, 1]
-            moving2 = min(moving2, t.moving_r2[j] - q * (2.0 * proj - q))
-        if t.moving_r2.shape[0]:
+            moving2 = min(moving2, (x * x + y * y) - q * (2.0 * (ux * x + uy * y) - q))
+        if t.moving_rel.shape[0]:
             violation += max(t.moving_limit2 - moving2, 0.0)
             clear2 = min(clear2, moving2)
-        if t.static_r2.shape[0] or t.moving_r2.shape[0]:
+        if t.static_rel.shape[0] or t.moving_rel.shape[0]:
             floor = 1e-3 + t.radius
             cost += t.alpha_obstacle / (max(math.sqrt(clear2), floor) - t.radius)
             if violation > 0.0:
