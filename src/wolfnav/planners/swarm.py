@@ -253,8 +253,11 @@ class SwarmPlanner(Planner):
         sensed += (tracked.moving_points, tracked.moving_velocities)
         best = self._best if self._best is not None else _NO_BEST
         plan = _PLANS.get(type(self.optimizer))
-        # (A non-finite heading goes to minimize, which says what is wrong.)
-        if plan is not None and type(self.rng) is np.random.Generator and math.isfinite(pose[2]):
+        # Anything the compiled run does not check (a non-finite heading, a pack set too
+        # small after reset, another kind of generator) goes to minimize, which says what
+        # is wrong.
+        usable = type(self.rng) is np.random.Generator and math.isfinite(pose[2])
+        if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
             entry, params = plan
             head, per_iter = self.optimizer.draws(self.n_agents, self._d)
             u = self.rng.random(head + per_iter * self.n_iter)

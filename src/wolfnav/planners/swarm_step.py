@@ -26,7 +26,7 @@ from wolfnav.optim.base import initial_pack
 from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
 from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
-from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
+from wolfnav.planners.eq5 import eq5_costs, eq5_terms
 from wolfnav.planners.sensed import segment_min
 
 SETTINGS = np.dtype(
@@ -119,21 +119,6 @@ def search_box(
 
 
 @jit
-def _finish(
-    x: np.ndarray,
-    fun: float,
-    terms: Eq5Terms,
-    pose: np.ndarray,
-    static_pts: np.ndarray,
-    settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
-    """The best point, its cost, the infeasibility penalty, and the command for it."""
-    factor = x[1] if x.shape[0] == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
-
-
-@jit
 def plan_gwo(
     pose: np.ndarray,
     carrot: np.ndarray,
@@ -164,7 +149,10 @@ def plan_gwo(
         gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
         eq5_costs(X, terms, c)
         merge_leaders(leaders, leader_costs, X, c)
-    return _finish(leaders[0].copy(), leader_costs[0], terms, pose, static_pts, settings)
+    x, fun = leaders[0].copy(), leader_costs[0]
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
 
 
 @jit
@@ -205,7 +193,10 @@ def plan_pso(
             gf = pc[g]
             for j in range(d):
                 G[j] = P[g, j]
-    return _finish(G, gf, terms, pose, static_pts, settings)
+    x, fun = G, gf
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
 
 
 @jit
@@ -253,7 +244,10 @@ def plan_apso(
             gf = pc[g]
             for j in range(d):
                 G[j] = P[g, j]
-    return _finish(G, gf, terms, pose, static_pts, settings)
+    x, fun = G, gf
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
 
 
 @jit
@@ -292,4 +286,7 @@ def plan_wdo(
             for j in range(d):
                 UB[j] = U[b, j]
                 xb[j] = X[b, j]
-    return _finish(xb, fb, terms, pose, static_pts, settings)
+    x, fun = xb, fb
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
