@@ -208,7 +208,7 @@ class SwarmPlanner(Planner):
         self._reach = float(self._lookahead + spec.radius + self._margin)
         self._d = 2 if self.decide_speed else 1
         self._infeasible = INFEASIBLE
-        settings = np.zeros(1, dtype=SETTINGS)
+        settings = np.zeros(1, dtype=SETTINGS).view(np.recarray)  # (records with attributes)
         for name, value in (
             ("lookahead", self._lookahead),
             ("alpha_goal", self.alpha_goal),
