@@ -208,8 +208,13 @@ def as_costs(c: object, n: int) -> np.ndarray:
 
 def evaluate(f: CostFunction, X: np.ndarray, n: int) -> np.ndarray:
     """Costs of the population ``X`` as a new ``(n,)`` float array, NaN/-inf -> +inf."""
-    c = as_costs(f(X), n)
-    return np.where(c > -_INF, c, _INF)
+    c = f(X)
+    if type(c) is not np.ndarray or c.shape != (n,) or c.dtype != np.float64:
+        c = as_costs(c, n)
+    m = c.min()
+    if m != m or m == -_INF:  # a NaN or -inf is present
+        return np.where(c > -_INF, c, _INF)
+    return c.copy()
 
 
 def check_choice(name: str, value: float, lo: float, hi: float, *, open_lo: bool = False) -> float:

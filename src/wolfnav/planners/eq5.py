@@ -97,7 +97,7 @@ def eq5_terms(
     """
     s = settings[0]
     px, py = pose[0], pose[1]
-    limit = s.radius + s.margin
+    limit = s["radius"] + s["margin"]
     k = static_pts.shape[0]
     static_rel = np.empty((k, 2))
     static2 = np.inf
@@ -105,7 +105,7 @@ def eq5_terms(
         x, y = static_pts[i, 0] - px, static_pts[i, 1] - py
         static_rel[i, 0], static_rel[i, 1] = x, y
         static2 = min(static2, x * x + y * y)
-    near, vel = moving_near(moving_pts, moving_vel, pose, s.reach, s.horizon)
+    near, vel = moving_near(moving_pts, moving_vel, pose, s["reach"], s["horizon"])
     m = near.shape[0]
     moving_rel = np.empty((3 * m, 2))
     moving_frac = np.empty(3 * m)
@@ -114,29 +114,29 @@ def eq5_terms(
         x, y = near[i, 0] - px, near[i, 1] - py
         now2 = min(now2, x * x + y * y)
         for a in range(3):
-            tau = s.horizon * ((a + 1) / 3.0)
+            tau = s["horizon"] * ((a + 1) / 3.0)
             fx, fy = x + vel[i, 0] * tau, y + vel[i, 1] * tau
             j = a * m + i
             moving_rel[j, 0], moving_rel[j, 1] = fx, fy
-            moving_frac[j] = tau / s.horizon
+            moving_frac[j] = tau / s["horizon"]
     wx, wy = carrot[0] - px, carrot[1] - py
     # No feasible move costs more than the goal term at the look-ahead's far end, a
     # half-turn and the clearance floor: infeasible ones cost more than that.
-    worst = s.alpha_goal * (math.hypot(wx, wy) + s.lookahead + carrot_cost)
-    worst += s.alpha_turn * math.pi + s.alpha_obstacle * 1e3
+    worst = s["alpha_goal"] * (math.hypot(wx, wy) + s["lookahead"] + carrot_cost)
+    worst += s["alpha_turn"] * math.pi + s["alpha_obstacle"] * 1e3
     penalty = INFEASIBLE if worst < INFEASIBLE else 2.0 * worst
     static_limit2 = clearance_limit2(limit, static2) if k else 0.0
     moving_limit2 = clearance_limit2(limit, now2) if m else 0.0
     return Eq5Terms(
         heading=pose[2],
-        lookahead=s.lookahead,
+        lookahead=s["lookahead"],
         carrot_x=wx,
         carrot_y=wy,
         carrot_cost=carrot_cost,
-        alpha_goal=s.alpha_goal,
-        alpha_obstacle=s.alpha_obstacle,
-        alpha_turn=s.alpha_turn,
-        radius=s.radius,
+        alpha_goal=s["alpha_goal"],
+        alpha_obstacle=s["alpha_obstacle"],
+        alpha_turn=s["alpha_turn"],
+        radius=s["radius"],
         penalty=penalty,
         static_rel=static_rel,
         static_limit2=static_limit2,
@@ -189,3 +189,10 @@ def eq5_costs(X: np.ndarray, t: Eq5Terms, out: np.ndarray) -> None:
             if violation > 0.0:
                 cost = t.penalty + cost + 100.0 * violation
         out[i] = cost if cost > -np.inf else np.inf
+
+
+@jit
+def eq5_costs_of(X: np.ndarray, fields: tuple, out: np.ndarray) -> None:
+    """:func:`eq5_costs` for Python callers, the terms as a plain tuple (``tuple(terms)``):
+    Numba types a plain tuple argument several times faster than a named one."""
+    eq5_costs(X, Eq5Terms(*fields), out)

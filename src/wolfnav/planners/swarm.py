@@ -46,7 +46,7 @@ import numpy as np
 from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
-from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs, eq5_terms, moving_near
+from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_terms, moving_near
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.sensed import default_margin, length_unit, make_tracker, memory_for
@@ -208,7 +208,7 @@ class SwarmPlanner(Planner):
         self._reach = float(self._lookahead + spec.radius + self._margin)
         self._d = 2 if self.decide_speed else 1
         self._infeasible = INFEASIBLE
-        settings = np.zeros(1, dtype=SETTINGS).view(np.recarray)  # (records with attributes)
+        settings = np.zeros(1, dtype=SETTINGS)
         for name, value in (
             ("lookahead", self._lookahead),
             ("alpha_goal", self.alpha_goal),
@@ -297,10 +297,12 @@ class SwarmPlanner(Planner):
     def _cost_function(terms: Eq5Terms) -> Callable[[np.ndarray], np.ndarray]:
         """Eq (5) for this control step's ``terms`` as a Python function of the pack."""
 
+        fields = tuple(terms)
+
         def cost(X: np.ndarray) -> np.ndarray:
             X = np.ascontiguousarray(X, dtype=float)
             out = np.empty(X.shape[0])
-            eq5_costs(X, terms, out)
+            eq5_costs_of(X, fields, out)
             return out
 
         return cost

@@ -84,15 +84,15 @@ def command(
     s = settings[0]
     heading = pose[2]
     turn_rate = max(
-        -s.max_turn_rate, min(s.max_turn_rate, remainder(phi - heading, 2 * np.pi) / s.dt)
+        -s["max_turn_rate"], min(s["max_turn_rate"], remainder(phi - heading, 2 * np.pi) / s["dt"])
     )
-    new_heading = heading + turn_rate * s.dt
-    speed = s.max_speed * factor * max(0.0, math.cos(remainder(phi - new_heading, 2 * np.pi)))
+    new_heading = heading + turn_rate * s["dt"]
+    speed = s["max_speed"] * factor * max(0.0, math.cos(remainder(phi - new_heading, 2 * np.pi)))
     if speed != 0.0:
         end = np.empty(2)
-        end[0] = pose[0] + speed * s.dt * math.cos(new_heading)
-        end[1] = pose[1] + speed * s.dt * math.sin(new_heading)
-        if not step_safe(pose[:2], end, static_pts, s.radius, s.margin):
+        end[0] = pose[0] + speed * s["dt"] * math.cos(new_heading)
+        end[1] = pose[1] + speed * s["dt"] * math.sin(new_heading)
+        if not step_safe(pose[:2], end, static_pts, s["radius"], s["margin"]):
             speed = 0.0
     return speed, turn_rate
 
@@ -104,7 +104,7 @@ def search_box(
     """The optimizer's box, heading ± pi (and the speed factor in [-1, 1]), and its warm
     start: the last best point ``best`` (``(0,)`` for none), its heading wrapped to within
     pi of ``heading``, clipped into the box (``(0, d)`` rows for none)."""
-    d = settings[0].n_dims
+    d = settings[0]["n_dims"]
     lo = np.empty(d)
     hi = np.empty(d)
     lo[0], hi[0] = heading - np.pi, heading + np.pi
