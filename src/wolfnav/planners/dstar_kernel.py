@@ -82,7 +82,7 @@ def _pop(hk1: np.ndarray, hk2: np.ndarray, hu: np.ndarray, state: np.ndarray) ->
 
 
 @jit
-def _h(state: np.ndarray, s: int, costs: np.ndarray) -> float:
+def _h(state: np.ndarray, s: int, diagonal: float, unit: float) -> float:
     """Octile distance in micro-cells from the start to padded cell ``s``."""
     wide = state[WIDE]
     r = s // wide
@@ -90,7 +90,7 @@ def _h(state: np.ndarray, s: int, costs: np.ndarray) -> float:
     dc = abs(s - r * wide - state[START_COL])
     if dr < dc:
         dr, dc = dc, dr
-    return (costs[4] - costs[0]) * dc + costs[0] * dr
+    return (diagonal - unit) * dc + unit * dr
 
 
 @jit
@@ -130,13 +130,14 @@ def _update_vertex(
     hu: np.ndarray,
     state: np.ndarray,
     km: float,
-    costs: np.ndarray,
+    diagonal: float,
+    unit: float,
     u: int,
 ) -> None:
     """Fig. 4's UpdateVertex with a lazily deleted queue."""
     if g[u] != rhs[u]:
         m = g[u] if g[u] < rhs[u] else rhs[u]
-        k1 = m + _h(state, u, costs) + km
+        k1 = m + _h(state, u, diagonal, unit) + km
         if not (queued[u] and key1[u] == k1 and key2[u] == m):
             if not queued[u]:
                 queued[u] = 1
@@ -170,6 +171,7 @@ def search(
     pushes (grow the heap arrays and call again), False when done."""
     s = state[START]
     goal = state[GOAL]
+    unit, diagonal = costs[0], costs[4]  # a straight and a diagonal move
     while True:
         while state[SIZE] > 0:  # the top live entry
             u = hu[0]
@@ -182,11 +184,11 @@ def search(
             return True
         k1, k2, u = hk1[0], hk2[0], hu[0]
         ms = g[s] if g[s] < rhs[s] else rhs[s]
-        s1 = ms + _h(state, s, costs) + km
+        s1 = ms + _h(state, s, diagonal, unit) + km
         if not ((k1 < s1 or (k1 == s1 and k2 < ms)) or rhs[s] > g[s]):
             return False
         mu = g[u] if g[u] < rhs[u] else rhs[u]
-        n1 = mu + _h(state, u, costs) + km
+        n1 = mu + _h(state, u, diagonal, unit) + km
         if k1 < n1 or (k1 == n1 and k2 < mu):
             key1[u], key2[u] = n1, mu
             _push(hk1, hk2, hu, state, n1, mu, u)
@@ -203,7 +205,9 @@ def search(
                 cost = _cost(blocked, moves, costs, u, k)
                 if cost + gu < rhs[v] and v != goal:
                     rhs[v] = cost + gu
-                _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, v)
+                _update_vertex(
+                    g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, v
+                )
         else:
             g_old = g[u]
             g[u] = math.inf
@@ -212,8 +216,10 @@ def search(
                 cost = _cost(blocked, moves, costs, u, k)
                 if cost < math.inf and v != goal and rhs[v] == cost + g_old:
                     rhs[v] = _best_rhs(blocked, moves, costs, g, v)
-                _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, v)
-            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, u)
+                _update_vertex(
+                    g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, v
+                )
+            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, u)
 
 
 @jit
@@ -241,6 +247,7 @@ def update_cells(
     each touched cell once (the result does not depend on their order: the new ``rhs`` values
     read only ``g``, which this leaves alone); returns how many edges changed."""
     goal = state[GOAL]
+    unit, diagonal = costs[0], costs[4]  # a straight and a diagonal move
     wide = state[WIDE]
     old = blocked.copy()
     touched = np.empty(9 * cells.shape[0], dtype=np.int64)
@@ -277,7 +284,7 @@ def update_cells(
                     rhs[u] = c_new + gv
             elif u != goal and rhs[u] == c_old + gv:
                 rhs[u] = _best_rhs(blocked, moves, costs, g, u)
-            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, costs, u)
+            _update_vertex(g, rhs, key1, key2, queued, hk1, hk2, hu, state, km, diagonal, unit, u)
     return changed
 
 
