@@ -46,7 +46,7 @@ import numpy as np
 from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
-from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs, eq5_terms, moving_near
+from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_terms, moving_near
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.sensed import default_margin, length_unit, make_tracker, memory_for
@@ -253,8 +253,11 @@ class SwarmPlanner(Planner):
         sensed += (tracked.moving_points, tracked.moving_velocities)
         best = self._best if self._best is not None else _NO_BEST
         plan = _PLANS.get(type(self.optimizer))
-        # (A non-finite heading goes to minimize, which says what is wrong.)
-        if plan is not None and type(self.rng) is np.random.Generator and math.isfinite(pose[2]):
+        # Anything the compiled run does not check (a non-finite heading, a pack set too
+        # small after reset, another kind of generator) goes to minimize, which says what
+        # is wrong.
+        usable = type(self.rng) is np.random.Generator and math.isfinite(pose[2])
+        if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
             entry, params = plan
             head, per_iter = self.optimizer.draws(self.n_agents, self._d)
             u = self.rng.random(head + per_iter * self.n_iter)
@@ -294,10 +297,12 @@ class SwarmPlanner(Planner):
     def _cost_function(terms: Eq5Terms) -> Callable[[np.ndarray], np.ndarray]:
         """Eq (5) for this control step's ``terms`` as a Python function of the pack."""
 
+        fields = tuple(terms)
+
         def cost(X: np.ndarray) -> np.ndarray:
             X = np.ascontiguousarray(X, dtype=float)
             out = np.empty(X.shape[0])
-            eq5_costs(X, terms, out)
+            eq5_costs_of(X, fields, out)
             return out
 
         return cost

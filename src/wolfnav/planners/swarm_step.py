@@ -26,7 +26,7 @@ from wolfnav.optim.base import initial_pack
 from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
 from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
-from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
+from wolfnav.planners.eq5 import eq5_costs, eq5_terms
 from wolfnav.planners.sensed import segment_min
 
 SETTINGS = np.dtype(
@@ -84,15 +84,15 @@ def command(
     s = settings[0]
     heading = pose[2]
     turn_rate = max(
-        -s.max_turn_rate, min(s.max_turn_rate, remainder(phi - heading, 2 * np.pi) / s.dt)
+        -s["max_turn_rate"], min(s["max_turn_rate"], remainder(phi - heading, 2 * np.pi) / s["dt"])
     )
-    new_heading = heading + turn_rate * s.dt
-    speed = s.max_speed * factor * max(0.0, math.cos(remainder(phi - new_heading, 2 * np.pi)))
+    new_heading = heading + turn_rate * s["dt"]
+    speed = s["max_speed"] * factor * max(0.0, math.cos(remainder(phi - new_heading, 2 * np.pi)))
     if speed != 0.0:
         end = np.empty(2)
-        end[0] = pose[0] + speed * s.dt * math.cos(new_heading)
-        end[1] = pose[1] + speed * s.dt * math.sin(new_heading)
-        if not step_safe(pose[:2], end, static_pts, s.radius, s.margin):
+        end[0] = pose[0] + speed * s["dt"] * math.cos(new_heading)
+        end[1] = pose[1] + speed * s["dt"] * math.sin(new_heading)
+        if not step_safe(pose[:2], end, static_pts, s["radius"], s["margin"]):
             speed = 0.0
     return speed, turn_rate
 
@@ -104,7 +104,7 @@ def search_box(
     """The optimizer's box, heading ± pi (and the speed factor in [-1, 1]), and its warm
     start: the last best point ``best`` (``(0,)`` for none), its heading wrapped to within
     pi of ``heading``, clipped into the box (``(0, d)`` rows for none)."""
-    d = settings[0].n_dims
+    d = settings[0]["n_dims"]
     lo = np.empty(d)
     hi = np.empty(d)
     lo[0], hi[0] = heading - np.pi, heading + np.pi
@@ -116,21 +116,6 @@ def search_box(
             v = heading + remainder(best[0] - heading, 2 * np.pi) if j == 0 else best[j]
             x0[0, j] = min(max(v, lo[j]), hi[j])
     return lo, hi, x0
-
-
-@jit
-def _finish(
-    x: np.ndarray,
-    fun: float,
-    terms: Eq5Terms,
-    pose: np.ndarray,
-    static_pts: np.ndarray,
-    settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
-    """The best point, its cost, the infeasibility penalty, and the command for it."""
-    factor = x[1] if x.shape[0] == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
 
 
 @jit
@@ -164,7 +149,10 @@ def plan_gwo(
         gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
         eq5_costs(X, terms, c)
         merge_leaders(leaders, leader_costs, X, c)
-    return _finish(leaders[0].copy(), leader_costs[0], terms, pose, static_pts, settings)
+    x, fun = leaders[0].copy(), leader_costs[0]
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
 
 
 @jit
@@ -205,7 +193,10 @@ def plan_pso(
             gf = pc[g]
             for j in range(d):
                 G[j] = P[g, j]
-    return _finish(G, gf, terms, pose, static_pts, settings)
+    x, fun = G, gf
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
 
 
 @jit
@@ -253,7 +244,10 @@ def plan_apso(
             gf = pc[g]
             for j in range(d):
                 G[j] = P[g, j]
-    return _finish(G, gf, terms, pose, static_pts, settings)
+    x, fun = G, gf
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
 
 
 @jit
@@ -292,4 +286,7 @@ def plan_wdo(
             for j in range(d):
                 UB[j] = U[b, j]
                 xb[j] = X[b, j]
-    return _finish(xb, fb, terms, pose, static_pts, settings)
+    x, fun = xb, fb
+    factor = x[1] if d == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms.penalty, speed, turn_rate
