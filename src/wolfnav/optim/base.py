@@ -39,7 +39,6 @@ __all__ = [
     "evaluate",
     "initial_pack",
     "random_blocks",
-    "sanitize_costs",
 ]
 
 CostFunction = Callable[[np.ndarray], Any]
@@ -148,14 +147,6 @@ def initial_pack(u: np.ndarray, lo: np.ndarray, hi: np.ndarray, x0: np.ndarray) 
         for j in range(d):
             X[i, j] = x0[i, j] if i < x0.shape[0] else lo[j] + (hi[j] - lo[j]) * u[i * d + j]
     return X
-
-
-@jit
-def sanitize_costs(c: np.ndarray) -> None:
-    """NaN and ``-inf`` costs replaced by ``+inf`` (the worst), in place."""
-    for i in range(c.shape[0]):
-        if not c[i] > -np.inf:
-            c[i] = np.inf
 
 
 # At most this many random doubles are held at once; longer runs draw them in chunks.
