@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from wolfnav._jit import jit
-from wolfnav.sensing.segment_kernel import first_sampled, samples_needed
+from wolfnav.sensing.sight import first_sampled, samples_needed
 
 
 @jit
