@@ -89,7 +89,7 @@ def main(argv: list[str] | None = None) -> int:
             + ("met" if minutes <= 3.0 else "not met")
             + " in this run. This machine's speed drifts over minutes, by up to twice; the "
             "sweep's time follows the probe's reading, so a run in a slower period takes "
-            'longer (`docs/design-notes.md`, "Where the sweep\'s time goes now").'
+            "longer."
         )
     else:
         speed = (
