@@ -191,6 +191,17 @@ def test_the_compiled_step_is_the_optimizers_minimize(optimizer, decide_speed):
     assert np.array_equal(runs[0].trajectory, runs[1].trajectory)
 
 
+def test_a_run_minimize_would_draw_in_chunks_draws_as_minimize():
+    """A budget of more uniforms than ``CHUNK_DOUBLES`` (100 wolves x 900 iterations) is
+    drawn chunk by chunk by ``minimize``; the planner then goes through ``minimize`` too, so
+    the trajectory is the one the optimizer alone gives."""
+    runs = []
+    for opt in ("mgwo", _via_minimize("mgwo")):
+        planner = SwarmPlanner(opt, n_agents=100, n_iter=900)
+        runs.append(simulate("paper-map1-free", planner, 1, max_steps=2, oracle=False))
+    assert np.array_equal(runs[0].trajectory, runs[1].trajectory)
+
+
 def test_a_non_finite_heading_is_refused(spec):
     """Bounds from a NaN heading raise, as minimize raises."""
     from wolfnav.planners.base import Observation

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from wolfnav.robot.angle_kernel import wrap_loops, wrap_one
-from wolfnav.robot.kinematics import wrap_angle, wrap_shifted
+from wolfnav.robot.kinematics import wrap_angle
 
 
 def _reference(x: float) -> float:
@@ -43,8 +43,3 @@ def test_non_finite_angles_give_nan_and_shapes_are_kept():
     assert out.shape == (2, 2) and np.isnan(out[0]).all() and np.isnan(out[1, 0])
     assert math.isclose(out[1, 1], 7.0 - 2 * math.pi)
     assert math.isnan(wrap_angle(math.inf)) and isinstance(wrap_angle(1), float)
-
-
-def test_wrap_shifted_is_wrap_of_the_sum():
-    a = np.linspace(-4, 4, 33)
-    assert wrap_shifted(a, 2.5).tobytes() == wrap_angle(a + 2.5).tobytes()

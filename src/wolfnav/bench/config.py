@@ -21,7 +21,7 @@ from wolfnav.errors import ParameterError, ScenarioError
 from wolfnav.planners import available
 from wolfnav.world import Scenario, list_scenarios, load_scenario
 from wolfnav.world._util import as_count
-from wolfnav.world.scenario import MAX_STEPS
+from wolfnav.world.specs import MAX_STEPS
 
 PAPER_PREFIX = "paper-"
 MAX_SEEDS = 100_000

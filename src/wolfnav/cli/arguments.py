@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from wolfnav.world.scenario import MAX_STEPS
+from wolfnav.world.specs import MAX_STEPS
 
 
 def step_limit(text: str) -> int:

@@ -40,7 +40,6 @@ __all__ = [
 ]
 
 EXPLORATION, EXPLOITATION, CONVERGENCE, JUMPING_OUT = 1, 2, 3, 4
-STATE_NAMES = {1: "exploration", 2: "exploitation", 3: "convergence", 4: "jumping-out"}
 
 
 @jit

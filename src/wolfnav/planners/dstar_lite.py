@@ -5,7 +5,7 @@
 :class:`~wolfnav.sensing.memory.OccupancyMemory`: a cell is blocked when a sensed hit lies
 within the robot's inflation radius (``radius + margin``), unseen cells are free (the
 free-space assumption), moves cost 1 or sqrt(2) cells and a diagonal move may not cut a
-blocked corner (the edges of :class:`~wolfnav.planners.geodesic.GridGraph`). It searches
+blocked corner (the cost-to-go's eight moves, :mod:`wolfnav.planners.field_kernel`). It searches
 from the goal towards the robot with the octile heuristic and the key modifier ``km``:
 
 - ``CalculateKey(s) = [min(g, rhs) + h(s_start, s) + km; min(g, rhs)]``;
@@ -24,7 +24,7 @@ while the goal is in plain sight.
 **The robot** (:class:`DStarLitePlanner`) walks the grid path from its cell for up to one
 sensor range, steers at the farthest path point it can see in a straight line through
 unblocked cells (``memory.segments_clear``) and drives there with the baselines' safety
-layer (:meth:`~wolfnav.planners.apf.SensedObstacles.steer`): turn first, speed scaled by
+layer (:meth:`~wolfnav.planners.sensed.SensedObstacles.steer`): turn first, speed scaled by
 alignment, never a step that brings the disc closer than ``radius + margin / 2`` to a
 sensed point. When the robot's cell itself is blocked (a wall seen late) the search starts
 from the nearest unblocked cell.

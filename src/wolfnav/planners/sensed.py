@@ -6,7 +6,7 @@ by :class:`~wolfnav.sensing.tracking.MotionTracker`; static hits go into an
 the remembered ones plus every hit of the current scan (moving ones at their current
 position). A commanded step is refused (speed set to zero) when its swept disc would come
 closer than ``radius + margin / 2`` to one of those points, or closer than the robot
-already is (the idea of :meth:`~wolfnav.planners.swarm.SwarmPlanner._step_safe`).
+already is (the idea of :func:`~wolfnav.planners.swarm_step.step_safe`).
 """
 
 from __future__ import annotations

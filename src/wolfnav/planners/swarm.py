@@ -45,6 +45,7 @@ import numpy as np
 
 from wolfnav import optim
 from wolfnav.errors import ParameterError
+from wolfnav.optim.base import CHUNK_DOUBLES
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_terms, moving_near
 from wolfnav.planners.geodesic import CostToGo
@@ -67,10 +68,12 @@ GOAL_METRICS = ("geodesic", "euclidean")
 
 
 def _schedule(opt: Any, T: int) -> Any:
+    """A GWO variant's table of ``a`` and the leader weights over ``T`` updates."""
     return opt.schedule(T)
 
 
 def _rates(opt: Any, T: int) -> Any:
+    """A PSO, APSO or WDO optimizer's constant rates (``T`` is not needed)."""
     return opt.rates()
 
 
@@ -254,12 +257,16 @@ class SwarmPlanner(Planner):
         best = self._best if self._best is not None else _NO_BEST
         plan = _PLANS.get(type(self.optimizer))
         # Anything the compiled run does not check (a non-finite heading, a pack set too
-        # small after reset, another kind of generator) goes to minimize, which says what
-        # is wrong.
+        # small after reset, another kind of generator, a warm start of another size) goes
+        # to minimize, which says what is wrong; so does a run that minimize would draw in
+        # chunks (more than CHUNK_DOUBLES uniforms), so that both draw the same numbers.
         usable = type(self.rng) is np.random.Generator and math.isfinite(pose[2])
+        usable = usable and best.shape[0] in (0, self._d)
+        if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
+            head, per_iter = self.optimizer.draws(self.n_agents, self._d)
+            usable = self.n_iter <= CHUNK_DOUBLES // max(per_iter, 1)
         if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
             entry, params = plan
-            head, per_iter = self.optimizer.draws(self.n_agents, self._d)
             u = self.rng.random(head + per_iter * self.n_iter)
             opt_params = params(self.optimizer, self.n_iter)
             x, fun, penalty, speed, turn_rate = entry(

@@ -24,7 +24,7 @@ Two behaviours alternate:
 Configuration space: the robot is a disc, so the ``O_i`` are placed ``follow_distance``
 beside the obstacle edge that makes the discontinuity, and "free towards ``T``" means the
 swept disc clears every sensed point. Every motion goes through the baselines' safety
-layer (:meth:`~wolfnav.planners.apf.SensedObstacles.steer`). The theory makes TangentBug
+layer (:meth:`~wolfnav.planners.sensed.SensedObstacles.steer`). The theory makes TangentBug
 complete in static worlds; the discretised sensor and the disc make that a goal, not a
 guarantee.
 """

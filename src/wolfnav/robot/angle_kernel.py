@@ -2,8 +2,8 @@
 
 ``fmod`` by the float ``2π`` is exact, and the one correction by ±2π that follows is exact
 too (Sterbenz's lemma), so wrapping an angle twice gives the same float and an angle already
-in range comes back unchanged. The lidar wraps its beam angles with :func:`wrap_loops`;
-:func:`wolfnav.robot.kinematics.wrap_angle` is the NumPy-facing entry point.
+in range comes back unchanged. :func:`wolfnav.robot.kinematics.wrap_angle` is the
+NumPy-facing entry point.
 """
 
 from __future__ import annotations
@@ -35,6 +35,3 @@ def wrap_loops(angles: np.ndarray, out: np.ndarray) -> None:
     """Write ``angles`` (n,) wrapped into (−π, π] to ``out`` (n,)."""
     for i in range(angles.shape[0]):
         out[i] = wrap_one(angles[i])
-
-
-WRAP = wrap_loops  # the name the lidar's kernels imported

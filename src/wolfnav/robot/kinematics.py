@@ -41,14 +41,6 @@ def wrap_angle(a: ArrayLike) -> NDArray[np.float64] | float:
     return out.reshape(arr.shape)
 
 
-def wrap_shifted(a: NDArray[np.float64], offset: float) -> NDArray[np.float64]:
-    """``wrap_angle(a + offset)`` for a float64 vector ``a`` and a float ``offset`` (the
-    lidar's beam angles about the heading, every control step)."""
-    out = np.empty(a.shape[0])
-    wrap_loops(np.ascontiguousarray(a + offset), out)
-    return out
-
-
 @jit
 def unicycle_step(
     x: float,

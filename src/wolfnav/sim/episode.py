@@ -2,7 +2,7 @@
 
 Only this loop and the metrics see the world's obstacles; the robot's motion, its collision
 check against the static shapes and walls, and the stuck rule of one step are one compiled
-call (:func:`move_and_check`). the planner gets an
+call (:func:`move_and_check`). The planner gets an
 :class:`~wolfnav.planners.base.Observation`. Random draws come from two streams spawned
 from the seed (sensor noise, planner), so the same scenario, planner and seed give the
 same trajectory bit for bit, and turning sensor noise on does not change the planner's

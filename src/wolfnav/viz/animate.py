@@ -17,6 +17,7 @@ import os
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from PIL import Image
 
 from wolfnav.errors import ParameterError
 from wolfnav.sensing import Lidar
@@ -26,7 +27,6 @@ from wolfnav.viz.draw import agg_figure, draw_map, draw_start, map_width, shape_
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
-    from PIL import Image
 
     from wolfnav.sim import EpisodeResult
 
@@ -237,7 +237,6 @@ class _Blitter:
 
     def render(self) -> Image.Image:
         """The current frame as an RGB image."""
-        from PIL import Image
 
         canvas = self.fig.canvas
         canvas.restore_region(self.background)
@@ -255,7 +254,6 @@ def _palette(images: list[Image.Image]) -> Image.Image:
     for antialiased edges and translucent rays.
     """
     from matplotlib.colors import to_rgb
-    from PIL import Image
 
     named = [
         c.STATIC_FACE, c.STATIC_EDGE, c.MOVING_FACE, c.MOVING_EDGE, c.PATH_COLOR,
@@ -304,7 +302,6 @@ def animate_episode(
     """
     out = c.output_path(path, {".gif"})
     frame_ms = _check_args(fps, max_frames, dpi)
-    from PIL import Image
 
     fig, ax = _figure(result, dpi)
     scene = _Scene(fig, ax, result)
