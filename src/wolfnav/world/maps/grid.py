@@ -23,7 +23,6 @@ from typing import Any
 
 import numpy as np
 import shapely
-from scipy.ndimage import distance_transform_cdt
 
 from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
@@ -184,6 +183,9 @@ class OccupancyGrid(ArrayEq):
         ``[0]``: from each cell to the nearest occupied cell (0 on occupied ones); ``[1]``: to
         the nearest free cell (0 on free ones; a large value when there is none).
         """
+        # scipy.ndimage costs a third of a second to import: only grid worlds need it.
+        from scipy.ndimage import distance_transform_cdt
+
         padded = self.padded
         to_occupied = distance_transform_cdt(~padded, metric="chessboard")
         if padded.all():
