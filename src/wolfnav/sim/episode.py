@@ -167,7 +167,7 @@ def move_and_check(
     point[0, 1] = y
     gap = np.empty(1)
     circles, segments, ring_starts, center, half = shapes
-    signed_distance_loops(point, circles, segments, ring_starts, center, half, True, gap)
+    signed_distance_loops(point, circles, segments, ring_starts, center, half, gap)
     window, progress = stuck
     still = steps >= window and stayed(trajectory, steps - window, steps + 1, progress)
     return new, gap[0] - radius, still

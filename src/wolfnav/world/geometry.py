@@ -28,7 +28,7 @@ _NO_CIRCLES = np.empty((0, 3))
 _NO_SEGMENTS = np.empty((0, 4))
 _NO_RINGS = np.empty(0, dtype=np.intp)
 _ONE_RING = np.zeros(1, dtype=np.intp)
-_ORIGIN = np.zeros(2)
+_NO_WALLS = np.empty(0)
 
 
 def as_query(points: Any) -> tuple[np.ndarray, tuple[int, ...]]:
@@ -47,16 +47,17 @@ def signed_distance_loops(
     ring_starts: np.ndarray,
     center: np.ndarray,
     half: np.ndarray,
-    walls: bool,
     out: np.ndarray,
 ) -> None:
     """Write to ``out[n]`` the signed distance from ``pts[n]`` (n, 2) to the discs
     ``circles`` (m, 3) and the closed rings of ``segments`` (k, 4) (ring i owns
-    ``segments[ring_starts[i]:`` the next start ``]``), and with ``walls`` the minimum with
-    minus the box distance to the walls around ``center`` with half sizes ``half``. Exact
+    ``segments[ring_starts[i]:`` the next start ``]``), and, when ``half`` holds two half
+    sizes, the minimum with minus the box distance to the walls around ``center`` (no walls
+    when ``center`` and ``half`` are empty: one signature for both uses). Exact
     outside every shape; inside one it is minus the distance to the nearest edge of its
     ring (the disc's own value for a disc); inf when there is nothing."""
     rings = ring_starts.shape[0]
+    walls = half.shape[0] == 2
     for n in range(pts.shape[0]):
         px = pts[n, 0]
         py = pts[n, 1]
@@ -105,8 +106,10 @@ def signed_distance(
     """:func:`signed_distance_loops` of flat points (n, 2) (see :func:`as_query`); ``walls``
     is the bounds' centre and half sizes, or None for the shapes alone."""
     out = np.empty(pts.shape[0])
-    center, half = (_ORIGIN, _ORIGIN) if walls is None else walls
-    signed_distance_loops(pts, circles, segments, ring_starts, center, half, walls is not None, out)
+    center, half = (_NO_WALLS, _NO_WALLS) if walls is None else walls
+    # A read-only array is another type to Numba (another compile): queries are copied.
+    pts = np.require(pts, np.float64, ["C", "W"])
+    signed_distance_loops(pts, circles, segments, ring_starts, center, half, out)
     return out
 
 
