@@ -70,7 +70,29 @@ def test_bad_max_steps_names_the_flag(command, value, capsys):
     assert stop.value.code == 2
     err = capsys.readouterr().err
     assert "argument --max-steps: expected an integer in 1..10000000" in err
-    assert "Traceback" not in err
+    assert "Traceback" not in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["run", "paper-map1-free", "--seed", "abc"], "argument --seed: invalid int value"),
+        (["bench", "--seeds"], "argument --seeds: expected one argument"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+    ],
+)
+def test_argument_errors_are_one_line_naming_the_help(argv, fragment, capsys):
+    """argparse's errors, too, are one line (not its usage block) with exit status 2."""
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert fragment in err and "--help" in err and err.count("\n") == 1
+
+
+def test_an_unknown_planner_in_other_case_gets_a_suggestion(capsys):
+    assert main(["run", "paper-map1-free", "--planner", "MGWO"]) == 2
+    assert "did you mean 'mgwo'" in capsys.readouterr().err
 
 
 def test_bad_scenario_file_is_a_clear_error(tmp_path, capsys):

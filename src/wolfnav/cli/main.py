@@ -13,6 +13,7 @@ import os
 import re
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 from wolfnav import __version__
 from wolfnav.errors import WolfnavError
@@ -40,9 +41,17 @@ def join_negative_points(argv: Sequence[str]) -> list[str]:
     return out
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr (exit status 2), naming the
+    bad option and where the usage is, instead of argparse's usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The full argument parser, with every subcommand registered."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="wolfnav",
         description="Online path planning of mobile robots in unknown 2-D worlds with the "
         "adaptive grey wolf optimizer (MGWO) and honest baselines.",

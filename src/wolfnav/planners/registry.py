@@ -75,8 +75,8 @@ def make(name: str, **params: Any) -> Planner:
     """A new planner by name; keyword ``params`` go to its constructor."""
     factory = _FACTORIES.get(name)
     if factory is None:
-        hint = difflib.get_close_matches(str(name), _FACTORIES, n=1)
-        suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
+        hint = difflib.get_close_matches(str(name).lower(), _FACTORIES, n=1)
+        suggestion = f" (did you mean {hint[0]!r}?)" if hint else ""
         raise ParameterError(
             f"unknown planner {name!r}{suggestion}; valid planners: {', '.join(_FACTORIES)}"
         )
