@@ -15,6 +15,16 @@ def test_scenarios_lists_the_builtins(capsys):
     assert "paper-map3-local-minima" in out and len(out) >= 7
 
 
+def test_scenarios_say_what_each_is_unless_names_alone_are_asked(capsys):
+    assert main(["scenarios"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert any(line.startswith("paper-map3-local-minima") and "cup" in line for line in lines)
+    assert any("Fig. 11: two moving obstacles" in line for line in lines)
+    assert main(["scenarios", "--names"]) == 0
+    names = capsys.readouterr().out.splitlines()
+    assert "paper-map3-local-minima" in names and all(" " not in n for n in names)
+
+
 def test_run_json_contract(capsys):
     code = main(["run", "paper-map1-free", "--seed", "1", "--json"])
     data = json.loads(capsys.readouterr().out)
