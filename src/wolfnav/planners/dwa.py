@@ -53,7 +53,7 @@ from wolfnav.planners.params import (
 )
 from wolfnav.planners.sensed import SensedObstacles, default_margin
 
-__all__ = ["DWAPlanner", "arc_clearance", "arc_end"]
+__all__ = ["DWAPlanner", "arc_clearance", "arc_end", "window_cost", "window_grid"]
 
 _STRAIGHT = 1e-9
 _TWO_PI = 2.0 * math.pi
@@ -67,26 +67,79 @@ def _count(name: str, value: object, minimum: int) -> int:
     return int(value)
 
 
+@jit
+def window_grid(
+    v_lo: float, v_hi: float, nv: int, w_lo: float, w_hi: float, nw: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The window's ``nv x nw`` sample pairs, each (nv * nw,): ``v`` runs over ``nv`` evenly
+    spaced speeds in ``[v_lo, v_hi]`` fastest, ``w`` over ``nw`` turn rates in ``[w_lo, w_hi]``
+    (both ends included; ``numpy.linspace``'s arithmetic, laid out as ``meshgrid`` + ``ravel``)."""
+    v = np.empty(nv * nw)
+    w = np.empty(nv * nw)
+    v_step = (v_hi - v_lo) / (nv - 1)
+    w_step = (w_hi - w_lo) / (nw - 1)
+    for b in range(nw):
+        wb = w_hi if b == nw - 1 else b * w_step + w_lo
+        for a in range(nv):
+            v[b * nv + a] = v_hi if a == nv - 1 else a * v_step + v_lo
+            w[b * nv + a] = wb
+    return v, w
+
+
+@jit
 def arc_end(
     pose: np.ndarray, v: np.ndarray, w: np.ndarray, dt: float, steps: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Position (n, 2) and heading (n,) after ``steps`` unicycle steps with each (v, w)."""
-    delta = w * dt
-    heading = pose[2] + steps * delta
-    out = np.empty((v.shape[0], 2))
-    straight = np.abs(delta) < _STRAIGHT
-    th1 = pose[2] + delta[straight]
-    dist = v[straight] * dt * steps
-    out[straight, 0] = pose[0] + dist * np.cos(th1)
-    out[straight, 1] = pose[1] + dist * np.sin(th1)
-    curved = ~straight
-    d = delta[curved]
-    rho = v[curved] * dt / (2.0 * np.sin(0.5 * d))
-    b0 = pose[2] + 0.5 * d - 0.5 * math.pi
-    bn = b0 + steps * d
-    out[curved, 0] = pose[0] + rho * (np.cos(bn) - np.cos(b0))
-    out[curved, 1] = pose[1] + rho * (np.sin(bn) - np.sin(b0))
+    """Position (n, 2) and heading (n,) after ``steps`` unicycle steps with each (v, w):
+    the end of the circle (or line) of :func:`arc_clearance`."""
+    n = v.shape[0]
+    out = np.empty((n, 2))
+    heading = np.empty(n)
+    for i in range(n):
+        delta = w[i] * dt
+        heading[i] = pose[2] + steps * delta
+        if abs(delta) < _STRAIGHT:
+            th1 = pose[2] + delta
+            dist = v[i] * dt * steps
+            out[i, 0] = pose[0] + dist * math.cos(th1)
+            out[i, 1] = pose[1] + dist * math.sin(th1)
+        else:
+            rho = v[i] * dt / (2.0 * math.sin(0.5 * delta))
+            b0 = pose[2] + 0.5 * delta - 0.5 * math.pi
+            bn = b0 + steps * delta
+            out[i, 0] = pose[0] + rho * (math.cos(bn) - math.cos(b0))
+            out[i, 1] = pose[1] + rho * (math.sin(bn) - math.sin(b0))
     return out, heading
+
+
+@jit
+def window_cost(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    dt: float,
+    steps: int,
+    min_dist: np.ndarray,
+    weights: np.ndarray,
+    max_speed: float,
+    radius: float,
+) -> np.ndarray:
+    """The objective (module docstring, Fox et al. §4.2 as PythonRobotics writes it) of each
+    pair, (n,): ``weights`` = (heading, velocity, clearance) times |heading error to the goal
+    at the rollout's end|, ``(max_speed - v) / max_speed`` and ``radius / min_dist``."""
+    end, end_heading = arc_end(pose, v, w, dt, steps)
+    cost = np.empty(v.shape[0])
+    clearance = weights[2] * radius
+    for i in range(v.shape[0]):
+        bearing = math.atan2(goal[1] - end[i, 1], goal[0] - end[i, 0])
+        error = abs((bearing - end_heading[i] + math.pi) % _TWO_PI - math.pi)
+        cost[i] = (
+            weights[0] * error
+            + weights[1] * (max_speed - v[i]) / max_speed
+            + clearance / max(min_dist[i], 1e-9)
+        )
+    return cost
 
 
 @jit
@@ -238,6 +291,9 @@ class DWAPlanner(Planner):
         self._steps = max(1, round(self.horizon / spec.dt))
         self._reach = spec.max_speed * self._steps * spec.dt + self.sensing.limit
         self._dense = self.sensing.lookahead + self.sensing.limit
+        self._weights = np.array(
+            [self.heading_weight, self.velocity_weight, self.clearance_weight], dtype=float
+        )
         self.v = 0.0
         self.w = 0.0
         self.last_best = -1
@@ -254,10 +310,7 @@ class DWAPlanner(Planner):
         v_hi = min(spec.max_speed, self.v + dv)
         w_lo = max(-self._w_max, self.w - dw)
         w_hi = min(self._w_max, self.w + dw)
-        v, w = np.meshgrid(
-            np.linspace(v_lo, v_hi, self.v_samples), np.linspace(w_lo, w_hi, self.w_samples)
-        )
-        return v.ravel(), w.ravel()
+        return window_grid(v_lo, v_hi, self.v_samples, w_lo, w_hi, self.w_samples)
 
     def rollouts(
         self, pose: np.ndarray, v: np.ndarray, w: np.ndarray
@@ -301,18 +354,8 @@ class DWAPlanner(Planner):
         else:
             ok = np.ones(v.shape[0], dtype=bool)
             min_dist = np.full(v.shape[0], np.inf)
-        end, end_heading = arc_end(pose, v, w, spec.dt, steps)
-        error = np.abs(
-            np.remainder(
-                np.arctan2(goal[1] - end[:, 1], goal[0] - end[:, 0]) - end_heading + math.pi,
-                2 * math.pi,
-            )
-            - math.pi
-        )
-        cost = (
-            self.heading_weight * error
-            + self.velocity_weight * (spec.max_speed - v) / spec.max_speed
-            + self.clearance_weight * spec.radius / np.maximum(min_dist, 1e-9)
+        cost = window_cost(
+            pose, goal, v, w, spec.dt, steps, min_dist, self._weights, spec.max_speed, spec.radius
         )
         if not ok.any():
             self.last_best = -1
