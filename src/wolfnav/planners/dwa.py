@@ -59,6 +59,8 @@ _STRAIGHT = 1e-9
 _TWO_PI = 2.0 * math.pi
 # Relative rounding slack of the bound that skips far points (several units in the last place).
 _SLACK = 64 * 2.0**-52
+_HALF_PI = 0.5 * math.pi
+_WIDEN = 1.0 + 1e-9  # widens the bound acos(k) <= pi/2 sqrt(1 - k) past rounding
 
 
 def _count(name: str, value: object, minimum: int) -> int:
@@ -163,7 +165,8 @@ def arc_clearance(
     ``v dt`` lies within ``(v dt)^2 / (8 |rho|)`` of it). On an arc, a point is looked at
     closely (its angle along the arc) only when it comes within ``need`` of the circle or
     may be the closest: when ``(|q| - r)^2``, a lower bound of its squared distance, is at
-    most the smallest squared distance to an end of the arc (up to rounding).
+    most the smallest squared distance to an end of the arc and the closest approach found
+    so far (up to rounding; the point nearest an end is looked at first).
     """
     n, k = v.shape[0], points.shape[0]
     min_dist = np.empty(n)
@@ -204,22 +207,35 @@ def arc_clearance(
         c1, s1 = math.cos(b0 + sign * sweep), math.sin(b0 + sign * sweep)
         rate = abs(v[i]) / abs(delta) * dt
         bound = np.inf
+        first = 0
         for j in range(k):
             x, y = points[j, 0] - cx, points[j, 1] - cy
             end = max(x * c0 + y * s0, x * c1 + y * s1)
-            bound = min(bound, r * r + x * x + y * y - 2.0 * r * end)
-        for j in range(k):
+            to_end = r * r + x * x + y * y - 2.0 * r * end
+            if to_end < bound:
+                bound, first = to_end, j
+        for jj in range(-1, k):  # the point nearest an end first: it sets a tight ``best``
+            j = first if jj < 0 else jj
             x, y = points[j, 0] - cx, points[j, 1] - cy
             dist = math.sqrt(x * x + y * y)
             near = abs(dist - r) < need
-            if not near and (dist - r) ** 2 - _SLACK * (r * r + dist * dist) > bound:
+            if not near and (dist - r) ** 2 - _SLACK * (r * r + dist * dist) > min(bound, best):
                 continue
             gamma = (sign * (math.atan2(y, x) - b0)) % _TWO_PI
             closest = dist if gamma <= sweep else max(x * c0 + y * s0, x * c1 + y * s1)
             best = min(best, r * r + dist * dist - 2.0 * r * closest)
             if near:
-                kappa = (r * r + dist * dist - need2) / max(2.0 * r * dist, 1e-300)
-                alpha = math.acos(min(max(kappa, -1.0), 1.0))
+                kappa = min(
+                    max((r * r + dist * dist - need2) / max(2.0 * r * dist, 1e-300), -1.0), 1.0
+                )
+                # acos(kappa) <= pi/2 sqrt(1 - kappa) for kappa >= 0: without acos, skip a
+                # point whose contact starts past the arc or after the earliest one found
+                wide = _HALF_PI * math.sqrt(1.0 - kappa) * _WIDEN
+                if kappa >= 0.0 and gamma + wide < _TWO_PI:
+                    lower = max(gamma - wide, 0.0)
+                    if lower > sweep or rate * lower > entry[i]:
+                        continue
+                alpha = math.acos(kappa)
                 start = 0.0 if gamma + alpha >= _TWO_PI else max(gamma - alpha, 0.0)
                 if start <= sweep:
                     entry[i] = min(entry[i], rate * start)
