@@ -9,7 +9,7 @@ import pytest
 
 from wolfnav.errors import ParameterError
 from wolfnav.planners import DWAPlanner, make
-from wolfnav.planners.dwa import arc_clearance, arc_end
+from wolfnav.planners.dwa import arc_clearance, arc_end, window_cost, window_grid
 from wolfnav.robot.kinematics import Unicycle
 from wolfnav.sim import simulate
 
@@ -89,6 +89,31 @@ def test_closed_form_rollouts_match_stepped_unicycle():
         # within a chord's sagitta of it.
         assert min_dist[i] <= stepped + 1e-9
         assert stepped - min_dist[i] < 0.06
+
+
+def test_window_grid_spans_both_ranges_evenly():
+    v, w = window_grid(-0.2, 0.4, 4, -1.0, 1.0, 3)
+    grid_v, grid_w = np.meshgrid(np.linspace(-0.2, 0.4, 4), np.linspace(-1.0, 1.0, 3))
+    assert np.allclose(v, grid_v.ravel(), rtol=0, atol=1e-15)
+    assert np.allclose(w, grid_w.ravel(), rtol=0, atol=1e-15)
+    assert v[3] == 0.4 and w[-1] == 1.0
+
+
+def test_window_cost_terms():
+    pose = np.array([0.0, 0.0, 0.0])
+    goal = np.array([10.0, 0.0])
+    v = np.array([1.0, 0.5, 1.0])
+    w = np.array([0.0, 0.0, 1.0])
+    min_dist = np.array([2.0, np.inf, 0.0])
+    cost = window_cost(pose, goal, v, w, 0.1, 10, min_dist, np.array([0.15, 1.0, 1.0]), 1.0, 0.5)
+    # Straight at the goal at full speed: only the clearance term (0.5 / 2).
+    assert cost[0] == pytest.approx(0.25)
+    # Half speed and nothing sensed: only the speed term.
+    assert cost[1] == pytest.approx(0.5)
+    # Turning: a heading error at the arc's end, and a touching point costs 0.5 / 1e-9.
+    end, heading = arc_end(pose, v[2:], w[2:], 0.1, 10)
+    error = abs(math.atan2(-end[0, 1], 10.0 - end[0, 0]) - heading[0])
+    assert cost[2] == pytest.approx(0.15 * error + 0.5e9)
 
 
 def test_entry_distance_on_a_straight_line():
