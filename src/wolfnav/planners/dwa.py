@@ -53,12 +53,14 @@ from wolfnav.planners.params import (
 )
 from wolfnav.planners.sensed import SensedObstacles, default_margin
 
-__all__ = ["DWAPlanner", "arc_clearance", "arc_end"]
+__all__ = ["DWAPlanner", "arc_clearance", "arc_end", "window_cost", "window_grid"]
 
 _STRAIGHT = 1e-9
 _TWO_PI = 2.0 * math.pi
 # Relative rounding slack of the bound that skips far points (several units in the last place).
 _SLACK = 64 * 2.0**-52
+_HALF_PI = 0.5 * math.pi
+_WIDEN = 1.0 + 1e-9  # widens the bound acos(k) <= pi/2 sqrt(1 - k) past rounding
 
 
 def _count(name: str, value: object, minimum: int) -> int:
@@ -67,26 +69,79 @@ def _count(name: str, value: object, minimum: int) -> int:
     return int(value)
 
 
+@jit
+def window_grid(
+    v_lo: float, v_hi: float, nv: int, w_lo: float, w_hi: float, nw: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The window's ``nv x nw`` sample pairs, each (nv * nw,): ``v`` runs over ``nv`` evenly
+    spaced speeds in ``[v_lo, v_hi]`` fastest, ``w`` over ``nw`` turn rates in ``[w_lo, w_hi]``
+    (both ends included; ``numpy.linspace``'s arithmetic, laid out as ``meshgrid`` + ``ravel``)."""
+    v = np.empty(nv * nw)
+    w = np.empty(nv * nw)
+    v_step = (v_hi - v_lo) / (nv - 1)
+    w_step = (w_hi - w_lo) / (nw - 1)
+    for b in range(nw):
+        wb = w_hi if b == nw - 1 else b * w_step + w_lo
+        for a in range(nv):
+            v[b * nv + a] = v_hi if a == nv - 1 else a * v_step + v_lo
+            w[b * nv + a] = wb
+    return v, w
+
+
+@jit
 def arc_end(
     pose: np.ndarray, v: np.ndarray, w: np.ndarray, dt: float, steps: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Position (n, 2) and heading (n,) after ``steps`` unicycle steps with each (v, w)."""
-    delta = w * dt
-    heading = pose[2] + steps * delta
-    out = np.empty((v.shape[0], 2))
-    straight = np.abs(delta) < _STRAIGHT
-    th1 = pose[2] + delta[straight]
-    dist = v[straight] * dt * steps
-    out[straight, 0] = pose[0] + dist * np.cos(th1)
-    out[straight, 1] = pose[1] + dist * np.sin(th1)
-    curved = ~straight
-    d = delta[curved]
-    rho = v[curved] * dt / (2.0 * np.sin(0.5 * d))
-    b0 = pose[2] + 0.5 * d - 0.5 * math.pi
-    bn = b0 + steps * d
-    out[curved, 0] = pose[0] + rho * (np.cos(bn) - np.cos(b0))
-    out[curved, 1] = pose[1] + rho * (np.sin(bn) - np.sin(b0))
+    """Position (n, 2) and heading (n,) after ``steps`` unicycle steps with each (v, w):
+    the end of the circle (or line) of :func:`arc_clearance`."""
+    n = v.shape[0]
+    out = np.empty((n, 2))
+    heading = np.empty(n)
+    for i in range(n):
+        delta = w[i] * dt
+        heading[i] = pose[2] + steps * delta
+        if abs(delta) < _STRAIGHT:
+            th1 = pose[2] + delta
+            dist = v[i] * dt * steps
+            out[i, 0] = pose[0] + dist * math.cos(th1)
+            out[i, 1] = pose[1] + dist * math.sin(th1)
+        else:
+            rho = v[i] * dt / (2.0 * math.sin(0.5 * delta))
+            b0 = pose[2] + 0.5 * delta - 0.5 * math.pi
+            bn = b0 + steps * delta
+            out[i, 0] = pose[0] + rho * (math.cos(bn) - math.cos(b0))
+            out[i, 1] = pose[1] + rho * (math.sin(bn) - math.sin(b0))
     return out, heading
+
+
+@jit
+def window_cost(
+    pose: np.ndarray,
+    goal: np.ndarray,
+    v: np.ndarray,
+    w: np.ndarray,
+    dt: float,
+    steps: int,
+    min_dist: np.ndarray,
+    weights: np.ndarray,
+    max_speed: float,
+    radius: float,
+) -> np.ndarray:
+    """The objective (module docstring, Fox et al. §4.2 as PythonRobotics writes it) of each
+    pair, (n,): ``weights`` = (heading, velocity, clearance) times |heading error to the goal
+    at the rollout's end|, ``(max_speed - v) / max_speed`` and ``radius / min_dist``."""
+    end, end_heading = arc_end(pose, v, w, dt, steps)
+    cost = np.empty(v.shape[0])
+    clearance = weights[2] * radius
+    for i in range(v.shape[0]):
+        bearing = math.atan2(goal[1] - end[i, 1], goal[0] - end[i, 0])
+        error = abs((bearing - end_heading[i] + math.pi) % _TWO_PI - math.pi)
+        cost[i] = (
+            weights[0] * error
+            + weights[1] * (max_speed - v[i]) / max_speed
+            + clearance / max(min_dist[i], 1e-9)
+        )
+    return cost
 
 
 @jit
@@ -110,7 +165,8 @@ def arc_clearance(
     ``v dt`` lies within ``(v dt)^2 / (8 |rho|)`` of it). On an arc, a point is looked at
     closely (its angle along the arc) only when it comes within ``need`` of the circle or
     may be the closest: when ``(|q| - r)^2``, a lower bound of its squared distance, is at
-    most the smallest squared distance to an end of the arc (up to rounding).
+    most the smallest squared distance to an end of the arc and the closest approach found
+    so far (up to rounding; the point nearest an end is looked at first).
     """
     n, k = v.shape[0], points.shape[0]
     min_dist = np.empty(n)
@@ -151,22 +207,35 @@ def arc_clearance(
         c1, s1 = math.cos(b0 + sign * sweep), math.sin(b0 + sign * sweep)
         rate = abs(v[i]) / abs(delta) * dt
         bound = np.inf
+        first = 0
         for j in range(k):
             x, y = points[j, 0] - cx, points[j, 1] - cy
             end = max(x * c0 + y * s0, x * c1 + y * s1)
-            bound = min(bound, r * r + x * x + y * y - 2.0 * r * end)
-        for j in range(k):
+            to_end = r * r + x * x + y * y - 2.0 * r * end
+            if to_end < bound:
+                bound, first = to_end, j
+        for jj in range(-1, k):  # the point nearest an end first: it sets a tight ``best``
+            j = first if jj < 0 else jj
             x, y = points[j, 0] - cx, points[j, 1] - cy
             dist = math.sqrt(x * x + y * y)
             near = abs(dist - r) < need
-            if not near and (dist - r) ** 2 - _SLACK * (r * r + dist * dist) > bound:
+            if not near and (dist - r) ** 2 - _SLACK * (r * r + dist * dist) > min(bound, best):
                 continue
             gamma = (sign * (math.atan2(y, x) - b0)) % _TWO_PI
             closest = dist if gamma <= sweep else max(x * c0 + y * s0, x * c1 + y * s1)
             best = min(best, r * r + dist * dist - 2.0 * r * closest)
             if near:
-                kappa = (r * r + dist * dist - need2) / max(2.0 * r * dist, 1e-300)
-                alpha = math.acos(min(max(kappa, -1.0), 1.0))
+                kappa = min(
+                    max((r * r + dist * dist - need2) / max(2.0 * r * dist, 1e-300), -1.0), 1.0
+                )
+                # acos(kappa) <= pi/2 sqrt(1 - kappa) for kappa >= 0: without acos, skip a
+                # point whose contact starts past the arc or after the earliest one found
+                wide = _HALF_PI * math.sqrt(1.0 - kappa) * _WIDEN
+                if kappa >= 0.0 and gamma + wide < _TWO_PI:
+                    lower = max(gamma - wide, 0.0)
+                    if lower > sweep or rate * lower > entry[i]:
+                        continue
+                alpha = math.acos(kappa)
                 start = 0.0 if gamma + alpha >= _TWO_PI else max(gamma - alpha, 0.0)
                 if start <= sweep:
                     entry[i] = min(entry[i], rate * start)
@@ -238,6 +307,9 @@ class DWAPlanner(Planner):
         self._steps = max(1, round(self.horizon / spec.dt))
         self._reach = spec.max_speed * self._steps * spec.dt + self.sensing.limit
         self._dense = self.sensing.lookahead + self.sensing.limit
+        self._weights = np.array(
+            [self.heading_weight, self.velocity_weight, self.clearance_weight], dtype=float
+        )
         self.v = 0.0
         self.w = 0.0
         self.last_best = -1
@@ -254,10 +326,7 @@ class DWAPlanner(Planner):
         v_hi = min(spec.max_speed, self.v + dv)
         w_lo = max(-self._w_max, self.w - dw)
         w_hi = min(self._w_max, self.w + dw)
-        v, w = np.meshgrid(
-            np.linspace(v_lo, v_hi, self.v_samples), np.linspace(w_lo, w_hi, self.w_samples)
-        )
-        return v.ravel(), w.ravel()
+        return window_grid(v_lo, v_hi, self.v_samples, w_lo, w_hi, self.w_samples)
 
     def rollouts(
         self, pose: np.ndarray, v: np.ndarray, w: np.ndarray
@@ -301,18 +370,8 @@ class DWAPlanner(Planner):
         else:
             ok = np.ones(v.shape[0], dtype=bool)
             min_dist = np.full(v.shape[0], np.inf)
-        end, end_heading = arc_end(pose, v, w, spec.dt, steps)
-        error = np.abs(
-            np.remainder(
-                np.arctan2(goal[1] - end[:, 1], goal[0] - end[:, 0]) - end_heading + math.pi,
-                2 * math.pi,
-            )
-            - math.pi
-        )
-        cost = (
-            self.heading_weight * error
-            + self.velocity_weight * (spec.max_speed - v) / spec.max_speed
-            + self.clearance_weight * spec.radius / np.maximum(min_dist, 1e-9)
+        cost = window_cost(
+            pose, goal, v, w, spec.dt, steps, min_dist, self._weights, spec.max_speed, spec.radius
         )
         if not ok.any():
             self.last_best = -1
