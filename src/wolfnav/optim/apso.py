@@ -28,7 +28,7 @@ from wolfnav.optim.base import (
     evaluate,
     random_blocks,
 )
-from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
+from wolfnav.optim.pso import first_bests, global_best, swarm_move, swarm_start
 
 __all__ = [
     "APSO",
@@ -297,10 +297,7 @@ class APSO(Optimizer):
         X, V, vmax = swarm_start(u, lo, hi, x0, self.v_max)
         pc = evaluate(f, X, n)
         c = pc.copy()
-        P = X.copy()
-        g = personal_best(pc, pc, P, X)
-        G = P[g].copy()
-        gf = float(pc[g])
+        P, g, G, gf = first_bests(X, pc)
         carried = (EXPLORATION, self.c_start, self.c_start)
         rates = (self.delta_min, self.delta_max - self.delta_min)
         hist = np.empty(T)
@@ -314,9 +311,6 @@ class APSO(Optimizer):
                 step = (X, V, P, G, c, g, carried, r1[j], r2[j], r[j, 2 * nd :], sigma, rates)
                 carried = apso_update(*step, vmax, lo, hi)
                 c = evaluate(f, X, n)
-                g = personal_best(c, pc, P, X)
-                if pc[g] < gf:
-                    gf = float(pc[g])
-                    G = P[g].copy()
+                g, gf = global_best(c, pc, P, X, G, gf)
                 hist[t] = gf
-        return self._result(n, T, G, gf, hist)
+        return self._result(n, T, G, float(gf), hist)

@@ -38,7 +38,7 @@ from wolfnav.optim.base import (
     random_blocks,
 )
 
-__all__ = ["PSO", "personal_best", "swarm_move", "swarm_start"]
+__all__ = ["PSO", "first_bests", "global_best", "personal_best", "swarm_move", "swarm_start"]
 
 
 @jit
@@ -101,6 +101,29 @@ def personal_best(c: np.ndarray, pc: np.ndarray, P: np.ndarray, X: np.ndarray) -
     return g
 
 
+@jit
+def first_bests(X: np.ndarray, pc: np.ndarray) -> tuple[np.ndarray, int, np.ndarray, float]:
+    """The bests of the initial pack ``X`` with costs ``pc``: the personal bests ``P`` (a
+    copy of ``X``), the index of the best, the global best ``G`` and its cost."""
+    P = X.copy()
+    g = personal_best(pc, pc, P, X)
+    return P, g, P[g].copy(), pc[g]
+
+
+@jit
+def global_best(
+    c: np.ndarray, pc: np.ndarray, P: np.ndarray, X: np.ndarray, G: np.ndarray, gf: float
+) -> tuple[int, float]:
+    """:func:`personal_best`, then the elitist global best: ``G`` (in place) and its cost
+    become the best personal best's if it beats ``gf``. Returns its index and the cost."""
+    g = personal_best(c, pc, P, X)
+    if pc[g] < gf:
+        gf = pc[g]
+        for j in range(X.shape[1]):
+            G[j] = P[g, j]
+    return g, gf
+
+
 class PSO(Optimizer):
     """Global-best PSO with inertia weight falling linearly from ``w_start`` to ``w_end``.
 
@@ -160,10 +183,7 @@ class PSO(Optimizer):
         head, blocks = random_blocks(rng, *self.draws(n, d), T)
         X, V, vmax = swarm_start(head, lo, hi, x0, self.v_max)
         pc = evaluate(f, X, n)
-        P = X.copy()
-        g = personal_best(pc, pc, P, X)
-        G = P[g].copy()
-        gf = float(pc[g])
+        P, _, G, gf = first_bests(X, pc)
         hist = np.empty(T)
         for t0, m, block in blocks:
             r = block.reshape(m, 2, n, d)
@@ -171,9 +191,6 @@ class PSO(Optimizer):
                 t = t0 + j
                 w = self.w_start + (self.w_end - self.w_start) * (t / max(T - 1, 1))
                 swarm_move(X, V, P, G, r[j, 0], r[j, 1], self.c1, self.c2, w, vmax, lo, hi)
-                g = personal_best(evaluate(f, X, n), pc, P, X)
-                if pc[g] < gf:
-                    gf = float(pc[g])
-                    G = P[g].copy()
+                _, gf = global_best(evaluate(f, X, n), pc, P, X, G, gf)
                 hist[t] = gf
-        return self._result(n, T, G, gf, hist)
+        return self._result(n, T, G, float(gf), hist)

@@ -269,14 +269,13 @@ class SwarmPlanner(Planner):
             entry, params = plan
             u = self.rng.random(head + per_iter * self.n_iter)
             opt_params = params(self.optimizer, self.n_iter)
-            x, fun, penalty, speed, turn_rate = entry(
+            x, fun, terms, speed, turn_rate = entry(
                 *sensed, best, u, head, opt_params, self.settings
             )
-            self._infeasible = penalty
-            if fun < penalty:
+            self._infeasible = terms.penalty
+            if fun < terms.penalty:
                 self._best = x
                 return Action(speed=speed, turn_rate=turn_rate)
-            terms = eq5_terms(*sensed, self.settings)
         else:
             terms = eq5_terms(*sensed, self.settings)
             self._infeasible = terms.penalty

@@ -24,9 +24,9 @@ from wolfnav._jit import jit
 from wolfnav.optim.apso import EXPLORATION, apso_update
 from wolfnav.optim.base import initial_pack
 from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
-from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
+from wolfnav.optim.pso import first_bests, global_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
-from wolfnav.planners.eq5 import eq5_costs, eq5_terms
+from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
 from wolfnav.planners.sensed import segment_min
 
 SETTINGS = np.dtype(
@@ -98,6 +98,22 @@ def command(
 
 
 @jit
+def finish(
+    pose: np.ndarray,
+    x: np.ndarray,
+    fun: float,
+    terms: Eq5Terms,
+    static_pts: np.ndarray,
+    settings: np.ndarray,
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
+    """The end of a path calculation: the best point ``x``, its cost, eq (5)'s terms, and
+    the :func:`command` towards ``x`` (its speed factor ``x[1]`` when there is one)."""
+    factor = x[1] if x.shape[0] == 2 else 1.0
+    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    return x, fun, terms, speed, turn_rate
+
+
+@jit
 def search_box(
     heading: float, best: np.ndarray, settings: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -131,11 +147,10 @@ def plan_gwo(
     head: int,
     sched: np.ndarray,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """One path calculation with GWO (``sched`` its schedule, ``u`` the run's uniforms, the
     first ``head`` of them the start's): eq (5) set up, ``GWO._minimize``'s loop on it, the
-    command. Returns the best point, its cost, the infeasibility penalty, the speed and the
-    turn rate."""
+    command. Returns :func:`finish`'s tuple."""
     terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
     lo, hi, x0 = search_box(pose[2], best, settings)
     X = initial_pack(u[:head], lo, hi, x0)
@@ -149,10 +164,7 @@ def plan_gwo(
         gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
         eq5_costs(X, terms, c)
         merge_leaders(leaders, leader_costs, X, c)
-    x, fun = leaders[0].copy(), leader_costs[0]
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+    return finish(pose, leaders[0].copy(), leader_costs[0], terms, static_pts, settings)
 
 
 @jit
@@ -168,7 +180,7 @@ def plan_pso(
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with PSO's loop (``rates`` as ``PSO.rates()``)."""
     w_start, w_end, c1, c2, v_max = rates
     terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
@@ -178,25 +190,15 @@ def plan_pso(
     T = (u.shape[0] - head) // (2 * n * d)
     pc = np.empty(n)
     eq5_costs(X, terms, pc)
-    P = X.copy()
-    g = personal_best(pc, pc, P, X)
-    G = P[g].copy()
-    gf = pc[g]
+    P, _, G, gf = first_bests(X, pc)
     r = u[head:].reshape(T, 2, n, d)
     c = np.empty(n)
     for t in range(T):
         w = w_start + (w_end - w_start) * (t / max(T - 1, 1))
         swarm_move(X, V, P, G, r[t, 0], r[t, 1], c1, c2, w, vmax, lo, hi)
         eq5_costs(X, terms, c)
-        g = personal_best(c, pc, P, X)
-        if pc[g] < gf:
-            gf = pc[g]
-            for j in range(d):
-                G[j] = P[g, j]
-    x, fun = G, gf
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+        _, gf = global_best(c, pc, P, X, G, gf)
+    return finish(pose, G, gf, terms, static_pts, settings)
 
 
 @jit
@@ -212,7 +214,7 @@ def plan_apso(
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with APSO's loop (``rates`` as ``APSO.rates()``)."""
     c_start, delta_min, delta_max, sigma_max, sigma_min, v_max = rates
     terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
@@ -225,10 +227,7 @@ def plan_apso(
     pc = np.empty(n)
     eq5_costs(X, terms, pc)
     c = pc.copy()
-    P = X.copy()
-    g = personal_best(pc, pc, P, X)
-    G = P[g].copy()
-    gf = pc[g]
+    P, g, G, gf = first_bests(X, pc)
     carried = (EXPLORATION, c_start, c_start)
     deltas = (delta_min, delta_max - delta_min)
     for t in range(T):
@@ -239,15 +238,8 @@ def plan_apso(
         step = (X, V, P, G, c, g, carried, r1, r2, extra, sigma, deltas)
         carried = apso_update(*step, vmax, lo, hi)
         eq5_costs(X, terms, c)
-        g = personal_best(c, pc, P, X)
-        if pc[g] < gf:
-            gf = pc[g]
-            for j in range(d):
-                G[j] = P[g, j]
-    x, fun = G, gf
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+        g, gf = global_best(c, pc, P, X, G, gf)
+    return finish(pose, G, gf, terms, static_pts, settings)
 
 
 @jit
@@ -263,7 +255,7 @@ def plan_wdo(
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with WDO's loop (``rates`` as ``WDO.rates()``)."""
     terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
     lo, hi, x0 = search_box(pose[2], best, settings)
@@ -286,7 +278,4 @@ def plan_wdo(
             for j in range(d):
                 UB[j] = U[b, j]
                 xb[j] = X[b, j]
-    x, fun = xb, fb
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+    return finish(pose, xb, fb, terms, static_pts, settings)
