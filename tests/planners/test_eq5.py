@@ -9,7 +9,7 @@ import pytest
 
 from wolfnav.planners import SwarmPlanner
 from wolfnav.planners.eq5 import eq5_costs, eq5_terms
-from wolfnav.planners.sensed import segment_min_distances
+from wolfnav.planners.sensed import moves_clear_of, segment_min
 from wolfnav.planners.swarm_step import command, remainder
 
 
@@ -157,15 +157,31 @@ def test_command_turns_within_the_limit_and_stops_before_a_wall(planner):
     assert command(pose, 0.0, 1.0, wall + 1.0, p.settings)[0] == pytest.approx(s.max_speed)
 
 
-def test_segment_min_distances_by_projection():
+def test_segment_min_by_projection():
     rng = np.random.default_rng(3)
     for _ in range(100):
         a = rng.uniform(-5, 5, 2)
         ends = a + rng.normal(0, 1, (int(rng.integers(1, 5)), 2))
         ends[0] = a if rng.random() < 0.2 else ends[0]  # a zero-length move
         q = rng.uniform(-6, 6, (int(rng.integers(1, 40)), 2))
-        got = segment_min_distances(a, ends, q)
+        got = np.empty(ends.shape[0])
+        segment_min(a, ends, q, got)
         want = [min(_point_segment(x, a, b) for x in q) for b in ends]
         assert got == pytest.approx(want, rel=1e-12, abs=1e-12)
-    with pytest.raises(ValueError):
-        segment_min_distances(np.zeros(2), np.ones((1, 2)), np.empty((0, 2)))
+
+
+def test_moves_clear_of_keeps_the_limit_or_the_present_gap():
+    rng = np.random.default_rng(4)
+    for _ in range(100):
+        a = rng.uniform(-2, 2, 2)
+        ends = a + rng.normal(0, 0.5, (4, 2))
+        q = rng.uniform(-3, 3, (int(rng.integers(1, 20)), 2))
+        limit = float(rng.uniform(0.1, 1.5))
+        here = min(math.dist(x, a) for x in q)
+        need = min(limit, here)
+        got = moves_clear_of(a, ends, q, limit)
+        for b, ok in zip(ends, got, strict=True):
+            gap = min(_point_segment(x, a, b) for x in q)
+            if abs(gap - need) > 1e-8:  # the rule's 1e-9 slack aside
+                assert ok == (gap >= need)
+    assert moves_clear_of(np.zeros(2), np.ones((2, 2)), np.empty((0, 2)), 1.0).all()

@@ -6,7 +6,7 @@ by :class:`~wolfnav.sensing.tracking.MotionTracker`; static hits go into an
 the remembered ones plus every hit of the current scan (moving ones at their current
 position). A commanded step is refused (speed set to zero) when its swept disc would come
 closer than ``radius + margin / 2`` to one of those points, or closer than the robot
-already is (the idea of :func:`~wolfnav.planners.swarm_step.step_safe`).
+already is (:func:`moves_clear_of`, the swarm planner's rule too).
 """
 
 from __future__ import annotations
@@ -69,13 +69,24 @@ def segment_min(a: np.ndarray, ends: np.ndarray, q: np.ndarray, out: np.ndarray)
         out[i] = math.sqrt(best)
 
 
-def segment_min_distances(a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Distance from each segment a -> b[i] to the nearest point q[j], (n,); q not empty."""
-    if q.shape[0] == 0:
-        raise ValueError("segment_min_distances needs at least one point")
-    out = np.empty(b.shape[0])
-    segment_min(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float), q, out)
-    return out
+@jit
+def moves_clear_of(
+    start: np.ndarray, ends: np.ndarray, points: np.ndarray, limit: float
+) -> np.ndarray:
+    """Whether each straight move ``start -> ends[i]`` keeps the disc ``limit`` off the
+    ``points`` (m, 2); a robot already closer than that may get no closer. ``(n,)`` bools."""
+    ok = np.ones(ends.shape[0], dtype=np.bool_)
+    if points.shape[0] == 0:
+        return ok
+    here2 = math.inf
+    for j in range(points.shape[0]):
+        here2 = min(here2, (points[j, 0] - start[0]) ** 2 + (points[j, 1] - start[1]) ** 2)
+    need = min(limit, math.sqrt(here2) - 1e-9)
+    gap = np.empty(ends.shape[0])
+    segment_min(start, ends, points, gap)
+    for i in range(ends.shape[0]):
+        ok[i] = gap[i] >= need
+    return ok
 
 
 def length_unit(spec: PlannerSpec) -> float:
@@ -145,23 +156,17 @@ class SensedObstacles:
         )
         return self.points
 
-    def _need(self, start: np.ndarray, points: np.ndarray, limit: float) -> float:
-        here = float(np.sqrt(np.einsum("ij,ij->i", points - start, points - start).min()))
-        return min(limit, here - 1e-9)
-
     def moves_clear(
         self, start: np.ndarray, ends: np.ndarray, points: np.ndarray, limit: float | None = None
     ) -> np.ndarray:
-        """Whether each straight move ``start -> ends[i]`` keeps the disc ``limit`` off the points.
-
-        ``limit`` defaults to ``radius + margin``; a robot already closer than that may
-        not get any closer. Vectorised over the moves, (n,).
-        """
-        ends = np.atleast_2d(ends)
-        if points.shape[0] == 0:
-            return np.ones(ends.shape[0], dtype=bool)
-        need = self._need(start, points, self.limit if limit is None else limit)
-        return segment_min_distances(start, ends, points) >= need
+        """:func:`moves_clear_of` for each move ``start -> ends[i]``, ``limit`` by default
+        ``radius + margin``."""
+        return moves_clear_of(
+            np.ascontiguousarray(start, dtype=float),
+            np.ascontiguousarray(np.atleast_2d(ends), dtype=float),
+            np.ascontiguousarray(points, dtype=float),
+            float(self.limit if limit is None else limit),
+        )
 
     def step_safe(self, pose: np.ndarray, speed: float, turn_rate: float) -> bool:
         """Whether the unicycle step (turn first, then drive) keeps ``radius + margin/2`` clear."""

@@ -50,7 +50,13 @@ from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_terms, moving_near
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
-from wolfnav.planners.sensed import default_margin, length_unit, make_tracker, memory_for
+from wolfnav.planners.sensed import (
+    default_margin,
+    length_unit,
+    make_tracker,
+    memory_for,
+    moves_clear_of,
+)
 from wolfnav.planners.swarm_step import (
     SETTINGS,
     command,
@@ -59,7 +65,6 @@ from wolfnav.planners.swarm_step import (
     plan_pso,
     plan_wdo,
     search_box,
-    step_safe,
 )
 
 __all__ = ["GOAL_METRICS", "INFEASIBLE", "SwarmPlanner"]
@@ -344,6 +349,7 @@ class SwarmPlanner(Planner):
                 back = pose[:2] - self.spec.max_speed * self.spec.dt * np.array(
                     [math.cos(pose[2]), math.sin(pose[2])]
                 )
-                if step_safe(pose[:2], back, static_pts, self.spec.radius, self._margin):
+                limit = self.spec.radius + 0.5 * self._margin
+                if moves_clear_of(pose[:2], back.reshape(1, 2), static_pts, limit)[0]:
                     return Action(speed=-self.spec.max_speed, turn_rate=0.0)
         return Action(speed=0.0, turn_rate=0.0)

@@ -27,7 +27,7 @@ from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
 from wolfnav.optim.pso import first_bests, global_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
 from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
-from wolfnav.planners.sensed import segment_min
+from wolfnav.planners.sensed import moves_clear_of
 
 SETTINGS = np.dtype(
     [
@@ -59,23 +59,6 @@ def remainder(x: float, y: float) -> float:
 
 
 @jit
-def step_safe(
-    start: np.ndarray, end: np.ndarray, static_pts: np.ndarray, radius: float, margin: float
-) -> bool:
-    """Whether a step ``start -> end`` keeps the disc off every remembered static point: no
-    closer than half the safety margin, nor closer than the robot already is."""
-    if static_pts.shape[0] == 0:
-        return True
-    here2 = np.inf
-    for i in range(static_pts.shape[0]):
-        here2 = min(here2, (static_pts[i, 0] - start[0]) ** 2 + (static_pts[i, 1] - start[1]) ** 2)
-    need = min(radius + 0.5 * margin, math.sqrt(here2) - 1e-9)
-    gap = np.empty(1)
-    segment_min(start, end.reshape(1, 2), static_pts, gap)
-    return gap[0] >= need
-
-
-@jit
 def command(
     pose: np.ndarray, phi: float, factor: float, static_pts: np.ndarray, settings: np.ndarray
 ) -> tuple[float, float]:
@@ -92,7 +75,8 @@ def command(
         end = np.empty(2)
         end[0] = pose[0] + speed * s["dt"] * math.cos(new_heading)
         end[1] = pose[1] + speed * s["dt"] * math.sin(new_heading)
-        if not step_safe(pose[:2], end, static_pts, s["radius"], s["margin"]):
+        limit = s["radius"] + 0.5 * s["margin"]
+        if not moves_clear_of(pose[:2], end.reshape(1, 2), static_pts, limit)[0]:
             speed = 0.0
     return speed, turn_rate
 
