@@ -26,7 +26,6 @@ from wolfnav.optim.base import (
     OptimizeResult,
     check_choice,
     evaluate,
-    random_blocks,
 )
 from wolfnav.optim.pso import first_bests, global_best, swarm_move, swarm_start
 
@@ -252,17 +251,6 @@ class APSO(Optimizer):
             "v_max (velocity limit as a fraction of the range)", v_max, 0.0, 1.0, open_lo=True
         )
 
-    def params(self) -> dict[str, object]:
-        """The hyper-parameters of this instance."""
-        return {
-            "c_start": self.c_start,
-            "delta_min": self.delta_min,
-            "delta_max": self.delta_max,
-            "sigma_max": self.sigma_max,
-            "sigma_min": self.sigma_min,
-            "v_max": self.v_max,
-        }
-
     def rates(self) -> tuple[float, float, float, float, float, float]:
         """``(c_start, delta_min, delta_max, sigma_max, sigma_min, v_max)``, what
         the swarm planner's compiled run takes."""
@@ -292,17 +280,15 @@ class APSO(Optimizer):
     ) -> OptimizeResult:
         d = lo.shape[0]
         nd = n * d
-        head, per_iter = self.draws(n, d)
-        u, blocks = random_blocks(rng, head, per_iter, T)
+        u, blocks, hist = self._uniforms(rng, n, d, T)
         X, V, vmax = swarm_start(u, lo, hi, x0, self.v_max)
         pc = evaluate(f, X, n)
         c = pc.copy()
         P, g, G, gf = first_bests(X, pc)
         carried = (EXPLORATION, self.c_start, self.c_start)
         rates = (self.delta_min, self.delta_max - self.delta_min)
-        hist = np.empty(T)
         for t0, m, block in blocks:
-            r = block.reshape(m, per_iter)
+            r = block.reshape(m, -1)
             r1 = r[:, :nd].reshape(m, n, d)
             r2 = r[:, nd : 2 * nd].reshape(m, n, d)
             for j in range(m):

@@ -18,6 +18,7 @@ they never reach ``res.x`` or ``res.fun`` while any finite cost has been seen.
 
 from __future__ import annotations
 
+import inspect
 import math
 import operator
 from abc import ABC, abstractmethod
@@ -299,5 +300,21 @@ class Optimizer(ABC):
         return f"{type(self).__name__}({params})"
 
     def params(self) -> dict[str, object]:
-        """The hyper-parameters of this instance (as passed to ``make``)."""
-        return {}
+        """The hyper-parameters of this instance (as passed to ``make``): by default the
+        attributes named as the constructor's parameters."""
+        names = inspect.signature(type(self).__init__).parameters
+        return {k: getattr(self, k) for k in names if k != "self"}
+
+    @staticmethod
+    def draws(n: int, d: int) -> tuple[int, int]:
+        """Uniforms of a run of a pack of ``n`` in ``d`` dimensions: for the start, then
+        per update (each algorithm's own)."""
+        raise NotImplementedError
+
+    def _uniforms(
+        self, rng: np.random.Generator, n: int, d: int, T: int
+    ) -> tuple[np.ndarray, Iterator[tuple[int, int, np.ndarray]], np.ndarray]:
+        """A run's start: its uniforms (:func:`random_blocks` with ``draws(n, d)``, the
+        algorithm's counts) and the empty history ``(T,)``."""
+        head, blocks = random_blocks(rng, *self.draws(n, d), T)
+        return head, blocks, np.empty(T)

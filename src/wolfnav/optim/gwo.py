@@ -49,7 +49,6 @@ from wolfnav.optim.base import (
     check_choice,
     evaluate,
     initial_pack,
-    random_blocks,
 )
 
 __all__ = [
@@ -233,10 +232,9 @@ class GWO(Optimizer):
     ) -> OptimizeResult:
         d = lo.shape[0]
         sched = self.schedule(T)
-        u0, blocks = random_blocks(rng, *self.draws(n, d), T)
+        u0, blocks, hist = self._uniforms(rng, n, d, T)
         X = initial_pack(u0, lo, hi, x0)
         leaders, leader_costs = first_leaders(X, evaluate(f, X, n))
-        hist = np.empty(T)
         for t0, m, block in blocks:
             r = block.reshape(2, m, 3, n, d)  # r1 of the chunk's updates, then r2
             for j in range(m):

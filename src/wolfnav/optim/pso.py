@@ -35,7 +35,6 @@ from wolfnav.optim.base import (
     check_choice,
     evaluate,
     initial_pack,
-    random_blocks,
 )
 
 __all__ = ["PSO", "first_bests", "global_best", "personal_best", "swarm_move", "swarm_start"]
@@ -150,16 +149,6 @@ class PSO(Optimizer):
             "v_max (velocity limit as a fraction of the range)", v_max, 0.0, 1.0, open_lo=True
         )
 
-    def params(self) -> dict[str, object]:
-        """The hyper-parameters of this instance."""
-        return {
-            "w_start": self.w_start,
-            "w_end": self.w_end,
-            "c1": self.c1,
-            "c2": self.c2,
-            "v_max": self.v_max,
-        }
-
     def rates(self) -> tuple[float, float, float, float, float]:
         """``(w_start, w_end, c1, c2, v_max)``, what the swarm planner's compiled run takes."""
         return (self.w_start, self.w_end, self.c1, self.c2, self.v_max)
@@ -180,11 +169,10 @@ class PSO(Optimizer):
         x0: np.ndarray,
     ) -> OptimizeResult:
         d = lo.shape[0]
-        head, blocks = random_blocks(rng, *self.draws(n, d), T)
+        head, blocks, hist = self._uniforms(rng, n, d, T)
         X, V, vmax = swarm_start(head, lo, hi, x0, self.v_max)
         pc = evaluate(f, X, n)
         P, _, G, gf = first_bests(X, pc)
-        hist = np.empty(T)
         for t0, m, block in blocks:
             r = block.reshape(m, 2, n, d)
             for j in range(m):

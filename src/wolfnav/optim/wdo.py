@@ -38,7 +38,6 @@ from wolfnav.optim.base import (
     check_choice,
     evaluate,
     initial_pack,
-    random_blocks,
 )
 
 __all__ = ["WDO", "wdo_start", "wind_move"]
@@ -126,10 +125,6 @@ class WDO(Optimizer):
             "max_v (velocity limit in the normalised [-1, 1] box)", max_v, 0.0, 2.0, open_lo=True
         )
 
-    def params(self) -> dict[str, object]:
-        """The hyper-parameters of this instance."""
-        return {"alpha": self.alpha, "g": self.g, "rt": self.rt, "c": self.c, "max_v": self.max_v}
-
     def rates(self) -> tuple[float, float, float, float, float]:
         """``(rt, c, alpha, g, max_v)``, what :func:`wind_move` takes."""
         return (self.rt, self.c, self.alpha, self.g, self.max_v)
@@ -151,14 +146,13 @@ class WDO(Optimizer):
     ) -> OptimizeResult:
         d = lo.shape[0]
         rates = self.rates()
-        u, blocks = random_blocks(rng, *self.draws(n, d), T)
+        u, blocks, hist = self._uniforms(rng, n, d, T)
         X, U, V = wdo_start(u, lo, hi, x0, self.max_v)
         p = evaluate(f, X, n)
         b = int(p.argmin())
         UB = U[b].copy()
         xb = X[b].copy()
         fb = float(p[b])
-        hist = np.empty(T)
         for t0, m, block in blocks:
             r = block.reshape(m, n, d)
             for j in range(m):
