@@ -275,7 +275,7 @@ class SwarmPlanner(Planner):
             u = self.rng.random(head + per_iter * self.n_iter)
             opt_params = params(self.optimizer, self.n_iter)
             x, fun, terms, speed, turn_rate = entry(
-                *sensed, best, u, head, opt_params, self.settings
+                sensed, best, u, head, opt_params, self.settings
             )
             self._infeasible = terms.penalty
             if fun < terms.penalty:

@@ -83,17 +83,12 @@ def command(
 
 @jit
 def finish(
-    pose: np.ndarray,
-    x: np.ndarray,
-    fun: float,
-    terms: Eq5Terms,
-    static_pts: np.ndarray,
-    settings: np.ndarray,
+    sensed: tuple, x: np.ndarray, fun: float, terms: Eq5Terms, settings: np.ndarray
 ) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """The end of a path calculation: the best point ``x``, its cost, eq (5)'s terms, and
     the :func:`command` towards ``x`` (its speed factor ``x[1]`` when there is one)."""
     factor = x[1] if x.shape[0] == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
+    speed, turn_rate = command(sensed[0], x[0], factor, sensed[3], settings)
     return x, fun, terms, speed, turn_rate
 
 
@@ -120,23 +115,20 @@ def search_box(
 
 @jit
 def plan_gwo(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
     sched: np.ndarray,
     settings: np.ndarray,
 ) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
-    """One path calculation with GWO (``sched`` its schedule, ``u`` the run's uniforms, the
-    first ``head`` of them the start's): eq (5) set up, ``GWO._minimize``'s loop on it, the
-    command. Returns :func:`finish`'s tuple."""
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+    """One path calculation with GWO: eq (5) set up from ``sensed`` (:func:`eq5_terms`'s
+    arguments before the settings: pose, carrot, its cost, static points, moving points and
+    velocities), ``GWO._minimize``'s loop on it (``sched`` its schedule, ``u`` the run's
+    uniforms, the first ``head`` of them the start's), the command. Returns
+    :func:`finish`'s tuple."""
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X = initial_pack(u[:head], lo, hi, x0)
     n, d = X.shape
     T = sched.shape[0]
@@ -148,17 +140,12 @@ def plan_gwo(
         gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
         eq5_costs(X, terms, c)
         merge_leaders(leaders, leader_costs, X, c)
-    return finish(pose, leaders[0].copy(), leader_costs[0], terms, static_pts, settings)
+    return finish(sensed, leaders[0].copy(), leader_costs[0], terms, settings)
 
 
 @jit
 def plan_pso(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
@@ -167,8 +154,8 @@ def plan_pso(
 ) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with PSO's loop (``rates`` as ``PSO.rates()``)."""
     w_start, w_end, c1, c2, v_max = rates
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X, V, vmax = swarm_start(u[:head], lo, hi, x0, v_max)
     n, d = X.shape
     T = (u.shape[0] - head) // (2 * n * d)
@@ -182,17 +169,12 @@ def plan_pso(
         swarm_move(X, V, P, G, r[t, 0], r[t, 1], c1, c2, w, vmax, lo, hi)
         eq5_costs(X, terms, c)
         _, gf = global_best(c, pc, P, X, G, gf)
-    return finish(pose, G, gf, terms, static_pts, settings)
+    return finish(sensed, G, gf, terms, settings)
 
 
 @jit
 def plan_apso(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
@@ -201,8 +183,8 @@ def plan_apso(
 ) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with APSO's loop (``rates`` as ``APSO.rates()``)."""
     c_start, delta_min, delta_max, sigma_max, sigma_min, v_max = rates
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X, V, vmax = swarm_start(u[:head], lo, hi, x0, v_max)
     n, d = X.shape
     nd = n * d
@@ -223,17 +205,12 @@ def plan_apso(
         carried = apso_update(*step, vmax, lo, hi)
         eq5_costs(X, terms, c)
         g, gf = global_best(c, pc, P, X, G, gf)
-    return finish(pose, G, gf, terms, static_pts, settings)
+    return finish(sensed, G, gf, terms, settings)
 
 
 @jit
 def plan_wdo(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
@@ -241,8 +218,8 @@ def plan_wdo(
     settings: np.ndarray,
 ) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with WDO's loop (``rates`` as ``WDO.rates()``)."""
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X, U, V = wdo_start(u[:head], lo, hi, x0, rates[4])
     n, d = X.shape
     T = (u.shape[0] - head) // (n * d)
@@ -262,4 +239,4 @@ def plan_wdo(
             for j in range(d):
                 UB[j] = U[b, j]
                 xb[j] = X[b, j]
-    return finish(pose, xb, fb, terms, static_pts, settings)
+    return finish(sensed, xb, fb, terms, settings)
