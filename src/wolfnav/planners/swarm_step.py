@@ -24,7 +24,7 @@ from wolfnav._jit import jit
 from wolfnav.optim.apso import EXPLORATION, apso_update
 from wolfnav.optim.base import initial_pack
 from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
-from wolfnav.optim.pso import first_bests, global_best, swarm_move, swarm_start
+from wolfnav.optim.pso import first_bests, global_best, personal_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
 from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
 from wolfnav.planners.sensed import moves_clear_of
@@ -168,7 +168,11 @@ def plan_pso(
         w = w_start + (w_end - w_start) * (t / max(T - 1, 1))
         swarm_move(X, V, P, G, r[t, 0], r[t, 1], c1, c2, w, vmax, lo, hi)
         eq5_costs(X, terms, c)
-        _, gf = global_best(c, pc, P, X, G, gf)
+        g = personal_best(c, pc, P, X)
+        if pc[g] < gf:
+            gf = pc[g]
+            for j in range(d):
+                G[j] = P[g, j]
     return finish(sensed, G, gf, terms, settings)
 
 
