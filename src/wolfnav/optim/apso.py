@@ -26,9 +26,8 @@ from wolfnav.optim.base import (
     OptimizeResult,
     check_choice,
     evaluate,
-    random_blocks,
 )
-from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
+from wolfnav.optim.pso import first_bests, global_best, swarm_move, swarm_start
 
 __all__ = [
     "APSO",
@@ -252,17 +251,6 @@ class APSO(Optimizer):
             "v_max (velocity limit as a fraction of the range)", v_max, 0.0, 1.0, open_lo=True
         )
 
-    def params(self) -> dict[str, object]:
-        """The hyper-parameters of this instance."""
-        return {
-            "c_start": self.c_start,
-            "delta_min": self.delta_min,
-            "delta_max": self.delta_max,
-            "sigma_max": self.sigma_max,
-            "sigma_min": self.sigma_min,
-            "v_max": self.v_max,
-        }
-
     def rates(self) -> tuple[float, float, float, float, float, float]:
         """``(c_start, delta_min, delta_max, sigma_max, sigma_min, v_max)``, what
         the swarm planner's compiled run takes."""
@@ -292,20 +280,15 @@ class APSO(Optimizer):
     ) -> OptimizeResult:
         d = lo.shape[0]
         nd = n * d
-        head, per_iter = self.draws(n, d)
-        u, blocks = random_blocks(rng, head, per_iter, T)
+        u, blocks, hist = self._uniforms(rng, n, d, T)
         X, V, vmax = swarm_start(u, lo, hi, x0, self.v_max)
         pc = evaluate(f, X, n)
         c = pc.copy()
-        P = X.copy()
-        g = personal_best(pc, pc, P, X)
-        G = P[g].copy()
-        gf = float(pc[g])
+        P, g, G, gf = first_bests(X, pc)
         carried = (EXPLORATION, self.c_start, self.c_start)
         rates = (self.delta_min, self.delta_max - self.delta_min)
-        hist = np.empty(T)
         for t0, m, block in blocks:
-            r = block.reshape(m, per_iter)
+            r = block.reshape(m, -1)
             r1 = r[:, :nd].reshape(m, n, d)
             r2 = r[:, nd : 2 * nd].reshape(m, n, d)
             for j in range(m):
@@ -314,9 +297,6 @@ class APSO(Optimizer):
                 step = (X, V, P, G, c, g, carried, r1[j], r2[j], r[j, 2 * nd :], sigma, rates)
                 carried = apso_update(*step, vmax, lo, hi)
                 c = evaluate(f, X, n)
-                g = personal_best(c, pc, P, X)
-                if pc[g] < gf:
-                    gf = float(pc[g])
-                    G = P[g].copy()
+                g, gf = global_best(c, pc, P, X, G, gf)
                 hist[t] = gf
-        return self._result(n, T, G, gf, hist)
+        return self._result(n, T, G, float(gf), hist)

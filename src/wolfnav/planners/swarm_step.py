@@ -24,10 +24,10 @@ from wolfnav._jit import jit
 from wolfnav.optim.apso import EXPLORATION, apso_update
 from wolfnav.optim.base import initial_pack
 from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
-from wolfnav.optim.pso import personal_best, swarm_move, swarm_start
+from wolfnav.optim.pso import first_bests, global_best, personal_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
-from wolfnav.planners.eq5 import eq5_costs, eq5_terms
-from wolfnav.planners.sensed import segment_min
+from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
+from wolfnav.planners.sensed import moves_clear_of
 
 SETTINGS = np.dtype(
     [
@@ -59,23 +59,6 @@ def remainder(x: float, y: float) -> float:
 
 
 @jit
-def step_safe(
-    start: np.ndarray, end: np.ndarray, static_pts: np.ndarray, radius: float, margin: float
-) -> bool:
-    """Whether a step ``start -> end`` keeps the disc off every remembered static point: no
-    closer than half the safety margin, nor closer than the robot already is."""
-    if static_pts.shape[0] == 0:
-        return True
-    here2 = np.inf
-    for i in range(static_pts.shape[0]):
-        here2 = min(here2, (static_pts[i, 0] - start[0]) ** 2 + (static_pts[i, 1] - start[1]) ** 2)
-    need = min(radius + 0.5 * margin, math.sqrt(here2) - 1e-9)
-    gap = np.empty(1)
-    segment_min(start, end.reshape(1, 2), static_pts, gap)
-    return gap[0] >= need
-
-
-@jit
 def command(
     pose: np.ndarray, phi: float, factor: float, static_pts: np.ndarray, settings: np.ndarray
 ) -> tuple[float, float]:
@@ -92,9 +75,21 @@ def command(
         end = np.empty(2)
         end[0] = pose[0] + speed * s["dt"] * math.cos(new_heading)
         end[1] = pose[1] + speed * s["dt"] * math.sin(new_heading)
-        if not step_safe(pose[:2], end, static_pts, s["radius"], s["margin"]):
+        limit = s["radius"] + 0.5 * s["margin"]
+        if not moves_clear_of(pose[:2], end.reshape(1, 2), static_pts, limit)[0]:
             speed = 0.0
     return speed, turn_rate
+
+
+@jit
+def finish(
+    sensed: tuple, x: np.ndarray, fun: float, terms: Eq5Terms, settings: np.ndarray
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
+    """The end of a path calculation: the best point ``x``, its cost, eq (5)'s terms, and
+    the :func:`command` towards ``x`` (its speed factor ``x[1]`` when there is one)."""
+    factor = x[1] if x.shape[0] == 2 else 1.0
+    speed, turn_rate = command(sensed[0], x[0], factor, sensed[3], settings)
+    return x, fun, terms, speed, turn_rate
 
 
 @jit
@@ -120,24 +115,20 @@ def search_box(
 
 @jit
 def plan_gwo(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
     sched: np.ndarray,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
-    """One path calculation with GWO (``sched`` its schedule, ``u`` the run's uniforms, the
-    first ``head`` of them the start's): eq (5) set up, ``GWO._minimize``'s loop on it, the
-    command. Returns the best point, its cost, the infeasibility penalty, the speed and the
-    turn rate."""
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
+    """One path calculation with GWO: eq (5) set up from ``sensed`` (:func:`eq5_terms`'s
+    arguments before the settings: pose, carrot, its cost, static points, moving points and
+    velocities), ``GWO._minimize``'s loop on it (``sched`` its schedule, ``u`` the run's
+    uniforms, the first ``head`` of them the start's), the command. Returns
+    :func:`finish`'s tuple."""
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X = initial_pack(u[:head], lo, hi, x0)
     n, d = X.shape
     T = sched.shape[0]
@@ -149,39 +140,28 @@ def plan_gwo(
         gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
         eq5_costs(X, terms, c)
         merge_leaders(leaders, leader_costs, X, c)
-    x, fun = leaders[0].copy(), leader_costs[0]
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+    return finish(sensed, leaders[0].copy(), leader_costs[0], terms, settings)
 
 
 @jit
 def plan_pso(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with PSO's loop (``rates`` as ``PSO.rates()``)."""
     w_start, w_end, c1, c2, v_max = rates
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X, V, vmax = swarm_start(u[:head], lo, hi, x0, v_max)
     n, d = X.shape
     T = (u.shape[0] - head) // (2 * n * d)
     pc = np.empty(n)
     eq5_costs(X, terms, pc)
-    P = X.copy()
-    g = personal_best(pc, pc, P, X)
-    G = P[g].copy()
-    gf = pc[g]
+    P, _, G, gf = first_bests(X, pc)
     r = u[head:].reshape(T, 2, n, d)
     c = np.empty(n)
     for t in range(T):
@@ -193,30 +173,22 @@ def plan_pso(
             gf = pc[g]
             for j in range(d):
                 G[j] = P[g, j]
-    x, fun = G, gf
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+    return finish(sensed, G, gf, terms, settings)
 
 
 @jit
 def plan_apso(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with APSO's loop (``rates`` as ``APSO.rates()``)."""
     c_start, delta_min, delta_max, sigma_max, sigma_min, v_max = rates
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X, V, vmax = swarm_start(u[:head], lo, hi, x0, v_max)
     n, d = X.shape
     nd = n * d
@@ -225,10 +197,7 @@ def plan_apso(
     pc = np.empty(n)
     eq5_costs(X, terms, pc)
     c = pc.copy()
-    P = X.copy()
-    g = personal_best(pc, pc, P, X)
-    G = P[g].copy()
-    gf = pc[g]
+    P, g, G, gf = first_bests(X, pc)
     carried = (EXPLORATION, c_start, c_start)
     deltas = (delta_min, delta_max - delta_min)
     for t in range(T):
@@ -239,34 +208,22 @@ def plan_apso(
         step = (X, V, P, G, c, g, carried, r1, r2, extra, sigma, deltas)
         carried = apso_update(*step, vmax, lo, hi)
         eq5_costs(X, terms, c)
-        g = personal_best(c, pc, P, X)
-        if pc[g] < gf:
-            gf = pc[g]
-            for j in range(d):
-                G[j] = P[g, j]
-    x, fun = G, gf
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+        g, gf = global_best(c, pc, P, X, G, gf)
+    return finish(sensed, G, gf, terms, settings)
 
 
 @jit
 def plan_wdo(
-    pose: np.ndarray,
-    carrot: np.ndarray,
-    carrot_cost: float,
-    static_pts: np.ndarray,
-    moving_pts: np.ndarray,
-    moving_vel: np.ndarray,
+    sensed: tuple,
     best: np.ndarray,
     u: np.ndarray,
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, float, float, float]:
+) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
     """:func:`plan_gwo` with WDO's loop (``rates`` as ``WDO.rates()``)."""
-    terms = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
-    lo, hi, x0 = search_box(pose[2], best, settings)
+    terms = eq5_terms(*sensed, settings)
+    lo, hi, x0 = search_box(sensed[0][2], best, settings)
     X, U, V = wdo_start(u[:head], lo, hi, x0, rates[4])
     n, d = X.shape
     T = (u.shape[0] - head) // (n * d)
@@ -286,7 +243,4 @@ def plan_wdo(
             for j in range(d):
                 UB[j] = U[b, j]
                 xb[j] = X[b, j]
-    x, fun = xb, fb
-    factor = x[1] if d == 2 else 1.0
-    speed, turn_rate = command(pose, x[0], factor, static_pts, settings)
-    return x, fun, terms.penalty, speed, turn_rate
+    return finish(sensed, xb, fb, terms, settings)
