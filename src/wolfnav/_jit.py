@@ -34,6 +34,13 @@ def jit(fn: F | None = None, *, cache: bool = True) -> Any:
     return compile_ if fn is None else compile_(fn)
 
 
+def interrupted_in_kernel(exc: BaseException) -> bool:
+    """Whether ``exc`` is a Ctrl-C that arrived while compiled code ran: the kernel returns
+    with the interrupt pending, and CPython raises ``SystemError`` ("returned a result with
+    an exception set") caused by the ``KeyboardInterrupt``."""
+    return isinstance(exc, SystemError) and isinstance(exc.__cause__, KeyboardInterrupt)
+
+
 class _CompileNotice(event.Listener):
     """Says once per process, on stderr, that wolfnav's kernels are being compiled."""
 

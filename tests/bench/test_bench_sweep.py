@@ -113,6 +113,29 @@ def test_an_interrupted_run_is_in_the_run_log(tmp_path, tiny, monkeypatch):
     assert len(lines(out)) == 2
 
 
+def test_ctrl_c_inside_a_kernel_stops_the_sweep_instead_of_recording_an_error(
+    tmp_path, tiny, monkeypatch
+):
+    """A Ctrl-C that lands while compiled code runs reaches Python as a SystemError caused
+    by the KeyboardInterrupt; the sweep stops on it, as on the interrupt itself."""
+    real = bench_tasks.simulate
+
+    def interrupted_in_a_kernel_at_seed_1(scenario, planner, seed, **kwargs):
+        if seed == 1:
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as ctrl_c:
+                raise SystemError("returned a result with an exception set") from ctrl_c
+        return real(scenario, planner, seed, **kwargs)
+
+    monkeypatch.setattr(bench_tasks, "simulate", interrupted_in_a_kernel_at_seed_1)
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        sweep(tiny, "mgwo", 4, out=out, max_steps=15, **FAST)
+    assert len(lines(out)) == 1
+    assert json.loads(lines(out)[0])["error"] is None
+
+
 def test_params_and_step_limit_are_part_of_the_key(tmp_path, tiny):
     out = tmp_path / "out"
     run_sweep(tiny, "mgwo", 1, out=out, max_steps=10, **FAST)

@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from wolfnav.cli import scenarios
 from wolfnav.cli.main import main
 
 
@@ -138,3 +139,18 @@ def test_an_unreachable_goal_is_said_on_stderr(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "optimal n/a " in captured.out
     assert "cannot be reached from the start even knowing the whole map" in captured.err
+
+
+def test_ctrl_c_inside_a_kernel_exits_130_in_one_line(monkeypatch, capsys):
+    """The SystemError CPython raises for a Ctrl-C that arrived in compiled code is an
+    interrupt: exit status 130 and one line, not a traceback."""
+
+    def interrupted(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ctrl_c:
+            raise SystemError("returned a result with an exception set") from ctrl_c
+
+    monkeypatch.setattr(scenarios, "run", interrupted)
+    assert main(["scenarios"]) == 130
+    assert capsys.readouterr().err == "wolfnav: interrupted\n"

@@ -12,6 +12,7 @@ import time
 from typing import Any
 
 from wolfnav import __version__
+from wolfnav._jit import interrupted_in_kernel
 from wolfnav.bench.config import EpisodeTask
 from wolfnav.bench.results import METRIC_FIELDS
 from wolfnav.sim import EpisodeResult, simulate
@@ -59,6 +60,8 @@ def run_task(task: EpisodeTask) -> Outcome:
             _scenario(task), task.planner, task.seed, max_steps=task.max_steps, **task.params
         )
     except Exception as exc:
+        if interrupted_in_kernel(exc):  # Ctrl-C inside a kernel: stop, not an episode error
+            raise KeyboardInterrupt from exc
         record.update(dict.fromkeys(METRIC_FIELDS))
         record["status"] = "error"
         record["error"] = f"{type(exc).__name__}: {exc}"

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from wolfnav import __version__
+from wolfnav._jit import interrupted_in_kernel
 from wolfnav.errors import WolfnavError
 
 SUBCOMMANDS = ("run", "scenarios", "optimize", "bench")
@@ -77,6 +78,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"wolfnav: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        print("wolfnav: interrupted", file=sys.stderr)
+        return 130
+    except SystemError as exc:
+        if not interrupted_in_kernel(exc):
+            raise
         print("wolfnav: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:
