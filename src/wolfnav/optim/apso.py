@@ -280,7 +280,7 @@ class APSO(Optimizer):
     ) -> OptimizeResult:
         d = lo.shape[0]
         nd = n * d
-        u, blocks, hist = self._uniforms(rng, n, d, T)
+        u, blocks, hist = self._uniforms(rng, *self.draws(n, d), T)
         X, V, vmax = swarm_start(u, lo, hi, x0, self.v_max)
         pc = evaluate(f, X, n)
         c = pc.copy()

@@ -306,15 +306,10 @@ class Optimizer(ABC):
         return {k: getattr(self, k) for k in names if k != "self"}
 
     @staticmethod
-    def draws(n: int, d: int) -> tuple[int, int]:
-        """Uniforms of a run of a pack of ``n`` in ``d`` dimensions: for the start, then
-        per update (each algorithm's own)."""
-        raise NotImplementedError
-
     def _uniforms(
-        self, rng: np.random.Generator, n: int, d: int, T: int
+        rng: np.random.Generator, head: int, per_iter: int, T: int
     ) -> tuple[np.ndarray, Iterator[tuple[int, int, np.ndarray]], np.ndarray]:
-        """A run's start: its uniforms (:func:`random_blocks` with ``draws(n, d)``, the
-        algorithm's counts) and the empty history ``(T,)``."""
-        head, blocks = random_blocks(rng, *self.draws(n, d), T)
-        return head, blocks, np.empty(T)
+        """A run's start: its uniforms (:func:`random_blocks` with the algorithm's counts,
+        ``draws(n, d)`` of wolfnav's optimizers) and the empty history ``(T,)``."""
+        first, blocks = random_blocks(rng, head, per_iter, T)
+        return first, blocks, np.empty(T)

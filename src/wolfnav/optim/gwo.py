@@ -232,7 +232,7 @@ class GWO(Optimizer):
     ) -> OptimizeResult:
         d = lo.shape[0]
         sched = self.schedule(T)
-        u0, blocks, hist = self._uniforms(rng, n, d, T)
+        u0, blocks, hist = self._uniforms(rng, *self.draws(n, d), T)
         X = initial_pack(u0, lo, hi, x0)
         leaders, leader_costs = first_leaders(X, evaluate(f, X, n))
         for t0, m, block in blocks:

@@ -169,7 +169,7 @@ class PSO(Optimizer):
         x0: np.ndarray,
     ) -> OptimizeResult:
         d = lo.shape[0]
-        head, blocks, hist = self._uniforms(rng, n, d, T)
+        head, blocks, hist = self._uniforms(rng, *self.draws(n, d), T)
         X, V, vmax = swarm_start(head, lo, hi, x0, self.v_max)
         pc = evaluate(f, X, n)
         P, _, G, gf = first_bests(X, pc)

@@ -146,7 +146,7 @@ class WDO(Optimizer):
     ) -> OptimizeResult:
         d = lo.shape[0]
         rates = self.rates()
-        u, blocks, hist = self._uniforms(rng, n, d, T)
+        u, blocks, hist = self._uniforms(rng, *self.draws(n, d), T)
         X, U, V = wdo_start(u, lo, hi, x0, self.max_v)
         p = evaluate(f, X, n)
         b = int(p.argmin())
