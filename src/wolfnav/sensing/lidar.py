@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
+from wolfnav.robot.angle_kernel import wrap_one
 from wolfnav.sensing.grid_rays import cast_grid, cast_rays_grid
 from wolfnav.sensing.rays import all_finite, cast_rays, cast_shapes, max_range_of, obstacles
 from wolfnav.world.maps.grid import OccupancyGrid
@@ -86,11 +87,7 @@ def _read(
     max_range, top = limits[0], limits[1]
     b = relative.shape[0]
     for i in range(b):
-        a = np.fmod(relative[i] + heading, _TWO_PI)
-        if a > math.pi:
-            a -= _TWO_PI
-        if a <= -math.pi:
-            a += _TWO_PI
+        a = wrap_one(relative[i] + heading)
         angles[i] = a
         dirs[0, i] = math.cos(a)
         dirs[1, i] = math.sin(a)
