@@ -9,13 +9,17 @@ cache, so the kernels are loaded from disk (the best of ``--warm`` runs). Each r
 subprocess (``python -m wolfnav.cli.main run ...``) timed from outside, interpreter start
 included; the cache folder is deleted afterwards. The goals are a cold start of at most 15 s
 and a warm one of at most 2 s; the script says whether the cold run printed the one-line
-notice that kernels are being compiled. ``--out`` also writes the figures as a small
-Markdown file.
+notice that kernels are being compiled. The cold run goes through ``_compile_log.py``, which
+times each compiled function, so the script also says where the cold start goes: how many
+functions were compiled, their seconds, the slowest, and the cost of compiling a trivial
+three-line loop in the same process (the fixed cost of one compilation). ``--out`` also
+writes the figures as a small Markdown file.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import subprocess
@@ -31,6 +35,8 @@ import wolfnav
 COLD_GOAL_S = 15.0
 WARM_GOAL_S = 2.0
 NOTICE = "compiling kernels"
+COMPILE_LOG = Path(__file__).with_name("_compile_log.py")
+SLOWEST = 10
 
 
 def timed_run(command: list[str], cache: str) -> tuple[float, int, str]:
@@ -46,7 +52,27 @@ def timed_run(command: list[str], cache: str) -> tuple[float, int, str]:
     return seconds, done.returncode, done.stderr
 
 
-def markdown(rows: list[tuple[str, float, float]], command: str) -> str:
+def compile_lines(log: dict) -> list[str]:
+    """Where the cold start went, as Markdown lines, from ``_compile_log.py``'s record."""
+    kernels = log["kernels"]
+    ours = {k: v for k, v in kernels.items() if k.startswith("wolfnav.")}
+    total = sum(kernels.values())
+    lines = [
+        f"The cold run compiled {len(ours)} wolfnav functions and {len(kernels) - len(ours)} "
+        f"of Numba's own implementations ({log['compiles']} compilations) in {total:.1f} s. "
+        f"Compiling a trivial three-line loop in the same process took {log['floor_s']:.2f} s, "
+        f"so the fixed cost alone of {len(kernels)} functions is about "
+        f"{len(kernels) * log['floor_s']:.1f} s; the rest is the size of each function. "
+        f"The {SLOWEST} slowest (seconds, excluding the functions each one calls):",
+        "",
+        "| function | compile [s] |",
+        "|---|---|",
+    ]
+    lines += [f"| `{k}` | {v:.2f} |" for k, v in list(kernels.items())[:SLOWEST]]
+    return lines
+
+
+def markdown(rows: list[tuple[str, float, float]], command: str, log: dict) -> str:
     """The figures as a small Markdown table."""
     lines = [
         "# Start time of `wolfnav run`",
@@ -61,6 +87,7 @@ def markdown(rows: list[tuple[str, float, float]], command: str) -> str:
         "|---|---|---|",
     ]
     lines += [f"| {name} | {seconds:.2f} | ≤ {goal:.0f} s |" for name, seconds, goal in rows]
+    lines += ["", *compile_lines(log)]
     return "\n".join(lines) + "\n"
 
 
@@ -76,7 +103,10 @@ def main(argv: list[str] | None = None) -> int:
         command.insert(4, args.scenario)
     shown = "wolfnav " + " ".join(command[3:])
     with tempfile.TemporaryDirectory(prefix="wolfnav-numba-cache-") as cache:
-        cold, _, stderr = timed_run(command, cache)
+        log_file = Path(cache) / "compile-log.json"
+        logged = [sys.executable, str(COMPILE_LOG), str(log_file), *command[3:]]
+        cold, _, stderr = timed_run(logged, cache)
+        log = json.loads(log_file.read_text(encoding="utf-8"))
         noticed = NOTICE in stderr
         warm = min(timed_run(command, cache)[0] for _ in range(max(1, args.warm)))
     rows = [("cold", cold, COLD_GOAL_S), ("warm", warm, WARM_GOAL_S)]
@@ -84,8 +114,9 @@ def main(argv: list[str] | None = None) -> int:
         verdict = "ok" if seconds <= goal else "over the goal"
         print(f"{name:5s} start {seconds:6.2f} s  (goal <= {goal:.0f} s: {verdict})")
     print(f"compile notice on stderr in the cold run: {'yes' if noticed else 'no'}")
+    print("\n".join(compile_lines(log)))
     if args.out:
-        args.out.write_text(markdown(rows, shown), encoding="utf-8")
+        args.out.write_text(markdown(rows, shown, log), encoding="utf-8")
         print(f"wrote {args.out}")
     return 0
 
