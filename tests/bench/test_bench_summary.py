@@ -30,7 +30,7 @@ def rec(planner, seed, status="reached", length=10.0, sim_time=12.0, **extra):
         "steps": round(sim_time * 10),
         "sim_time": sim_time,
         "collisions": 0,
-        "moving_contacts": 0,
+        "collided_with": None,
         "min_clearance": 0.2,
         "total_turn": 1.0,
         "plan_ms_median": 1.0,
@@ -64,19 +64,20 @@ def test_barn_score():
 def test_cell_statistics_count_failures_and_average_reached_runs():
     cell = [
         rec("a", 0, length=10.0, sim_time=10.0),
-        rec("a", 1, length=12.0, sim_time=40.0, collisions=2, min_clearance=-0.1),
+        rec("a", 1, length=12.0, sim_time=40.0),
         rec("a", 2, status="timeout", length=99.0),
         rec("a", 3, status="error", error="ValueError: x", path_length=None, min_clearance=None),
+        rec("a", 4, status="collision", length=5.0, collisions=1, min_clearance=-0.1),
     ]
     stats = cell_stats(cell)
-    assert (stats["n"], stats["reached"], stats["errors"], stats["timeouts"]) == (4, 2, 1, 1)
-    assert stats["success_rate"] == 0.5
-    assert stats["collisions"] == 2 and stats["collision_rate"] == 0.25
+    assert (stats["n"], stats["reached"], stats["errors"], stats["timeouts"]) == (5, 2, 1, 1)
+    assert stats["success_rate"] == 0.4
+    assert stats["collisions"] == 1 and stats["collision_rate"] == 0.2
     assert stats["path_length_mean"] == pytest.approx(11.0)
     assert stats["path_length_std"] == pytest.approx(np.std([10.0, 12.0], ddof=1))
     assert stats["length_ratio_max"] == pytest.approx(1.2)
     assert stats["min_clearance_min"] == pytest.approx(-0.1)
-    assert stats["score"] == pytest.approx((0.5 + 0.25 + 0 + 0) / 4)
+    assert stats["score"] == pytest.approx((0.5 + 0.25 + 0 + 0 + 0) / 5)
 
 
 def test_enhancement_rate_on_seeds_where_both_reached():

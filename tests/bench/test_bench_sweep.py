@@ -21,7 +21,7 @@ CONTRACT = (
     "steps",
     "sim_time",
     "collisions",
-    "moving_contacts",
+    "collided_with",
     "min_clearance",
     "total_turn",
     "plan_ms_median",

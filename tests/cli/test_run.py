@@ -35,6 +35,43 @@ def test_run_json_contract(capsys):
     assert data["length_ratio"] == pytest.approx(1.0, abs=0.01)
 
 
+RAMMED = """
+name: rammed
+world: {bounds: [0, 0, 20, 4]}
+robot: {start: [2, 2], heading: 0.0, radius: 0.5, max_speed: 1.0}
+goal: {position: [18, 2]}
+obstacles:
+  - {type: circle, center: [7, 2], radius: 1.4, motion: {type: linear, velocity: [-4.0, 0.0]}}
+sim: {max_steps: 400}
+"""
+
+
+@pytest.mark.parametrize("planner", ["mgwo", "dstar-lite"])
+def test_run_exits_1_on_a_collision_with_a_moving_obstacle(planner, tmp_path, capsys):
+    path = tmp_path / "rammed.yaml"
+    path.write_text(RAMMED)
+    assert main(["run", str(path), "--planner", planner]) == 1
+    out = capsys.readouterr().out
+    assert "status       collision" in out and "collisions 1 (a moving obstacle)" in out
+    assert main(["run", str(path), "--planner", planner, "--json"]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert (data["status"], data["collisions"], data["collided_with"]) == (
+        "collision",
+        1,
+        "moving",
+    )
+
+
+def test_the_issues_contact_on_the_dynamic_map_is_a_failure(capsys):
+    """Issue 19: dstar-lite touches the fast obstacle of paper-dynamic-obstacles (seed 0);
+    it used to go on, reach the goal and exit 0 with "collisions 1"."""
+    code = main(["run", "paper-dynamic-obstacles", "--planner", "dstar-lite", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 1
+    assert (data["status"], data["collided_with"]) == ("collision", "moving")
+    assert data["min_clearance"] < 0 and data["length_ratio"] is None
+
+
 def test_run_summary_and_params(capsys):
     code = main(["run", "paper-map1-free", "--param", "n_agents=6", "--param", "alpha_turn=0.1"])
     out = capsys.readouterr().out

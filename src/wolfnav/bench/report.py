@@ -34,7 +34,6 @@ STAT_COLUMNS = (
     "n",
     "reached",
     "errors",
-    "collision_ended",
     "timeouts",
     "stuck",
     "success_rate",
@@ -180,7 +179,7 @@ def _failures(row: Mapping[str, Any]) -> str:
     parts = [
         f"{label} {row[key]}"
         for key, label in (
-            ("collision_ended", "collision"),
+            ("collisions", "collision"),
             ("timeouts", "timeout"),
             ("stuck", "stuck"),
             ("errors", "error"),

@@ -38,8 +38,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "MovingAI cells x,y, or --scen FILE.scen --row K); without it the "
         f"built-in {DEFAULT_SCENARIO!r} runs.",
         epilog="Planners: " + ", ".join(available()) + ". Exit status: 0 when the target was "
-        "reached, 1 when the episode ended otherwise (collision, timeout, stuck), 2 on bad "
-        "input.",
+        "reached without touching anything, 1 when the episode ended otherwise (collision: "
+        "the first contact with a static or moving obstacle ends it; timeout; stuck), 2 on "
+        "bad input.",
     )
     p.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO")
     p.add_argument("--planner", default="mgwo", help="planner name (default: mgwo)")
@@ -120,13 +121,14 @@ def summary(result: Any) -> str:
             return "n/a"
         return format(value, fmt) + unit
 
+    hit = "" if m.collided_with is None else f" (a {m.collided_with} obstacle)"
     scen = "" if m.scen_optimal_length is None else f"   .scen octile {m.scen_optimal_length:.2f} m"
     lines = [
         f"{result.scenario.name}   planner {result.planner}   seed {result.seed}",
         f"  status       {m.status} after {m.steps} steps ({m.sim_time:.1f} s simulated)",
         f"  path length  {m.path_length:.2f} m   optimal {num(m.optimal_length, '.2f', ' m')}"
         f"   ratio {num(m.length_ratio, '.3f')}{scen}",
-        f"  safety       collisions {m.collisions}   min clearance {m.min_clearance:.3f} m",
+        f"  safety       collisions {m.collisions}{hit}   min clearance {m.min_clearance:.3f} m",
         f"  planning     median {num(m.plan_ms_median, '.3f', ' ms')}"
         f"   p99 {num(m.plan_ms_p99, '.3f', ' ms')} per step",
     ]
@@ -134,7 +136,8 @@ def summary(result: Any) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Execute ``wolfnav run``; exit 0 when the target was reached, 1 otherwise."""
+    """Execute ``wolfnav run``; exit 0 when the target was reached (without contact: the
+    first contact ends an episode as a collision), 1 otherwise."""
     params = parse_params(args.param)
     if args.plot:
         output_path(args.plot, {".png", ".svg", ".pdf"})

@@ -1,5 +1,9 @@
 """The episode loop: sense, plan, move, check, until reached, collision, timeout or stuck.
 
+An episode ends at the robot's first contact with anything, a static obstacle, a wall or a
+moving obstacle (status ``collision``, as in BARN and CrowdNav): reaching the target counts
+only without contact.
+
 Only this loop and the metrics see the world's obstacles; the robot's motion, its collision
 check against the static shapes and walls, and the stuck rule of one step are one compiled
 call (:func:`move_and_check`). The planner gets an
@@ -259,9 +263,7 @@ def simulate(
     clearances[0] = world.clearance(pose[None, :2], 0.0)[0] - robot.radius
     window = max(1, round(sim.stuck_window / dt))
     status = "timeout"
-    contacts = 0
-    in_contact = False
-    static_collision = 0
+    collided_with: str | None = None
     steps = 0
     noise = noise_rng if sensor.noise_std > 0 else None
     shapes = world.static_distance_inputs()
@@ -298,15 +300,9 @@ def simulate(
         goals[steps] = scenario.goal.position_at(t_next) if fixed_goal is None else fixed_goal
         moving_gap -= robot.radius
         clearances[steps] = min(static_gap, moving_gap)
-        if moving_gap < 0:
-            if not in_contact:
-                contacts += 1
-            in_contact = True
-        else:
-            in_contact = False
-        if static_gap < 0:
-            static_collision = 1
+        if static_gap < 0 or moving_gap < 0:  # the first contact of any kind ends it
             status = "collision"
+            collided_with = "static" if static_gap < 0 else "moving"
             break
         if stuck:
             status = "stuck"
@@ -331,8 +327,8 @@ def simulate(
         path_length=length,
         steps=steps,
         sim_time=steps * dt,
-        collisions=static_collision + contacts,
-        moving_contacts=contacts,
+        collisions=int(status == "collision"),
+        collided_with=collided_with,
         min_clearance=float(clearances[: steps + 1].min()),
         total_turn=total_turn(trajectory),
         plan_ms_median=percentile_ms(plan_seconds, 50),

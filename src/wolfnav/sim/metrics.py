@@ -14,10 +14,14 @@ STATUSES = ("reached", "collision", "timeout", "stuck")
 class Metrics:
     """What one episode measured.
 
-    ``collisions`` counts the static collision that ends an episode (0 or 1) plus every
-    contact with a moving obstacle (each time the robot's disc starts overlapping one).
-    ``min_clearance`` is the smallest distance between the robot's disc and any obstacle
-    or wall over the run (negative on contact). ``optimal_length`` is the oracle's
+    An episode ends at its first contact, so ``collisions`` is 1 when it ended with status
+    ``collision`` and 0 otherwise (kept as a count: it is DESIGN.md's JSON contract, and
+    what every results file and table reads); ``collided_with`` says what the robot's disc
+    touched then, ``"static"`` (a static obstacle, a wall or an occupied map cell; also
+    when a moving obstacle was touched in the same step) or ``"moving"``, and is None
+    without a collision. ``min_clearance`` is the smallest distance between the robot's
+    disc and any obstacle or wall over the run (negative only at the contact that ended
+    it). ``optimal_length`` is the oracle's
     shortest path with the whole static map known, from the start to the target's
     position at the end of the episode, minus the goal tolerance (the robot only has to
     enter the tolerance disc); ``length_ratio`` is ``path_length / optimal_length``.
@@ -30,7 +34,7 @@ class Metrics:
     steps: int
     sim_time: float
     collisions: int
-    moving_contacts: int
+    collided_with: str | None
     min_clearance: float
     total_turn: float
     plan_ms_median: float

@@ -180,14 +180,14 @@ def _draw_oracle(ax: Axes, result: EpisodeResult, label: str | None) -> bool:
 
 
 def _summary(result: EpisodeResult) -> str:
-    """Status, path length against the optimum, the ratio (and collisions when there were any)."""
+    """Status, path length against the optimum, the ratio (and what a collision touched)."""
     m = result.metrics
     text = (
         f"{m.status} · path {c.number(m.path_length)} m · optimal "
         f"{c.number(m.optimal_length)} m · ratio {c.number(m.length_ratio, 3)}"
     )
-    if m.collisions:
-        text += f" · collisions {m.collisions}"
+    if m.collided_with:
+        text += f" · hit a {m.collided_with} obstacle"
     return text
 
 
