@@ -6,6 +6,7 @@ import json
 
 import pytest
 
+from wolfnav import __version__
 from wolfnav.cli import scenarios
 from wolfnav.cli.main import main
 
@@ -70,6 +71,22 @@ def test_the_issues_contact_on_the_dynamic_map_is_a_failure(capsys):
     assert code == 1
     assert (data["status"], data["collided_with"]) == ("collision", "moving")
     assert data["min_clearance"] < 0 and data["length_ratio"] is None
+
+
+def test_run_json_records_the_resolved_parameters_and_the_version(capsys):
+    argv = ["run", "paper-map1-free", "--json", "--max-steps", "20"]
+    code = main([*argv, "--param", "n_agents=20", "--param", "alpha_turn=1"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 1 and data["status"] == "timeout"
+    assert data["wolfnav_version"] == __version__
+    params = data["planner_params"]
+    assert params["n_agents"] == 20 and params["alpha_turn"] == 1.0  # the overrides
+    assert params["n_iter"] == 10 and params["optimizer"] == "mgwo"  # the defaults
+    assert params["alpha_obstacle"] == pytest.approx(0.05)  # derived from the robot
+    assert params["lookahead"] > 0 and params["optimizer_params"] == {"k": 2.0}
+    assert main([*argv, "--planner", "dwa"]) == 1
+    dwa = json.loads(capsys.readouterr().out)["planner_params"]
+    assert dwa["v_samples"] == 11 and dwa["v_acc"] > 0 and "n_agents" not in dwa
 
 
 def test_run_summary_and_params(capsys):

@@ -1,12 +1,12 @@
 """``results.jsonl``: one JSON object per finished episode, appended and flushed as it ends.
 
 A record holds the episode's configuration (scenario name and content hash, planner,
-parameters, seed, step limit, wolfnav version, the robot's top speed for the score) and
-every metric of :class:`~wolfnav.sim.metrics.Metrics`, plus ``error`` (the message when
-the episode raised, status ``error``), ``wall_s`` and ``cpu_s`` (the episode's wall and
-CPU time). Reading
-keeps the last record of each episode key and skips lines that are not whole records;
-the next run truncates a last line cut short by an interrupted write before appending.
+parameters as given and as resolved, seed, step limit, wolfnav version, the robot's top
+speed for the score) and every metric of :class:`~wolfnav.sim.metrics.Metrics`, plus
+``error`` (the message when the episode raised, status ``error``), ``wall_s`` and
+``cpu_s`` (the episode's wall and CPU time). Reading keeps the last record of each
+episode key and skips lines that are not whole records; the next run truncates a last
+line cut short by an interrupted write before appending.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ CONFIG_FIELDS = (
     "scenario_hash",
     "planner",
     "params",
+    "planner_params",
     "seed",
     "max_steps",
     "wolfnav_version",

@@ -15,7 +15,9 @@ from wolfnav import __version__
 from wolfnav._jit import interrupted_in_kernel
 from wolfnav.bench.config import EpisodeTask
 from wolfnav.bench.results import METRIC_FIELDS
-from wolfnav.sim import EpisodeResult, simulate
+from wolfnav.errors import WolfnavError
+from wolfnav.planners import make
+from wolfnav.sim import EpisodeResult, planner_spec, simulate
 from wolfnav.world import Scenario, scenario_from_dict
 
 Outcome = tuple[dict[str, Any], EpisodeResult | None]
@@ -37,13 +39,25 @@ def _scenario(task: EpisodeTask) -> Scenario:
     return scenario
 
 
+def _planner_params(task: EpisodeTask) -> dict[str, Any] | None:
+    """Every parameter the task's planner runs with on its scenario (defaults included, those
+    derived from the robot, sensor or map as derived); None when it cannot be made (the
+    episode then records the error)."""
+    try:
+        return make(task.planner, **task.params).params(planner_spec(_scenario(task)))
+    except WolfnavError:
+        return None
+
+
 def config_record(task: EpisodeTask) -> dict[str, Any]:
-    """The configuration part of a task's record."""
+    """The configuration part of a task's record: ``params`` as given (part of the episode's
+    key), ``planner_params`` as resolved, and wolfnav's version."""
     return {
         "scenario": task.scenario_name,
         "scenario_hash": task.scenario_hash,
         "planner": task.planner,
         "params": dict(task.params),
+        "planner_params": _planner_params(task),
         "seed": task.seed,
         "max_steps": task.max_steps,
         "wolfnav_version": __version__,

@@ -33,12 +33,13 @@ The safety layer shared by all four baselines is :class:`~wolfnav.planners.sense
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import optional_non_negative, optional_positive, positive
-from wolfnav.planners.sensed import SensedObstacles, default_margin
+from wolfnav.planners.sensed import SensedObstacles, sensing_params
 
 __all__ = ["APFPlanner"]
 
@@ -85,19 +86,29 @@ class APFPlanner(Planner):
         """Start an episode: empty memory; resolve the defaults for this robot."""
         self.spec = spec
         self.rng = rng
-        margin = default_margin(spec) if self.safety_margin is None else self.safety_margin
-        self.sensing = SensedObstacles(spec, margin, self.cell_size)
-        r = spec.radius
-        self._rho0 = self.influence or 4.0 * r
-        self._d_star = self.goal_distance or self._rho0
-        if self.repulsive_gain is None:
-            balance = 1.0 / r - 1.0 / self._rho0
-            self._eta = (
-                self.attractive_gain * self._d_star * r * r / balance if balance > 0 else 0.0
-            )
-        else:
-            self._eta = self.repulsive_gain
+        used = self._resolve(spec)
+        self.sensing = SensedObstacles(spec, used["safety_margin"], used["cell_size"])
+        self._rho0 = used["influence"]
+        self._d_star = used["goal_distance"]
+        self._eta = used["repulsive_gain"]
         self.last_force = np.zeros(2)
+
+    def _resolve(self, spec: PlannerSpec) -> dict[str, Any]:
+        """The influence distance, goal distance, repulsive gain, margin and cell under ``spec``."""
+        r = spec.radius
+        rho0 = self.influence or 4.0 * r
+        d_star = self.goal_distance or rho0
+        if self.repulsive_gain is None:
+            balance = 1.0 / r - 1.0 / rho0
+            eta = self.attractive_gain * d_star * r * r / balance if balance > 0 else 0.0
+        else:
+            eta = self.repulsive_gain
+        return {
+            **sensing_params(spec, self.safety_margin, self.cell_size),
+            "influence": rho0,
+            "goal_distance": d_star,
+            "repulsive_gain": eta,
+        }
 
     def sensed_points(self) -> np.ndarray:
         """Every obstacle point in the memory, (k, 2)."""

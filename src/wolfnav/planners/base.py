@@ -10,13 +10,18 @@ contract.
 
 from __future__ import annotations
 
+import inspect
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from wolfnav.errors import ParameterError
+from wolfnav.planners.params import plain
 from wolfnav.sensing.lidar import Scan
+
+_KEYWORD = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
 
 
 @dataclass(frozen=True)
@@ -57,9 +62,41 @@ class Action(NamedTuple):
 
 
 class Planner(ABC):
-    """Base class of every online planner."""
+    """Base class of every online planner.
+
+    A constructor keeps each of its parameters, validated, as the attribute of the same name
+    (scikit-learn's convention, and :meth:`wolfnav.optim.base.Optimizer.params`'s): that is
+    what :meth:`params` reports.
+    """
 
     name: str = "planner"
+
+    def params(self, spec: PlannerSpec | None = None) -> dict[str, Any]:
+        """Every constructor parameter with its value, defaults included, as validated (``1``
+        given for a float is ``1.0``), as plain JSON data; ``type(p)(**p.params())`` builds
+        the same planner. A default that ``reset`` derives from the robot, the sensor or the
+        map is None here; with ``spec`` it is the value an episode with that spec uses
+        (:meth:`_resolve`), which is what records carry.
+        """
+        out: dict[str, Any] = {}
+        signature = inspect.signature(type(self).__init__)
+        for key, parameter in signature.parameters.items():
+            if key == "self" or parameter.kind not in _KEYWORD:
+                continue
+            if not hasattr(self, key):
+                raise ParameterError(
+                    f"{type(self).__name__}.params(): the constructor keeps its parameter "
+                    f"{key!r} under another name; store it as self.{key} or override params()"
+                )
+            out[key] = plain(getattr(self, key))
+        if spec is not None:
+            out.update(plain(self._resolve(spec)))
+        return out
+
+    def _resolve(self, spec: PlannerSpec) -> dict[str, Any]:
+        """The values in use under ``spec`` of the parameters whose defaults depend on it;
+        ``reset`` takes them from here, so a record cannot say other than what ran."""
+        return {}
 
     @abstractmethod
     def reset(self, spec: PlannerSpec, rng: np.random.Generator) -> None:

@@ -33,13 +33,14 @@ from the nearest unblocked cell.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from wolfnav.planners import dstar_kernel as dk
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import optional_non_negative, optional_positive
-from wolfnav.planners.sensed import SensedObstacles, default_margin
+from wolfnav.planners.sensed import SensedObstacles, sensing_params
 
 __all__ = ["DStarLite", "DStarLitePlanner"]
 
@@ -264,19 +265,26 @@ class DStarLitePlanner(Planner):
         """Start an episode: empty memory, no search yet."""
         self.spec = spec
         self.rng = rng
-        margin = default_margin(spec) if self.safety_margin is None else self.safety_margin
-        self.sensing = SensedObstacles(spec, margin, self.cell_size)
+        used = self._resolve(spec)
+        self.sensing = SensedObstacles(spec, used["safety_margin"], used["cell_size"])
         self.memory = self.sensing.memory
         mem = self.memory
         self._known = np.zeros(mem.height * mem.width, dtype=bool)
         self._stamps = mem.stamps
         self._blocker = -1
-        self._path_cells = max(2, math.ceil((self.lookahead or spec.sensor_range) / mem.cell))
+        self._path_cells = max(2, math.ceil(used["lookahead"] / mem.cell))
         self._reach = self.sensing.lookahead + self.sensing.limit
         self.search: DStarLite | None = None
         self.searches = 0
         self.last_carrot: np.ndarray | None = None
         self.last_path = np.empty((0, 2))
+
+    def _resolve(self, spec: PlannerSpec) -> dict[str, Any]:
+        """The carrot's look-ahead, the margin and the memory cell under ``spec``."""
+        return {
+            **sensing_params(spec, self.safety_margin, self.cell_size),
+            "lookahead": self.lookahead or spec.sensor_range,
+        }
 
     def sensed_points(self) -> np.ndarray:
         """Every obstacle point in the memory, (k, 2)."""

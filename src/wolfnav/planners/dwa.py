@@ -39,6 +39,7 @@ round, and it can end stuck. That is the honest result.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -51,7 +52,7 @@ from wolfnav.planners.params import (
     optional_positive,
     positive,
 )
-from wolfnav.planners.sensed import SensedObstacles, default_margin
+from wolfnav.planners.sensed import SensedObstacles, sensing_params
 
 __all__ = ["DWAPlanner", "arc_clearance", "arc_end", "window_cost", "window_grid"]
 
@@ -299,11 +300,11 @@ class DWAPlanner(Planner):
         """Start an episode at rest with an empty memory."""
         self.spec = spec
         self.rng = rng
-        margin = default_margin(spec) if self.safety_margin is None else self.safety_margin
-        self.sensing = SensedObstacles(spec, margin, self.cell_size)
+        used = self._resolve(spec)
+        self.sensing = SensedObstacles(spec, used["safety_margin"], used["cell_size"])
         self._w_max = min(spec.max_turn_rate, math.pi / spec.dt)
-        self._v_acc = self.v_acc or spec.max_speed
-        self._w_acc = self.w_acc or self._w_max
+        self._v_acc = used["v_acc"]
+        self._w_acc = used["w_acc"]
         self._steps = max(1, round(self.horizon / spec.dt))
         self._reach = spec.max_speed * self._steps * spec.dt + self.sensing.limit
         self._dense = self.sensing.lookahead + self.sensing.limit
@@ -313,6 +314,14 @@ class DWAPlanner(Planner):
         self.v = 0.0
         self.w = 0.0
         self.last_best = -1
+
+    def _resolve(self, spec: PlannerSpec) -> dict[str, Any]:
+        """The accelerations, margin and memory cell under ``spec``."""
+        return {
+            **sensing_params(spec, self.safety_margin, self.cell_size),
+            "v_acc": self.v_acc or spec.max_speed,
+            "w_acc": self.w_acc or min(spec.max_turn_rate, math.pi / spec.dt),
+        }
 
     def sensed_points(self) -> np.ndarray:
         """Every obstacle point in the memory, (k, 2)."""

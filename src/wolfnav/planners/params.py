@@ -1,9 +1,13 @@
-"""Validation of planner parameters: finite numbers in range, with errors that say what to pass."""
+"""Planner parameters: validation (finite numbers in range, with errors that say what to
+pass) and their plain JSON form for records."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
+
+import numpy as np
 
 from wolfnav.errors import ParameterError
 
@@ -38,3 +42,17 @@ def optional_positive(name: str, value: Any) -> float | None:
 def optional_non_negative(name: str, value: Any) -> float | None:
     """``None`` or a non-negative finite float (ParameterError otherwise)."""
     return None if value is None else non_negative(name, value)
+
+
+def plain(value: Any) -> Any:
+    """``value`` as plain JSON data: NumPy scalars as Python numbers, tuples as lists,
+    mappings as dicts with string keys; anything else that JSON cannot hold as its repr."""
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Mapping):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain(v) for v in value]
+    return repr(value)

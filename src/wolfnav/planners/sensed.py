@@ -110,6 +110,17 @@ def default_margin(spec: PlannerSpec) -> float:
     return 0.1 * spec.radius + 0.05 * length_unit(spec)
 
 
+def sensing_params(
+    spec: PlannerSpec, safety_margin: float | None, cell_size: float | None
+) -> dict[str, float]:
+    """The ``safety_margin`` and ``cell_size`` a planner uses under ``spec``: the given ones,
+    or :func:`default_margin` and :func:`default_cell_size`."""
+    return {
+        "safety_margin": float(default_margin(spec) if safety_margin is None else safety_margin),
+        "cell_size": float(cell_size or default_cell_size(spec)),
+    }
+
+
 class SensedObstacles:
     """What a baseline knows of the obstacles, and the safety layer over it.
 

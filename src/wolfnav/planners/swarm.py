@@ -51,11 +51,11 @@ from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_terms, 
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.sensed import (
-    default_margin,
     length_unit,
     make_tracker,
     memory_for,
     moves_clear_of,
+    sensing_params,
 )
 from wolfnav.planners.swarm_step import (
     SETTINGS,
@@ -164,6 +164,10 @@ class SwarmPlanner(Planner):
                 raise ParameterError("optimizer must be a name or have a minimize() method")
             self.optimizer = optimizer
             self.optimizer_name = type(optimizer).__name__
+        # What the optimizer was made with, its defaults included (an object of another
+        # library: its own params() if it has one).
+        resolved = getattr(self.optimizer, "params", None)
+        self.optimizer_params = dict(resolved()) if callable(resolved) else {}
         # The optimizer's own lower bound (GWO's pack needs alpha, beta and delta), checked
         # here so that a bad value fails when the planner is made, not in every episode.
         least = max(1, int(getattr(self.optimizer, "min_agents", 1)))
@@ -188,24 +192,39 @@ class SwarmPlanner(Planner):
         self.cell_size = None if cell_size is None else positive("cell_size", cell_size)
         self.name = f"swarm-{self.optimizer_name}"
 
+    def params(self, spec: PlannerSpec | None = None) -> dict[str, Any]:
+        """As :meth:`Planner.params`, with the optimizer by its name (the class name for an
+        object) and ``optimizer_params`` its resolved hyper-parameters."""
+        return {**super().params(spec), "optimizer": self.optimizer_name}
+
+    def _resolve(self, spec: PlannerSpec) -> dict[str, Any]:
+        """The look-ahead, margin, horizon, eq (5) weights and memory cell under ``spec``."""
+        step = spec.max_speed * spec.dt
+        lookahead = float(self.lookahead or max(2 * spec.radius, 5 * step))
+        unit = length_unit(spec)
+        return {
+            **sensing_params(spec, self.safety_margin, self.cell_size),
+            "lookahead": lookahead,
+            "horizon": float(self.horizon or lookahead / spec.max_speed),
+            "alpha_obstacle": float(
+                0.05 * unit**2 if self.alpha_obstacle is None else self.alpha_obstacle
+            ),
+            "alpha_turn": float(0.05 * unit if self.alpha_turn is None else self.alpha_turn),
+        }
+
     def reset(self, spec: PlannerSpec, rng: np.random.Generator) -> None:
         """Start an episode: empty memory, no tracks, no warm start."""
         self.spec = spec
         self.rng = rng
-        step = spec.max_speed * spec.dt
-        self._lookahead = float(self.lookahead or max(2 * spec.radius, 5 * step))
-        self._margin = float(
-            self.safety_margin if self.safety_margin is not None else default_margin(spec)
-        )
-        self.memory = memory_for(spec, self.cell_size, spec.radius + self._margin)
+        used = self._resolve(spec)
+        self._lookahead = used["lookahead"]
+        self._margin = used["safety_margin"]
+        self.memory = memory_for(spec, used["cell_size"], spec.radius + self._margin)
         self.last_carrot = None
-        self._horizon = float(self.horizon or self._lookahead / spec.max_speed)
+        self._horizon = used["horizon"]
         self.tracker = make_tracker(spec)
-        unit = length_unit(spec)
-        self._alpha_obstacle = float(
-            0.05 * unit**2 if self.alpha_obstacle is None else self.alpha_obstacle
-        )
-        self._alpha_turn = float(0.05 * unit if self.alpha_turn is None else self.alpha_turn)
+        self._alpha_obstacle = used["alpha_obstacle"]
+        self._alpha_turn = used["alpha_turn"]
         # The cost-to-go is the geodesic goal term's; the Euclidean one needs none.
         self.field = (
             CostToGo(self.memory, lookahead=spec.sensor_range)

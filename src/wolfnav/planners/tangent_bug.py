@@ -32,12 +32,13 @@ guarantee.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import optional_non_negative, optional_positive
-from wolfnav.planners.sensed import SensedObstacles, default_margin
+from wolfnav.planners.sensed import SensedObstacles, sensing_params
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.sensing.tracking import cluster_hits
@@ -139,17 +140,11 @@ class TangentBugPlanner(Planner):
         """Start an episode in motion-to-goal with an empty memory."""
         self.spec = spec
         self.rng = rng
-        margin = default_margin(spec) if self.safety_margin is None else self.safety_margin
-        self.sensing = SensedObstacles(spec, margin, self.cell_size)
+        used = self._resolve(spec)
+        self.sensing = SensedObstacles(spec, used["safety_margin"], used["cell_size"])
         clearance = self.sensing.limit
-        self._follow = self.follow_distance or clearance + 0.5 * spec.radius
-        if self._follow < clearance:
-            self._follow = clearance
-        fov = spec.sensor_fov if spec.sensor_beams > 1 else 2 * math.pi
-        spacing = min(fov, 2 * math.pi) / max(1, spec.sensor_beams)
-        self._hysteresis = (
-            self.hysteresis if self.hysteresis is not None else spec.sensor_range * spacing
-        )
+        self._follow = used["follow_distance"]
+        self._hysteresis = used["hysteresis"]
         self._reach = self.sensing.lookahead + clearance
         self.mode = MOTION_TO_GOAL
         self._h_min = math.inf
@@ -158,6 +153,22 @@ class TangentBugPlanner(Planner):
         self.d_reach = math.inf
         self.target: np.ndarray | None = None
         self.switches = 0
+
+    def _resolve(self, spec: PlannerSpec) -> dict[str, Any]:
+        """The wall-following distance (at least the clearance kept), the hysteresis, the
+        margin and the memory cell under ``spec``."""
+        sensing = sensing_params(spec, self.safety_margin, self.cell_size)
+        clearance = spec.radius + sensing["safety_margin"]
+        follow = self.follow_distance or clearance + 0.5 * spec.radius
+        fov = spec.sensor_fov if spec.sensor_beams > 1 else 2 * math.pi
+        spacing = min(fov, 2 * math.pi) / max(1, spec.sensor_beams)
+        return {
+            **sensing,
+            "follow_distance": max(follow, clearance),
+            "hysteresis": (
+                self.hysteresis if self.hysteresis is not None else spec.sensor_range * spacing
+            ),
+        }
 
     def sensed_points(self) -> np.ndarray:
         """Every obstacle point in the memory, (k, 2)."""

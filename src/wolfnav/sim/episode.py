@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from wolfnav import __version__
 from wolfnav._jit import jit
 from wolfnav.errors import ParameterError, ScenarioError, WolfnavError
 from wolfnav.planners import Observation, Planner, PlannerSpec, make
@@ -40,6 +41,10 @@ from wolfnav.world.specs import MAX_STEPS, goal_leaves_bounds
 class EpisodeResult:
     """Everything one episode produced: the trajectory, timings, metrics, what was sensed.
 
+    ``params`` are the parameters given to the planner's constructor; ``planner_params``
+    every parameter the planner ran with (:meth:`~wolfnav.planners.base.Planner.params`
+    under this episode's spec: defaults included, those derived from the robot, sensor or
+    map as derived), None for a planner that is not a :class:`Planner`.
     ``used_seed`` is False when the episode drew nothing from either of its random streams
     (no sensor noise, and the planner neither drew from its generator nor spawned one from
     it): the seed then reached nothing, and every other seed gives this episode bit for bit.
@@ -59,6 +64,7 @@ class EpisodeResult:
     scans: np.ndarray | None = None
     params: dict[str, Any] = field(default_factory=dict)
     used_seed: bool = True
+    planner_params: dict[str, Any] | None = None
 
     @property
     def status(self) -> str:
@@ -66,11 +72,14 @@ class EpisodeResult:
         return self.metrics.status
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON contract: scenario, planner, seed and every metric."""
+        """The JSON contract: scenario, planner, the parameters it ran with, seed, wolfnav's
+        version and every metric."""
         return {
             "scenario": self.scenario.name,
             "planner": self.planner,
+            "planner_params": self.planner_params,
             "seed": self.seed,
+            "wolfnav_version": __version__,
             **self.metrics.to_dict(),
         }
 
@@ -177,7 +186,8 @@ def move_and_check(
     return new, gap[0] - radius, still
 
 
-def _planner_spec(scenario: Scenario) -> PlannerSpec:
+def planner_spec(scenario: Scenario) -> PlannerSpec:
+    """What a planner is told of ``scenario`` at ``reset``: the robot, the sensor, the arena."""
     robot, sensor = scenario.robot, scenario.sensor
     return PlannerSpec(
         bounds=tuple(float(b) for b in scenario.world.bounds),
@@ -191,6 +201,12 @@ def _planner_spec(scenario: Scenario) -> PlannerSpec:
         goal_tolerance=scenario.goal.tolerance,
         grid_resolution=None if scenario.world.grid is None else scenario.world.grid.resolution,
     )
+
+
+def _params_of(agent: Any, spec: PlannerSpec) -> dict[str, Any] | None:
+    """``agent.params(spec)``, every parameter a :class:`Planner` runs with; None for another
+    object (any object with ``reset`` and ``act`` may drive an episode)."""
+    return agent.params(spec) if isinstance(agent, Planner) else None
 
 
 def simulate(
@@ -245,7 +261,9 @@ def simulate(
     world = scenario.world
     planner_rng = np.random.default_rng(planner_seq)
     planner_state = planner_rng.bit_generator.state
-    agent.reset(_planner_spec(scenario), planner_rng)
+    spec = planner_spec(scenario)
+    planner_params = _params_of(agent, spec)
+    agent.reset(spec, planner_rng)
 
     dt = sim.dt
     pose = np.array([robot.start[0], robot.start[1], robot.heading], dtype=float)
@@ -352,6 +370,7 @@ def simulate(
         oracle=best,
         scans=None if scans is None else scans[:steps],
         params=dict(params),
+        planner_params=planner_params,
         used_seed=sensor.noise_std > 0
         or planner_seq.n_children_spawned > 0
         or planner_rng.bit_generator.state != planner_state,
