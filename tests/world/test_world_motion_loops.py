@@ -26,10 +26,10 @@ def test_bouncing_point_reflects_off_the_walls():
     mo = LinearMotion([3.0, 1.25], bounce=True, bounds=BOUNDS, extent=(2.0, 5.0, 2.0, 5.0))
     cases = {
         1.0: ([5.0 - 2.0, 6.25 - 5.0], [3.0, 1.25]),
-        6.0: ([18.0, 2.5], [3.0, -1.25]),
+        6.0: ([18.0, 2.5], [-3.0, -1.25]),  # at a reflection: the velocity after it
         7.0: ([15.0, 1.25], [-3.0, -1.25]),
         13.0: ([-1.0, -3.75], [3.0, 1.25]),
-        20.0: ([16.0, 5.0], [-3.0, 1.25]),
+        20.0: ([16.0, 5.0], [-3.0, -1.25]),  # (y reflects at t = 20)
     }
     for t, (off, vel) in cases.items():
         np.testing.assert_allclose(mo.offset(t), off, atol=1e-12)

@@ -38,8 +38,8 @@ obstacles:
   - {type: polygon, points: [[0, 10], [5, 10], [5, 12]]}
   - {type: circle, center: [30, 10], radius: 1.5,
      motion: {type: linear, velocity: [-0.4, 0.3], bounce: true}}
-  - {type: circle, center: [10, 30], radius: 1.0,
-     motion: {type: waypoints, points: [[10, 30], [30, 30]], speed: 0.5, loop: true}}
+  - {type: circle, center: [10, 27], radius: 1.0,
+     motion: {type: waypoints, points: [[10, 27], [30, 27]], speed: 0.5, loop: true}}
 sim: {dt: 0.1, max_steps: 3000}
 """
 

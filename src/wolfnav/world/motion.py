@@ -1,14 +1,15 @@
 """Motions of obstacles and of the goal: static, linear (optionally bouncing), waypoints.
 
-A motion never knows the shape it moves; it answers ``offset(t)``, the displacement (2,)
-of the moved thing from where it was at t = 0, and ``velocity(t)``. Obstacles and the goal
-use the same classes. ``MotionGroup`` evaluates many motions at once (one compiled pass per
-motion type: :func:`linear_loops`, :func:`waypoint_loops`), which is what the world does
-every control step.
+A motion answers ``offset(t)``, the displacement (2,) of the moved thing from where it was
+at t = 0, and ``velocity(t)``; only a bouncing one knows the shape it moves and what it
+bounces off (:mod:`wolfnav.world.bounce`). Obstacles and the goal use the same classes.
+``MotionGroup`` evaluates many motions at once (one compiled pass per motion type:
+:func:`linear_loops`, :func:`waypoint_loops`), which is what the world does every control step.
 """
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -20,6 +21,7 @@ import numpy as np
 from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.world._util import ArrayEq, as_bounds, as_point, as_points, as_real, fmt, readonly
+from wolfnav.world.bounce import Arena, Track, box_body
 
 BBox = tuple[float, float, float, float]
 
@@ -96,64 +98,88 @@ class _LinearBatch(_Batch):
     def __init__(self, motions: Sequence[LinearMotion]) -> None:
         m = len(motions)
         self._v = np.array([mo.velocity_vector for mo in motions]).reshape(m, 2)
-        self._bounce = np.array([mo.bounce for mo in motions], dtype=bool)
-        lo = np.array([mo.offset_range[0] for mo in motions]).reshape(m, 2)
-        hi = np.array([mo.offset_range[1] for mo in motions]).reshape(m, 2)
-        # Free rows get a dummy zero range so the masked-out reflection stays finite.
-        self._lo = np.where(self._bounce[:, None], lo, 0.0)
-        self._hi = np.where(self._bounce[:, None], hi, 0.0)
-        span = self._hi - self._lo
-        self._has_room = span > 0
-        self._span = np.where(self._has_room, span, 1.0)
+        self._tracks = [(i, mo.track) for i, mo in enumerate(motions) if mo.bounce]
+        free = (np.zeros(m, dtype=np.intp),) * 2 + (np.empty(0), np.empty((0, 2)), np.empty((0, 2)))
+        self._stack: tuple[float, tuple[np.ndarray, ...]] = (
+            -1.0 if self._tracks else math.inf,
+            free,
+        )
+
+    def _stacked(self, t: float) -> tuple[np.ndarray, ...]:
+        """Every row's events stacked (none for a free row), covering time t."""
+        covered, stacked = self._stack
+        if t <= covered:
+            return stacked
+        first, count = np.zeros(self._v.shape[0], dtype=np.intp), stacked[1].copy()
+        parts, horizons, rows = [], [], 0
+        for i, track in self._tracks:
+            events, horizon = track.covering(t)
+            first[i], count[i] = rows, events[0].shape[0]
+            rows += count[i]
+            parts.append(events)
+            horizons.append(horizon)
+        events = tuple(np.concatenate([p[k] for p in parts]) for k in range(3))
+        stacked = (first, count, *events)
+        self._stack = (min(horizons), stacked)  # one assignment: a reader sees old or new
+        return stacked
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         off, vel = np.empty(self._v.shape), np.empty(self._v.shape)
-        linear_loops(self._v, self._bounce, self._lo, self._span, self._has_room, t, off, vel)
+        linear_loops(self._v, *self._stacked(t), t, off, vel)
         return off, vel
 
 
 @jit
 def linear_loops(
     v: np.ndarray,
-    bounce: np.ndarray,
-    lo: np.ndarray,
-    span: np.ndarray,
-    has_room: np.ndarray,
+    first: np.ndarray,
+    count: np.ndarray,
+    times: np.ndarray,
+    offsets: np.ndarray,
+    velocities: np.ndarray,
     t: float,
     off: np.ndarray,
     vel: np.ndarray,
 ) -> None:
-    """Offsets ``off`` and velocities ``vel`` (m, 2) at time ``t`` of constant velocities
-    ``v``. A ``bounce`` row reflects off its box like a billiard ball, each axis on its own:
-    the free offset folded into ``[lo, lo + span]`` with period ``2·span`` (the velocity
-    flips on the way back); an axis without room (``has_room`` false) stays put."""
+    """Offsets ``off`` and velocities ``vel`` (m, 2) at time ``t`` of linear motions. A free
+    row (``count`` 0) moves at ``v`` forever; a bouncing row i follows its track, rows
+    ``first[i]`` to ``first[i] + count[i]`` of ``times`` (increasing), ``offsets`` and
+    ``velocities`` (:class:`~wolfnav.world.bounce.Track`), resting at its start before t = 0."""
     for i in range(v.shape[0]):
-        for j in range(2):
-            free = v[i, j] * t
-            if not bounce[i]:
-                off[i, j] = free
+        if count[i] == 0:
+            for j in range(2):
+                off[i, j] = v[i, j] * t
                 vel[i, j] = v[i, j]
-            elif not has_room[i, j]:
-                off[i, j] = 0.0
-                vel[i, j] = 0.0
+            continue
+        if t < 0.0:
+            off[i, 0], off[i, 1], vel[i, 0], vel[i, 1] = 0.0, 0.0, 0.0, 0.0
+            continue
+        lo, hi = first[i], first[i] + count[i] - 1
+        while lo < hi:  # the last row whose time is <= t
+            mid = (lo + hi + 1) // 2
+            if times[mid] <= t:
+                lo = mid
             else:
-                u = np.fmod(free - lo[i, j], 2.0 * span[i, j])  # (cheaper to compile than %)
-                if u < 0.0:
-                    u += 2.0 * span[i, j]
-                forward = u <= span[i, j]
-                off[i, j] = lo[i, j] + (u if forward else 2.0 * span[i, j] - u)
-                vel[i, j] = v[i, j] if forward else -v[i, j]
+                hi = mid - 1
+        dt = t - times[lo]
+        for j in range(2):
+            off[i, j] = offsets[lo, j] + velocities[lo, j] * dt
+            vel[i, j] = velocities[lo, j]
 
 
 @dataclass(frozen=True, eq=False, init=False)
 class LinearMotion(ArrayEq, Motion):
-    """Constant ``velocity``; with ``bounce`` it reflects off the walls of ``bounds``.
+    """Constant ``velocity``; with ``bounce`` it reflects off walls and static obstacles.
 
-    Bouncing keeps the whole moved shape inside ``bounds``: ``extent`` is the shape's bounding
-    box ``(xmin, ymin, xmax, ymax)`` at t = 0 (a point's is ``(x, y, x, y)``), and each axis
-    reflects independently, like a billiard ball. Both are required when ``bounce`` is set
-    and dropped otherwise; without ``bounce`` the shape moves on forever. The constant vector
-    is the attribute ``velocity_vector`` (``velocity(t)`` is the method every motion has).
+    On its own a bouncing motion keeps the box ``extent`` (the moved shape's bounding box
+    ``(xmin, ymin, xmax, ymax)`` at t = 0; a point's is ``(x, y, x, y)``) inside ``bounds``,
+    reflecting off their walls; both are required when ``bounce`` is set and dropped
+    otherwise. In a :class:`~wolfnav.world.World` (and for a scenario's goal) it is bound
+    with :meth:`within` to the exact shape and the world's walls, static obstacles and grid,
+    and reflects off all of them (:mod:`wolfnav.world.bounce`). A bouncing motion rests at
+    its start before t = 0; without ``bounce`` the shape moves on forever. The constant
+    vector is the attribute ``velocity_vector`` (``velocity(t)`` is the method every motion
+    has).
     """
 
     velocity_vector: np.ndarray
@@ -175,6 +201,7 @@ class LinearMotion(ArrayEq, Motion):
         object.__setattr__(self, "bounce", bool(bounce))
         object.__setattr__(self, "bounds", None)
         object.__setattr__(self, "extent", None)
+        object.__setattr__(self, "_bound", None)
         if not bounce:
             return
         if bounds is None or extent is None:
@@ -197,14 +224,24 @@ class LinearMotion(ArrayEq, Motion):
         object.__setattr__(self, "bounds", checked)
         object.__setattr__(self, "extent", box)
 
-    @property
-    def offset_range(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lowest and highest offset (2,) each that keeps the shape inside the bounds."""
-        if self.bounds is None or self.extent is None:
-            return np.full(2, -np.inf), np.full(2, np.inf)
-        b = np.asarray(self.bounds)
-        e = np.asarray(self.extent)
-        return b[:2] - e[:2], b[2:] - e[2:]
+    def within(self, arena: Arena, body: tuple[np.ndarray, np.ndarray]) -> LinearMotion:
+        """This motion bouncing off everything in ``arena`` with the moved shape's exact
+        ``body`` (:func:`~wolfnav.world.bounce.body_arrays`); itself when not bouncing."""
+        if not self.bounce:
+            return self
+        bound = LinearMotion(self.velocity_vector, True, self.bounds, self.extent)
+        object.__setattr__(bound, "_bound", (arena, body))
+        return bound
+
+    @cached_property
+    def track(self) -> Track:
+        """The reflections of a bouncing motion (box ``extent`` in ``bounds`` unless bound
+        with :meth:`within`)."""
+        if not self.bounce or self.bounds is None or self.extent is None:
+            raise ParameterError("bounce: only a bouncing motion has a track")
+        bound = getattr(self, "_bound", None)
+        arena, body = bound if bound is not None else (Arena(self.bounds), box_body(self.extent))
+        return Track(self.velocity_vector, body, arena)
 
     @classmethod
     def _batch(cls, motions: Sequence[Any]) -> _Batch:

@@ -1,6 +1,7 @@
 """What a scenario is made of besides its world: the robot, its sensor, the goal, the
 episode's timing, and the ``Scenario`` that holds them, checked for feasibility when built
-(start and goal inside the bounds and out of obstacles, a moving goal that stays inside).
+(start and goal inside the bounds and out of obstacles, a moving goal that stays inside,
+moving things whose paths stay clear of the static obstacles: :mod:`wolfnav.world.paths`).
 """
 
 from __future__ import annotations
@@ -14,9 +15,11 @@ import numpy as np
 
 from wolfnav.errors import ParameterError, ScenarioError
 from wolfnav.world._util import ArrayEq, as_count, as_point, as_real, fmt
+from wolfnav.world.bounce import body_arrays
 from wolfnav.world.maps.grid import OccupancyGrid
 from wolfnav.world.maps.mapfile import map_format
-from wolfnav.world.motion import Motion, StaticMotion
+from wolfnav.world.motion import LinearMotion, Motion, StaticMotion
+from wolfnav.world.paths import check_motions
 from wolfnav.world.world import World
 
 __all__ = [
@@ -226,6 +229,12 @@ class Scenario:
     def __post_init__(self) -> None:
         if self.scen is not None and not isinstance(self.scen, ScenRef):
             raise ParameterError(f"scen: expected a ScenRef, got {type(self.scen).__name__}")
+        motion = self.goal.motion
+        if isinstance(motion, LinearMotion) and motion.bounce and not motion.is_static:
+            body = body_arrays(None, self.goal.position)
+            bound = motion.within(self.world.arena, body)
+            goal = GoalSpec(self.goal.position, self.goal.tolerance, bound)
+            object.__setattr__(self, "goal", goal)
         _check_feasible(self)
 
     @property
@@ -337,6 +346,7 @@ def _check_feasible(s: Scenario) -> None:
             )
     _check_goal_path(s, fail)
     _check_grid(s, fail)
+    check_motions(s.world, s.goal.position, s.goal.motion, s.sim.duration, fail)
 
 
 def goal_leaves_bounds(s: Scenario, steps: int) -> str | None:

@@ -6,7 +6,9 @@ checker) and ``clearance(points, t)`` (signed distance to the nearest obstacle o
 the compiled :func:`~wolfnav.world.geometry.signed_distance_loops`). The static part is
 stacked once at construction; only moving obstacles are recomputed per call. A world may also
 hold an occupancy grid (``world.grid``, a real map) besides its shapes; its occupied cells
-count in the clearances and the ray caster reads it separately.
+count in the clearances and the ray caster reads it separately. A moving obstacle whose
+motion bounces is bound to the world's :attr:`~World.arena`: it reflects off the walls, the
+static obstacles and the grid (:mod:`wolfnav.world.bounce`), not off other moving ones.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ import shapely
 from wolfnav._jit import jit
 from wolfnav.errors import ParameterError
 from wolfnav.world._util import ArrayEq, as_bounds, fmt, readonly
+from wolfnav.world.bounce import Arena, body_arrays
 from wolfnav.world.geometry import (
     BBox,
     Circle,
@@ -34,7 +37,7 @@ from wolfnav.world.geometry import (
 )
 from wolfnav.world.maps.grid import OccupancyGrid
 from wolfnav.world.maps.mapfile import map_file_of
-from wolfnav.world.motion import Motion, MotionGroup, StaticMotion
+from wolfnav.world.motion import LinearMotion, Motion, MotionGroup, StaticMotion
 
 __all__ = ["Obstacle", "World"]
 
@@ -178,8 +181,14 @@ class World:
                 raise ParameterError(
                     f"obstacles[{i}]: expected an Obstacle or a shape, got {type(item).__name__}"
                 )
-        self._obstacles = tuple(items)
         self._static = tuple(o for o in items if o.is_static)
+        self._arena: Arena | None = None
+        for i, item in enumerate(items):
+            motion = item.motion
+            if isinstance(motion, LinearMotion) and motion.bounce and not item.is_static:
+                bound = motion.within(self.arena, body_arrays(item.shape))
+                items[i] = Obstacle(item.shape, bound)
+        self._obstacles = tuple(items)
         self._moving = tuple(o for o in items if not o.is_static)
         xmin, ymin, xmax, ymax = self._bounds
         self._center = np.array([(xmin + xmax) / 2.0, (ymin + ymax) / 2.0])
@@ -204,6 +213,14 @@ class World:
     def obstacles(self) -> tuple[Obstacle, ...]:
         """All obstacles, in scenario order."""
         return self._obstacles
+
+    @property
+    def arena(self) -> Arena:
+        """What a bouncing motion reflects off here: the walls, the static obstacles and the
+        grid's occupied cells (built on first use)."""
+        if self._arena is None:
+            self._arena = Arena(self._bounds, [o.shape for o in self._static], self._grid)
+        return self._arena
 
     @property
     def grid(self) -> OccupancyGrid | None:

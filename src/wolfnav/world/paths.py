@@ -1,0 +1,144 @@
+"""Load-time checks of moving things against the static obstacles.
+
+A waypoint path must keep its whole shape (a circle's disc, a rectangle's or polygon's
+area, the goal's point) clear of every static obstacle and of the grid's occupied cells on
+every segment; a bouncing shape must start clear of them and must not need more than
+:data:`~wolfnav.world.bounce.MAX_BOUNCES` reflections within the episode. Touching is
+allowed, overlapping is not. The swept areas are exact (shapely on the polygons, distances
+to the centres for the circles).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+
+import numpy as np
+import shapely
+import shapely.affinity
+
+from wolfnav.errors import ParameterError
+from wolfnav.world._util import fmt
+from wolfnav.world.geometry import Circle, Shape
+from wolfnav.world.motion import LinearMotion, Motion, WaypointMotion
+from wolfnav.world.validation import join
+from wolfnav.world.world import World
+
+__all__ = ["check_motions", "first_overlap"]
+
+Fail = Callable[[str, str], None]
+
+
+def _statics(world: World) -> Iterator[tuple[str, Shape | None, shapely.Geometry]]:
+    """``(name, shape, geometry)`` of each static obstacle and of the grid's occupied cells
+    (shape None), named as a scenario file counts them."""
+    for i, obstacle in enumerate(world.obstacles):
+        if obstacle.is_static:
+            shape = obstacle.shape
+            geometry = None if isinstance(shape, Circle) else shape.to_shapely()
+            yield f"obstacles[{i}] ({shape.kind})", shape, geometry
+    grid = world.grid
+    if grid is not None and grid.occupied.any():
+        yield f"the occupied cells of {grid.source or 'the grid'}", None, grid.blocked_geometry()
+
+
+def _swept(shape: Shape, a: np.ndarray, b: np.ndarray) -> shapely.Geometry:
+    """The area a rectangle or polygon covers moving from offset ``a`` to offset ``b``: both
+    copies and each edge's parallelogram (the Minkowski sum with the segment)."""
+    start = shapely.affinity.translate(shape.to_shapely(), *a)
+    d = b - a
+    parts = [start, shapely.affinity.translate(start, *d)]
+    for x1, y1, x2, y2 in shape.segments() + np.tile(a, 2):
+        if abs((x2 - x1) * d[1] - (y2 - y1) * d[0]) > 0.0:
+            corners = [(x1, y1), (x2, y2), (x2 + d[0], y2 + d[1]), (x1 + d[0], y1 + d[1])]
+            parts.append(shapely.Polygon(corners))
+    return shapely.union_all(parts)
+
+
+def first_overlap(
+    world: World, shape: Shape | None, point: np.ndarray, a: np.ndarray, b: np.ndarray
+) -> str | None:
+    """The first static obstacle (its name) that ``shape`` (or, when None, the ``point``)
+    overlaps while moving in a straight line from offset ``a`` to offset ``b``; None if
+    it stays clear (touching allowed)."""
+    xmin, ymin, xmax, ymax = world.bounds
+    tol = 1e-9 * max(1.0, abs(xmin), abs(ymin), abs(xmax), abs(ymax))
+    polygon = None
+    if isinstance(shape, Circle) or shape is None:
+        centre, radius = (point, 0.0) if shape is None else (shape.center, shape.radius)
+        p, q = centre + a, centre + b
+        path = shapely.Point(p) if np.array_equal(p, q) else shapely.LineString([p, q])
+    else:
+        polygon = _swept(shape, a, b)
+    for name, static, geometry in _statics(world):
+        if isinstance(static, Circle):
+            target = shapely.Point(static.center)
+            reach = static.radius + (radius if polygon is None else 0.0)
+            hit = (path if polygon is None else polygon).distance(target) < reach - tol
+        elif polygon is not None:
+            hit = polygon.intersection(geometry).area > tol * tol
+        elif radius > 0.0:
+            hit = path.distance(geometry) < radius - tol
+        else:
+            hit = shapely.relate_pattern(path, geometry, "T********")
+        if hit:
+            return name
+    return None
+
+
+def _what(shape: Shape | None) -> str:
+    if shape is None:
+        return "the goal"
+    if isinstance(shape, Circle):
+        return f"the circle (radius {fmt(shape.radius)})"
+    return f"the {shape.kind}"
+
+
+def _check_one(
+    world: World,
+    where: str,
+    shape: Shape | None,
+    point: np.ndarray,
+    motion: Motion,
+    horizon: float,
+    fail: Fail,
+) -> None:
+    what = _what(shape)
+    if isinstance(motion, WaypointMotion):
+        ring = np.vstack([motion.points, motion.points[:1]]) if motion.loop else motion.points
+        for k in range(ring.shape[0] - 1):
+            a, b = ring[k] - ring[0], ring[k + 1] - ring[0]
+            hit = first_overlap(world, shape, point, a, b)
+            if hit is not None:
+                fail(
+                    join(where, "points"),
+                    f"segment {k} ({fmt(ring[k])} -> {fmt(ring[k + 1])}) takes {what} through "
+                    f"{hit}; expected a path that keeps the whole shape clear of the static "
+                    "obstacles",
+                )
+    elif isinstance(motion, LinearMotion) and motion.bounce and not motion.is_static:
+        zero = np.zeros(2)
+        hit = first_overlap(world, shape, point, zero, zero)
+        if hit is not None:
+            fail(
+                where,
+                f"expected a bouncing shape to start clear of the static obstacles, got {what} "
+                f"overlapping {hit} at t = 0",
+            )
+        try:
+            motion.track.covering(horizon)
+        except ParameterError as err:
+            fail(where, str(err))
+
+
+def check_motions(
+    world: World, goal: np.ndarray, goal_motion: Motion, horizon: float, fail: Fail
+) -> None:
+    """Check every moving obstacle's motion and the goal's (at ``goal``) over ``horizon``
+    seconds; ``fail(path, message)`` raises with the field path of the first problem."""
+    for i, obstacle in enumerate(world.obstacles):
+        if not obstacle.is_static:
+            shape = obstacle.shape
+            where = f"obstacles[{i}].motion"
+            _check_one(world, where, shape, shape.reference, obstacle.motion, horizon, fail)
+    if not goal_motion.is_static:
+        _check_one(world, "goal.motion", None, goal, goal_motion, horizon, fail)
