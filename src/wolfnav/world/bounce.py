@@ -11,8 +11,9 @@ reflection; :class:`Track` extends it on demand (recomputing from t = 0, so ever
 a time sees the same events whatever was asked before).
 
 Exact simultaneous contacts (a corner) reflect about each normal in turn. A shape that fits
-exactly between parallel obstacles and pushes into them slides along them; one wedged
-between non-parallel ones stops.
+exactly between parallel obstacles and pushes into them slides along them; one pinched
+between obstacles meeting at a sharp angle (more than 64 reflections at one instant) stops.
+Moving shapes do not bounce off each other.
 """
 
 from __future__ import annotations
@@ -35,8 +36,9 @@ BBox = tuple[float, float, float, float]
 # The most reflections one track may hold: more within an episode means a shape rattling
 # in a gap barely wider than itself, and a track of this size is 4 MB.
 MAX_BOUNCES = 100_000
-# Reflections at one instant before the shape counts as wedged (slides or stops).
-_WEDGE = 8
+# Reflections at one instant before the shape counts as pinched (slides or stops): between
+# two obstacles at an angle a the reflections end after about pi / a of them.
+_WEDGE = 64
 _INF = math.inf
 
 
@@ -82,22 +84,20 @@ class Arena:
         self, bounds: BBox, shapes: Sequence[Shape] = (), grid: OccupancyGrid | None = None
     ) -> None:
         xmin, ymin, xmax, ymax = bounds
-        walls = np.array([[xmin, ymin], [xmax, ymin], [xmax, ymax], [xmin, ymax]], dtype=float)
         # Clockwise: the inside of the bounds is on the right of each wall.
-        rings = [walls[::-1]]
+        walls = np.array([[xmin, ymax], [xmax, ymax], [xmax, ymin], [xmin, ymin]], dtype=float)
+        edges = [np.hstack([walls, np.roll(walls, -1, axis=0)])]
         discs = []
         for shape in shapes:
             if isinstance(shape, Circle):
                 discs.append([float(shape.center[0]), float(shape.center[1]), shape.radius])
             elif isinstance(shape, Rectangle):
-                rings.append(shape.corners())
+                edges.append(_ccw_edges(shape.corners()))
             elif isinstance(shape, Polygon):
-                rings.append(np.asarray(shape.points, dtype=float))
+                edges.append(_ccw_edges(np.asarray(shape.points, dtype=float)))
         if grid is not None:
             for x0, y0, x1, y1 in grid.blocked_rectangles():
-                rings.append(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]))
-        edges = [np.hstack([walls[::-1], np.roll(walls[::-1], -1, axis=0)])]
-        edges += [_ccw_edges(r) for r in rings[1:]]
+                edges.append(_ccw_edges(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])))
         self.bounds = bounds
         # Writable (a read-only array is another type to Numba: another compile).
         self.circles = np.array(discs, dtype=float).reshape(-1, 3)
@@ -130,6 +130,23 @@ class Track:
         if t <= self._horizon:
             return self._events, self._horizon
         horizon = max(float(t), 2.0 * self._horizon, 1.0)
+        events = self._compute(horizon)
+        if events is None and horizon > t:
+            horizon = float(t)
+            events = self._compute(horizon)
+        if events is None:
+            raise ParameterError(
+                f"bounce: expected at most {MAX_BOUNCES} reflections within {fmt(horizon)} s, "
+                "got more (the shape rattles in a gap barely wider than itself); give it room "
+                "or slow it down"
+            )
+        if not np.any(events[2][-1]):
+            horizon = _INF  # stopped: nothing happens after the last event
+        self._events, self._horizon = events, horizon  # one assignment: a reader sees either
+        return events, horizon
+
+    def _compute(self, horizon: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The events up to ``horizon``, or None when there are more than ``MAX_BOUNCES``."""
         a = self._arena
         size = 256
         while True:
@@ -139,19 +156,10 @@ class Track:
                 horizon, a.tol, times, offs, vels,
             )  # fmt: skip
             if count > 0:
-                break
+                return readonly(times[:count]), readonly(offs[:count]), readonly(vels[:count])
             if size > MAX_BOUNCES:
-                raise ParameterError(
-                    f"bounce: expected at most {MAX_BOUNCES} reflections within "
-                    f"{fmt(float(t))} s, got more (the shape rattles in a gap barely wider "
-                    "than itself); give it room or slow it down"
-                )
-            size *= 4
-        if not np.any(vels[count - 1]):
-            horizon = _INF  # stopped: nothing happens after the last event
-        events = (readonly(times[:count]), readonly(offs[:count]), readonly(vels[:count]))
-        self._events, self._horizon = events, horizon  # one assignment: a reader sees either
-        return events, horizon
+                return None
+            size = min(4 * size, MAX_BOUNCES + 1)
 
 
 @jit
@@ -283,7 +291,7 @@ def bounce_loops(
     then one row per reflection) and return their count, or 0 when the arrays are full.
 
     The speed is kept exactly. Reflections at one instant (a corner, two obstacles touched
-    at once) follow each other; after ``_WEDGE`` of them the body is wedged: it slides along
+    at once) follow each other; after ``_WEDGE`` of them the body is pinched: it slides along
     the obstacles if all their normals are parallel, otherwise it stops."""
     cap = times.shape[0]
     vx, vy = velocity[0], velocity[1]

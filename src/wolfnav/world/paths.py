@@ -127,7 +127,8 @@ def _check_one(
         try:
             motion.track.covering(horizon)
         except ParameterError as err:
-            fail(where, str(err))
+            field, _, message = str(err).partition(": ")
+            fail(join(where, field), message)
 
 
 def check_motions(
