@@ -95,9 +95,11 @@ class Arena:
                 edges.append(_ccw_edges(shape.corners()))
             elif isinstance(shape, Polygon):
                 edges.append(_ccw_edges(np.asarray(shape.points, dtype=float)))
-        if grid is not None:
-            for x0, y0, x1, y1 in grid.blocked_rectangles():
-                edges.append(_ccw_edges(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])))
+        if grid is not None:  # each merged rectangle's four edges, counter-clockwise
+            x0, y0, x1, y1 = grid.blocked_rectangles().T
+            corners = np.stack([[x0, y0], [x1, y0], [x1, y1], [x0, y1]]).transpose(2, 0, 1)
+            ring = np.concatenate([corners, np.roll(corners, -1, axis=1)], axis=2)
+            edges.append(ring.reshape(-1, 4))
         self.bounds = bounds
         # Writable (a read-only array is another type to Numba: another compile).
         self.circles = np.array(discs, dtype=float).reshape(-1, 3)
@@ -105,6 +107,49 @@ class Arena:
         self.points = np.ascontiguousarray(self.segments[:, :2])
         scale = max(1.0, *(abs(v) for v in bounds))
         self.tol = 1e-9 * scale
+        self.grid, self.starts, self.items = _buckets(self.circles, self.segments, self.points)
+
+
+def _buckets(
+    circles: np.ndarray, segments: np.ndarray, points: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A uniform grid of buckets over the primitives, about one primitive per bucket (at
+    most 1024 a side): ``grid`` = (x0, y0, cell x, cell y, columns, rows) and, per kind
+    (circles, segments, points), ``starts[k, b]:starts[k, b + 1]`` the slice of
+    ``items[k]`` that lists the primitives whose boxes meet bucket b."""
+    boxes = [
+        (circles[:, :2] - circles[:, 2:], circles[:, :2] + circles[:, 2:]),
+        (
+            np.minimum(segments[:, :2], segments[:, 2:]),
+            np.maximum(segments[:, :2], segments[:, 2:]),
+        ),
+        (points, points),
+    ]
+    lo = np.min([b[0].min(axis=0) for b in boxes if b[0].size], axis=0)
+    hi = np.max([b[1].max(axis=0) for b in boxes if b[1].size], axis=0)
+    side = int(min(max(math.isqrt(segments.shape[0]), 1), 1024))
+    cell = np.maximum((hi - lo) / side, 1e-9 * max(1.0, float(np.abs(hi).max())))
+    grid = np.array([lo[0], lo[1], cell[0], cell[1], side, side], dtype=float)
+    buckets = side * side
+    lists = []
+    for low, high in boxes:
+        i0 = np.clip(np.floor((low - lo) / cell).astype(np.intp), 0, side - 1)
+        i1 = np.clip(np.floor((high - lo) / cell).astype(np.intp), 0, side - 1)
+        width = i1[:, 0] - i0[:, 0] + 1
+        count = width * (i1[:, 1] - i0[:, 1] + 1)
+        owner = np.repeat(np.arange(low.shape[0], dtype=np.intp), count)
+        local = np.arange(owner.size, dtype=np.intp) - np.repeat(np.cumsum(count) - count, count)
+        bucket = (i0[owner, 1] + local // width[owner]) * side + i0[owner, 0] + local % width[owner]
+        order = np.argsort(bucket, kind="stable")
+        start = np.zeros(buckets + 1, dtype=np.intp)
+        start[1:] = np.cumsum(np.bincount(bucket, minlength=buckets))
+        lists.append((start, owner[order]))
+    longest = max(items.size for _, items in lists)
+    starts = np.stack([start for start, _ in lists])
+    items = np.zeros((3, max(longest, 1)), dtype=np.intp)
+    for k, (_, kind_items) in enumerate(lists):
+        items[k, : kind_items.size] = kind_items
+    return grid, starts, items
 
 
 class Track:
@@ -129,6 +174,8 @@ class Track:
         the shape has stopped). ParameterError when that takes more than ``MAX_BOUNCES``."""
         if t <= self._horizon:
             return self._events, self._horizon
+        if math.isnan(t):
+            raise ParameterError("t: expected a time in seconds, got nan")
         horizon = max(float(t), 2.0 * self._horizon, 1.0)
         events = self._compute(horizon)
         if events is None and horizon > t:
@@ -153,7 +200,7 @@ class Track:
             times, offs, vels = np.empty(size), np.empty((size, 2)), np.empty((size, 2))
             count = bounce_loops(
                 self._v, self._disc, self._edges, a.circles, a.segments, a.points,
-                horizon, a.tol, times, offs, vels,
+                a.grid, a.starts, a.items, horizon, a.tol, times, offs, vels,
             )  # fmt: skip
             if count > 0:
                 return readonly(times[:count]), readonly(offs[:count]), readonly(vels[:count])
@@ -237,40 +284,77 @@ def first_contact(
     circles: np.ndarray,
     segments: np.ndarray,
     points: np.ndarray,
+    near: np.ndarray,
+    counts: np.ndarray,
     tol: float,
 ) -> tuple[float, float, float]:
     """Time until the body (``discs`` (k, 3), outward ``edges`` (e, 4), moved by ``p``)
-    moving at ``v`` first touches the static ``circles``, one-sided ``segments`` or their
-    end ``points``, and the contact normal; inf if it never does."""
+    moving at ``v`` first touches one of the static ``circles``, one-sided ``segments`` or
+    their end ``points`` listed in ``near`` (3, n) (row 0 circles, 1 segments, 2 points, the
+    first ``counts[k]`` of each), and the contact normal; inf if it touches none."""
     best, bnx, bny = _INF, 0.0, 0.0
     for i in range(discs.shape[0]):
         ox, oy, r = discs[i, 0] + px, discs[i, 1] + py, discs[i, 2]
-        for j in range(circles.shape[0]):
+        for jj in range(counts[0]):
+            j = near[0, jj]
             t, nx, ny = _disc_hit(ox, oy, vx, vy, circles[j, 0], circles[j, 1], circles[j, 2] + r)
             if t < best:
                 best, bnx, bny = t, nx, ny
-        for j in range(segments.shape[0]):
-            t, nx, ny = _edge_hit(ox, oy, vx, vy, segments[j], r, tol)
+        for jj in range(counts[1]):
+            t, nx, ny = _edge_hit(ox, oy, vx, vy, segments[near[1, jj]], r, tol)
             if t < best:
                 best, bnx, bny = t, nx, ny
     moved = np.empty(4)
     for i in range(edges.shape[0]):
         moved[0], moved[1] = edges[i, 0] + px, edges[i, 1] + py
         moved[2], moved[3] = edges[i, 2] + px, edges[i, 3] + py
-        for j in range(segments.shape[0]):  # a vertex of the body on a static edge
-            t, nx, ny = _edge_hit(moved[0], moved[1], vx, vy, segments[j], 0.0, tol)
+        for jj in range(counts[1]):  # a vertex of the body on a static edge
+            t, nx, ny = _edge_hit(moved[0], moved[1], vx, vy, segments[near[1, jj]], 0.0, tol)
             if t < best:
                 best, bnx, bny = t, nx, ny
-        for j in range(circles.shape[0]):  # a static disc on an edge or vertex of the body
+        for jj in range(counts[0]):  # a static disc on an edge or vertex of the body
+            j = near[0, jj]
             cx, cy, r = circles[j, 0], circles[j, 1], circles[j, 2]
             t, nx, ny = _edge_hit(cx, cy, -vx, -vy, moved, r, tol)
             if t < best:
                 best, bnx, bny = t, nx, ny
-        for j in range(points.shape[0]):  # a static vertex on an edge of the body
+        for jj in range(counts[2]):  # a static vertex on an edge of the body
+            j = near[2, jj]
             t, nx, ny = _edge_hit(points[j, 0], points[j, 1], -vx, -vy, moved, 0.0, tol)
             if t < best:
                 best, bnx, bny = t, nx, ny
     return best, bnx, bny
+
+
+@jit
+def _gather(
+    grid: np.ndarray,
+    starts: np.ndarray,
+    items: np.ndarray,
+    box: np.ndarray,
+    stamp: np.ndarray,
+    mark: int,
+    near: np.ndarray,
+    counts: np.ndarray,
+) -> None:
+    """List in ``near[k]`` (``counts[k]`` of them) the primitives of kind k whose buckets
+    meet ``box`` (xmin, ymin, xmax, ymax), each once (``stamp`` them with ``mark``)."""
+    ox, oy, cx, cy, nx, ny = grid[0], grid[1], grid[2], grid[3], int(grid[4]), int(grid[5])
+    ix0 = int(min(max(np.floor((box[0] - ox) / cx), 0.0), nx - 1.0))
+    iy0 = int(min(max(np.floor((box[1] - oy) / cy), 0.0), ny - 1.0))
+    ix1 = int(min(max(np.floor((box[2] - ox) / cx), 0.0), nx - 1.0))
+    iy1 = int(min(max(np.floor((box[3] - oy) / cy), 0.0), ny - 1.0))
+    for k in range(3):
+        counts[k] = 0
+        for by in range(iy0, iy1 + 1):
+            for bx in range(ix0, ix1 + 1):
+                b = by * nx + bx
+                for q in range(starts[k, b], starts[k, b + 1]):
+                    i = items[k, q]
+                    if stamp[k, i] != mark:
+                        stamp[k, i] = mark
+                        near[k, counts[k]] = i
+                        counts[k] += 1
 
 
 @jit
@@ -281,6 +365,9 @@ def bounce_loops(
     circles: np.ndarray,
     segments: np.ndarray,
     points: np.ndarray,
+    grid: np.ndarray,
+    starts: np.ndarray,
+    items: np.ndarray,
     horizon: float,
     tol: float,
     times: np.ndarray,
@@ -290,27 +377,55 @@ def bounce_loops(
     """Write the body's events up to ``horizon`` (row 0: t = 0, offset 0, ``velocity``;
     then one row per reflection) and return their count, or 0 when the arrays are full.
 
-    The speed is kept exactly. Reflections at one instant (a corner, two obstacles touched
-    at once) follow each other; after ``_WEDGE`` of them the body is pinched: it slides along
-    the obstacles if all their normals are parallel, otherwise it stops."""
+    The static primitives are looked up in buckets (:class:`Arena`: ``grid`` = origin, cell
+    sizes and counts; ``starts``/``items`` per kind): the body moves in windows of one
+    bucket's length and is tested against what lies near its sweep in the window. The speed
+    is kept exactly. Reflections at one instant (a corner, two obstacles touched at once)
+    follow each other; after ``_WEDGE`` of them the body is pinched: it slides along the
+    obstacles if all their normals are parallel, otherwise it stops."""
     cap = times.shape[0]
     vx, vy = velocity[0], velocity[1]
     speed = math.hypot(vx, vy)
-    px, py, t = 0.0, 0.0, 0.0
     times[0], offsets[0, 0], offsets[0, 1] = 0.0, 0.0, 0.0
     velocities[0, 0], velocities[0, 1] = vx, vy
     n = 1
     normals = np.empty((_WEDGE, 2))
     at_once = 0
     in_x, in_y = vx, vy
+    # The body's box at offset 0, and the window's reach.
+    lo_x, lo_y, hi_x, hi_y = _INF, _INF, -_INF, -_INF
+    for i in range(discs.shape[0]):
+        lo_x, hi_x = min(lo_x, discs[i, 0] - discs[i, 2]), max(hi_x, discs[i, 0] + discs[i, 2])
+        lo_y, hi_y = min(lo_y, discs[i, 1] - discs[i, 2]), max(hi_y, discs[i, 1] + discs[i, 2])
+    for i in range(edges.shape[0]):
+        lo_x, hi_x = min(lo_x, edges[i, 0]), max(hi_x, edges[i, 0])
+        lo_y, hi_y = min(lo_y, edges[i, 1]), max(hi_y, edges[i, 1])
+    reach = max(grid[2], grid[3])
+    size = max(circles.shape[0], segments.shape[0], points.shape[0])
+    near = np.empty((3, size), dtype=np.intp)
+    counts = np.zeros(3, dtype=np.intp)
+    stamp = np.full((3, size), -1, dtype=np.intp)
+    box = np.empty(4)
+    mark = 0
+    t, t_last, px_last, py_last = 0.0, 0.0, 0.0, 0.0
     while speed > 0.0:
-        dt, nx, ny = first_contact(px, py, vx, vy, discs, edges, circles, segments, points, tol)
-        if not t + dt <= horizon:
-            return n
-        px += vx * dt
-        py += vy * dt
+        px, py = px_last + vx * (t - t_last), py_last + vy * (t - t_last)
+        end = min(t + reach / speed, horizon)
+        ex, ey = px + vx * (end - t), py + vy * (end - t)
+        box[0], box[1] = min(px, ex) + lo_x - tol, min(py, ey) + lo_y - tol
+        box[2], box[3] = max(px, ex) + hi_x + tol, max(py, ey) + hi_y + tol
+        _gather(grid, starts, items, box, stamp, mark, near, counts)
+        mark += 1
+        args = (discs, edges, circles, segments, points, near, counts, tol)
+        dt, nx, ny = first_contact(px, py, vx, vy, *args)
+        if not t + dt <= end:
+            if end >= horizon:
+                return n
+            t = end
+            continue
         t += dt
-        if dt * speed > tol or at_once == 0:
+        px, py = px_last + vx * (t - t_last), py_last + vy * (t - t_last)
+        if (t - t_last) * speed > tol or at_once == 0:
             at_once = 0
             in_x, in_y = vx, vy
         if at_once < _WEDGE:
@@ -340,4 +455,5 @@ def bounce_loops(
         times[n], offsets[n, 0], offsets[n, 1] = t, px, py
         velocities[n, 0], velocities[n, 1] = vx, vy
         n += 1
+        t_last, px_last, py_last = t, px, py
     return n

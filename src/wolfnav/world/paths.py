@@ -10,7 +10,7 @@ to the centres for the circles).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 
 import numpy as np
 import shapely
@@ -23,22 +23,28 @@ from wolfnav.world.motion import LinearMotion, Motion, WaypointMotion
 from wolfnav.world.validation import join
 from wolfnav.world.world import World
 
-__all__ = ["check_motions", "first_overlap"]
+__all__ = ["check_motions", "first_overlap", "statics_of"]
 
 Fail = Callable[[str, str], None]
 
 
-def _statics(world: World) -> Iterator[tuple[str, Shape | None, shapely.Geometry]]:
-    """``(name, shape, geometry)`` of each static obstacle and of the grid's occupied cells
-    (shape None), named as a scenario file counts them."""
+Statics = list[tuple[str, Shape | None, shapely.Geometry | None]]
+
+
+def statics_of(world: World) -> Statics:
+    """``(name, shape, geometry)`` of each static obstacle (no geometry for a circle) and of
+    the grid's occupied cells (no shape), named as a scenario file counts them."""
+    out: Statics = []
     for i, obstacle in enumerate(world.obstacles):
         if obstacle.is_static:
             shape = obstacle.shape
             geometry = None if isinstance(shape, Circle) else shape.to_shapely()
-            yield f"obstacles[{i}] ({shape.kind})", shape, geometry
+            out.append((f"obstacles[{i}] ({shape.kind})", shape, geometry))
     grid = world.grid
     if grid is not None and grid.occupied.any():
-        yield f"the occupied cells of {grid.source or 'the grid'}", None, grid.blocked_geometry()
+        name = f"the occupied cells of {grid.source or 'the grid'}"
+        out.append((name, None, grid.blocked_geometry()))
+    return out
 
 
 def _swept(shape: Shape, a: np.ndarray, b: np.ndarray) -> shapely.Geometry:
@@ -55,13 +61,17 @@ def _swept(shape: Shape, a: np.ndarray, b: np.ndarray) -> shapely.Geometry:
 
 
 def first_overlap(
-    world: World, shape: Shape | None, point: np.ndarray, a: np.ndarray, b: np.ndarray
+    statics: Statics,
+    shape: Shape | None,
+    point: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    scale: float,
 ) -> str | None:
-    """The first static obstacle (its name) that ``shape`` (or, when None, the ``point``)
-    overlaps while moving in a straight line from offset ``a`` to offset ``b``; None if
-    it stays clear (touching allowed)."""
-    xmin, ymin, xmax, ymax = world.bounds
-    tol = 1e-9 * max(1.0, abs(xmin), abs(ymin), abs(xmax), abs(ymax))
+    """The first of ``statics`` (:func:`statics_of`; its name) that ``shape`` (or, when
+    None, the ``point``) overlaps while moving in a straight line from offset ``a`` to offset
+    ``b``; None if it stays clear (touching allowed: 1e-9 of ``scale`` metres)."""
+    tol = 1e-9 * scale
     polygon = None
     if isinstance(shape, Circle) or shape is None:
         centre, radius = (point, 0.0) if shape is None else (shape.center, shape.radius)
@@ -69,13 +79,13 @@ def first_overlap(
         path = shapely.Point(p) if np.array_equal(p, q) else shapely.LineString([p, q])
     else:
         polygon = _swept(shape, a, b)
-    for name, static, geometry in _statics(world):
+    for name, static, geometry in statics:
         if isinstance(static, Circle):
             target = shapely.Point(static.center)
             reach = static.radius + (radius if polygon is None else 0.0)
             hit = (path if polygon is None else polygon).distance(target) < reach - tol
         elif polygon is not None:
-            hit = polygon.intersection(geometry).area > tol * tol
+            hit = polygon.intersection(geometry).area > tol * scale
         elif radius > 0.0:
             hit = path.distance(geometry) < radius - tol
         else:
@@ -94,7 +104,8 @@ def _what(shape: Shape | None) -> str:
 
 
 def _check_one(
-    world: World,
+    statics: Statics,
+    scale: float,
     where: str,
     shape: Shape | None,
     point: np.ndarray,
@@ -107,7 +118,7 @@ def _check_one(
         ring = np.vstack([motion.points, motion.points[:1]]) if motion.loop else motion.points
         for k in range(ring.shape[0] - 1):
             a, b = ring[k] - ring[0], ring[k + 1] - ring[0]
-            hit = first_overlap(world, shape, point, a, b)
+            hit = first_overlap(statics, shape, point, a, b, scale)
             if hit is not None:
                 fail(
                     join(where, "points"),
@@ -117,7 +128,7 @@ def _check_one(
                 )
     elif isinstance(motion, LinearMotion) and motion.bounce and not motion.is_static:
         zero = np.zeros(2)
-        hit = first_overlap(world, shape, point, zero, zero)
+        hit = first_overlap(statics, shape, point, zero, zero, scale)
         if hit is not None:
             fail(
                 where,
@@ -136,10 +147,17 @@ def check_motions(
 ) -> None:
     """Check every moving obstacle's motion and the goal's (at ``goal``) over ``horizon``
     seconds; ``fail(path, message)`` raises with the field path of the first problem."""
+    moving = [o for o in world.obstacles if not o.is_static]
+    if not moving and goal_motion.is_static:
+        return
+    statics = statics_of(world)
+    scale = max(1.0, *(abs(v) for v in world.bounds))
     for i, obstacle in enumerate(world.obstacles):
         if not obstacle.is_static:
             shape = obstacle.shape
             where = f"obstacles[{i}].motion"
-            _check_one(world, where, shape, shape.reference, obstacle.motion, horizon, fail)
+            _check_one(
+                statics, scale, where, shape, shape.reference, obstacle.motion, horizon, fail
+            )
     if not goal_motion.is_static:
-        _check_one(world, "goal.motion", None, goal, goal_motion, horizon, fail)
+        _check_one(statics, scale, "goal.motion", None, goal, goal_motion, horizon, fail)
