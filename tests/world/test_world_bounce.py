@@ -12,10 +12,17 @@ import shapely
 from wolfnav.errors import ScenarioError
 from wolfnav.world import (
     Circle,
+    GoalSpec,
     LinearMotion,
     Obstacle,
     Polygon,
     Rectangle,
+    RobotSpec,
+    Scenario,
+    SensorSpec,
+    SimSpec,
+    StaticMotion,
+    WaypointMotion,
     World,
     scenario_from_dict,
 )
@@ -253,3 +260,47 @@ def test_a_bouncing_shape_that_starts_in_an_obstacle_or_rattles_is_refused():
         f"<dict>: obstacles[3].motion.bounce: expected at most {MAX_BOUNCES} reflections within "
         "300 s, got more"
     )
+
+
+def grid_scenario(obstacles: list, goal_motion=None) -> Scenario:
+    """A 20 x 10 m map: a floor wall under row 4 (cols 5-7) with one more cell on top of its
+    left end (row 5, col 5), two rectangles that share the line y = 5 from x = 5 to 6."""
+    occupied = np.zeros((10, 20), dtype=bool)
+    occupied[4, 5:8] = True
+    occupied[5, 5] = True
+    grid = OccupancyGrid(occupied, resolution=1.0, source="two-step.map")
+    goal = GoalSpec([2.0, 5.0], motion=goal_motion or StaticMotion())
+    world = World(None, obstacles, grid)
+    return Scenario(
+        "steps", world, RobotSpec([1.0, 1.0], radius=0.3), SensorSpec(), goal, SimSpec()
+    )
+
+
+def test_paths_through_the_occupied_cells_of_a_map_are_refused():
+    seam = WaypointMotion([[2.0, 5.0], [5.5, 5.0]], 0.5)  # along y = 5 into the step
+    with pytest.raises(ScenarioError) as info:
+        grid_scenario([], seam)
+    assert str(info.value) == (
+        "steps: goal.motion.points: segment 0 ([2, 5] -> [5.5, 5]) takes the goal through the "
+        "occupied cells of two-step.map; expected a path that keeps the whole shape clear of "
+        "the static obstacles"
+    )
+    grid_scenario([], WaypointMotion([[2.0, 5.0], [4.9, 5.0]], 0.5))  # stops short
+    grid_scenario([], WaypointMotion([[2.0, 5.0], [2.0, 4.0], [7.0, 4.0]], 0.5))  # under it
+    grid_scenario(
+        [], WaypointMotion([[2.0, 5.0], [2.0, 6.0], [8.0, 6.0], [8.0, 5.0], [6.5, 5.0]], 0.5)
+    )
+    circle = Circle([3.0, 8.0], 0.5)
+    through = Obstacle(circle, WaypointMotion([[3.0, 8.0], [7.5, 8.0], [7.5, 2.0]], 1.0))
+    with pytest.raises(ScenarioError) as info:
+        grid_scenario([through])
+    assert "motion.points: segment 1 ([7.5, 8] -> [7.5, 2]) takes the circle (radius 0.5) " in str(
+        info.value
+    )
+    assert "through the occupied cells of two-step.map" in str(info.value)
+    beside = Obstacle(circle, WaypointMotion([[3.0, 8.0], [8.5, 8.0], [8.5, 2.0]], 1.0))
+    grid_scenario([beside])  # 0.5 m from the wall's right side: touching
+    square = Rectangle([2.0, 7.0], [3.0, 8.0])
+    dragged = Obstacle(square, WaypointMotion([[2.5, 7.5], [6.0, 4.6]], 1.0))
+    with pytest.raises(ScenarioError, match="takes the rectangle through the occupied cells"):
+        grid_scenario([dragged])

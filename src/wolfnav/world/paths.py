@@ -11,6 +11,7 @@ to the centres for the circles).
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import shapely
@@ -19,6 +20,7 @@ import shapely.affinity
 from wolfnav.errors import ParameterError
 from wolfnav.world._util import fmt
 from wolfnav.world.geometry import Circle, Shape
+from wolfnav.world.maps.grid import OccupancyGrid
 from wolfnav.world.motion import LinearMotion, Motion, WaypointMotion
 from wolfnav.world.validation import join
 from wolfnav.world.world import World
@@ -28,12 +30,13 @@ __all__ = ["check_motions", "first_overlap", "statics_of"]
 Fail = Callable[[str, str], None]
 
 
-Statics = list[tuple[str, Shape | None, shapely.Geometry | None]]
+Statics = list[tuple[str, Any, Any]]
 
 
 def statics_of(world: World) -> Statics:
-    """``(name, shape, geometry)`` of each static obstacle (no geometry for a circle) and of
-    the grid's occupied cells (no shape), named as a scenario file counts them."""
+    """``(name, shape, geometry)`` of each static obstacle (no geometry for a circle), named
+    as a scenario file counts them, and for the grid's occupied cells ``(name, grid, tree)``
+    with a shapely STRtree of its merged rectangles."""
     out: Statics = []
     for i, obstacle in enumerate(world.obstacles):
         if obstacle.is_static:
@@ -43,8 +46,59 @@ def statics_of(world: World) -> Statics:
     grid = world.grid
     if grid is not None and grid.occupied.any():
         name = f"the occupied cells of {grid.source or 'the grid'}"
-        out.append((name, None, grid.blocked_geometry()))
+        b = grid.blocked_rectangles()
+        out.append((name, grid, shapely.STRtree(shapely.box(b[:, 0], b[:, 1], b[:, 2], b[:, 3]))))
     return out
+
+
+def _point_in_cells(grid: OccupancyGrid, p: np.ndarray, q: np.ndarray) -> bool:
+    """Whether the segment p -> q of a point (the goal) runs through the inside of the
+    occupied cells: a piece between two crossings of cell lines lies in one cell (or on a
+    line between two); its middle is inside when every cell holding it is occupied."""
+    res = grid.resolution
+    u, w = (p - grid.origin) / res, (q - grid.origin) / res
+    cuts = [0.0, 1.0]
+    for j in range(2):
+        if u[j] != w[j]:
+            lines = np.arange(np.ceil(min(u[j], w[j])), np.floor(max(u[j], w[j])) + 1.0)
+            cuts.extend((lines - u[j]) / (w[j] - u[j]))
+    s = np.unique(np.clip(cuts, 0.0, 1.0))
+    mids = (s[:-1] + s[1:]) / 2.0 if s.size > 1 else s
+    h, width = grid.occupied.shape
+    for m in mids:
+        x, y = u + m * (w - u)
+        cols = {int(np.floor(x))} | ({int(x) - 1} if x == np.floor(x) else set())
+        rows = {int(np.floor(y))} | ({int(y) - 1} if y == np.floor(y) else set())
+        inside = all(
+            0 <= r < h and 0 <= c < width and grid.occupied[r, c] for r in rows for c in cols
+        )
+        if inside:
+            return True
+    return False
+
+
+def _grid_hit(
+    grid: OccupancyGrid,
+    tree: shapely.STRtree,
+    body: shapely.Geometry,
+    radius: float | None,
+    ends: tuple[np.ndarray, np.ndarray],
+    tol: float,
+    scale: float,
+) -> bool:
+    """Whether ``body`` (a swept polygon when ``radius`` is None, else a centre's path)
+    overlaps the grid's occupied cells."""
+    if radius == 0.0:
+        return _point_in_cells(grid, *ends)
+    reach = 0.0 if radius is None else radius
+    xmin, ymin, xmax, ymax = body.bounds
+    near = tree.query(shapely.box(xmin - reach, ymin - reach, xmax + reach, ymax + reach))
+    for box in tree.geometries[near]:
+        if radius is None and body.intersection(box).area > tol * scale:
+            return True
+        if radius is not None and body.distance(box) < radius - tol:
+            return True
+    return False
 
 
 def _swept(shape: Shape, a: np.ndarray, b: np.ndarray) -> shapely.Geometry:
@@ -80,7 +134,13 @@ def first_overlap(
     else:
         polygon = _swept(shape, a, b)
     for name, static, geometry in statics:
-        if isinstance(static, Circle):
+        if isinstance(static, OccupancyGrid):
+            body = path if polygon is None else polygon
+            ends = (point + a, point + b) if shape is None else (a, b)
+            hit = _grid_hit(
+                static, geometry, body, None if polygon is not None else radius, ends, tol, scale
+            )
+        elif isinstance(static, Circle):
             target = shapely.Point(static.center)
             reach = static.radius + (radius if polygon is None else 0.0)
             hit = (path if polygon is None else polygon).distance(target) < reach - tol
