@@ -165,18 +165,19 @@ class Track:
         self._disc = np.ascontiguousarray(body[0], dtype=float)
         self._edges = np.ascontiguousarray(body[1], dtype=float)
         self._arena = arena
-        self._horizon = -1.0
         start = (np.zeros(1), np.zeros((1, 2)), self._v.reshape(1, 2).copy())
-        self._events: tuple[np.ndarray, np.ndarray, np.ndarray] = start
+        # (events, the time they are complete to), replaced whole: a reader sees old or new.
+        self._state: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], float] = (start, -1.0)
 
     def covering(self, t: float) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], float]:
         """The events up to at least time ``t`` and the time they are complete to (inf once
         the shape has stopped). ParameterError when that takes more than ``MAX_BOUNCES``."""
-        if t <= self._horizon:
-            return self._events, self._horizon
+        state = self._state
+        if t <= state[1]:
+            return state
         if math.isnan(t):
             raise ParameterError("t: expected a time in seconds, got nan")
-        horizon = max(float(t), 2.0 * self._horizon, 1.0)
+        horizon = max(float(t), 2.0 * state[1], 1.0)
         events = self._compute(horizon)
         if events is None and horizon > t:
             horizon = float(t)
@@ -189,8 +190,8 @@ class Track:
             )
         if not np.any(events[2][-1]):
             horizon = _INF  # stopped: nothing happens after the last event
-        self._events, self._horizon = events, horizon  # one assignment: a reader sees either
-        return events, horizon
+        self._state = (events, horizon)
+        return self._state
 
     def _compute(self, horizon: float) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """The events up to ``horizon``, or None when there are more than ``MAX_BOUNCES``."""
@@ -410,7 +411,7 @@ def bounce_loops(
     t, t_last, px_last, py_last = 0.0, 0.0, 0.0, 0.0
     while speed > 0.0:
         px, py = px_last + vx * (t - t_last), py_last + vy * (t - t_last)
-        end = min(t + reach / speed, horizon)
+        end = min(t + max(reach / speed, 4e-16 * abs(t)), horizon)  # always beyond t
         ex, ey = px + vx * (end - t), py + vy * (end - t)
         box[0], box[1] = min(px, ex) + lo_x - tol, min(py, ey) + lo_y - tol
         box[2], box[3] = max(px, ex) + hi_x + tol, max(py, ey) + hi_y + tol
