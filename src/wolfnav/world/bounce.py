@@ -154,17 +154,21 @@ def _buckets(
 
 class Track:
     """The piecewise-linear path of one bouncing shape: ``velocity`` from its t = 0 place,
-    reflected off ``arena``; ``body`` is :func:`body_arrays` of the shape at t = 0.
+    reflected off ``arena``; ``body`` is :func:`body_arrays` of the shape at t = 0, and
+    ``where`` (``"obstacles[2].motion"``) names it in the error of a rattling shape.
 
     :meth:`covering` returns the events (times (n,), offsets (n, 2), velocities (n, 2)) up
     to at least a time; row k holds from ``times[k]`` until the next row's time.
     """
 
-    def __init__(self, velocity: np.ndarray, body: tuple[np.ndarray, ...], arena: Arena) -> None:
+    def __init__(
+        self, velocity: np.ndarray, body: tuple[np.ndarray, ...], arena: Arena, where: str = ""
+    ) -> None:
         self._v = np.array(velocity, dtype=float)
         self._disc = np.ascontiguousarray(body[0], dtype=float)
         self._edges = np.ascontiguousarray(body[1], dtype=float)
         self._arena = arena
+        self._field = f"{where}.bounce" if where else "bounce"
         start = (np.zeros(1), np.zeros((1, 2)), self._v.reshape(1, 2).copy())
         # (events, the time they are complete to), replaced whole: a reader sees old or new.
         self._state: tuple[tuple[np.ndarray, np.ndarray, np.ndarray], float] = (start, -1.0)
@@ -184,7 +188,8 @@ class Track:
             events = self._compute(horizon)
         if events is None:
             raise ParameterError(
-                f"bounce: expected at most {MAX_BOUNCES} reflections within {fmt(horizon)} s, "
+                f"{self._field}: expected at most {MAX_BOUNCES} reflections within "
+                f"{fmt(horizon)} s, "
                 "got more (the shape rattles in a gap barely wider than itself); give it room "
                 "or slow it down"
             )

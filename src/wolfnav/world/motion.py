@@ -224,13 +224,16 @@ class LinearMotion(ArrayEq, Motion):
         object.__setattr__(self, "bounds", checked)
         object.__setattr__(self, "extent", box)
 
-    def within(self, arena: Arena, body: tuple[np.ndarray, np.ndarray]) -> LinearMotion:
+    def within(
+        self, arena: Arena, body: tuple[np.ndarray, np.ndarray], where: str = ""
+    ) -> LinearMotion:
         """This motion bouncing off everything in ``arena`` with the moved shape's exact
-        ``body`` (:func:`~wolfnav.world.bounce.body_arrays`); itself when not bouncing."""
+        ``body`` (:func:`~wolfnav.world.bounce.body_arrays`); itself when not bouncing.
+        ``where`` (``"obstacles[2].motion"``) starts the messages of its errors."""
         if not self.bounce:
             return self
         bound = LinearMotion(self.velocity_vector, True, self.bounds, self.extent)
-        object.__setattr__(bound, "_bound", (arena, body))
+        object.__setattr__(bound, "_bound", (arena, body, where))
         return bound
 
     @cached_property
@@ -240,8 +243,10 @@ class LinearMotion(ArrayEq, Motion):
         if not self.bounce or self.bounds is None or self.extent is None:
             raise ParameterError("bounce: only a bouncing motion has a track")
         bound = getattr(self, "_bound", None)
-        arena, body = bound if bound is not None else (Arena(self.bounds), box_body(self.extent))
-        return Track(self.velocity_vector, body, arena)
+        if bound is None:
+            return Track(self.velocity_vector, box_body(self.extent), Arena(self.bounds))
+        arena, body, where = bound
+        return Track(self.velocity_vector, body, arena, where)
 
     @classmethod
     def _batch(cls, motions: Sequence[Any]) -> _Batch:

@@ -198,8 +198,8 @@ def _check_one(
         try:
             motion.track.covering(horizon)
         except ParameterError as err:
-            field, _, message = str(err).partition(": ")
-            fail(join(where, field), message)
+            field, _, message = str(err).partition(": ")  # the track names itself
+            fail(field if field.startswith(where) else join(where, field), message)
 
 
 def check_motions(

@@ -232,7 +232,7 @@ class Scenario:
         motion = self.goal.motion
         if isinstance(motion, LinearMotion) and motion.bounce and not motion.is_static:
             body = body_arrays(None, self.goal.position)
-            bound = motion.within(self.world.arena, body)
+            bound = motion.within(self.world.arena, body, "goal.motion")
             goal = GoalSpec(self.goal.position, self.goal.tolerance, bound)
             object.__setattr__(self, "goal", goal)
         _check_feasible(self)

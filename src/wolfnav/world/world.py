@@ -186,7 +186,7 @@ class World:
         for i, item in enumerate(items):
             motion = item.motion
             if isinstance(motion, LinearMotion) and motion.bounce and not item.is_static:
-                bound = motion.within(self.arena, body_arrays(item.shape))
+                bound = motion.within(self.arena, body_arrays(item.shape), f"obstacles[{i}].motion")
                 items[i] = Obstacle(item.shape, bound)
         self._obstacles = tuple(items)
         self._moving = tuple(o for o in items if not o.is_static)
