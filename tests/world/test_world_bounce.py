@@ -304,3 +304,34 @@ def test_paths_through_the_occupied_cells_of_a_map_are_refused():
     dragged = Obstacle(square, WaypointMotion([[2.5, 7.5], [6.0, 4.6]], 1.0))
     with pytest.raises(ScenarioError, match="takes the rectangle through the occupied cells"):
         grid_scenario([dragged])
+
+
+def test_a_bouncing_goal_reflects_off_a_static_obstacle():
+    """The goal at (10, 5) moving (1, 0) meets the inner wall's face x = 14 at t = 4."""
+    data = room(bouncer({"type": "circle", "center": [3.0, 4.0], "radius": 0.5}, [0.2, 0.1]))
+    data["goal"] = {
+        "position": [10.0, 5.0],
+        "motion": {"type": "linear", "velocity": [1, 0], "bounce": True},
+    }
+    goal = scenario_from_dict(data).goal
+    np.testing.assert_allclose(goal.position_at(3.0), [13.0, 5.0])
+    np.testing.assert_allclose(goal.position_at(6.0), [12.0, 5.0])
+    np.testing.assert_array_equal(goal.velocity_at(6.0), [-1.0, 0.0])
+
+
+def test_a_shape_pinched_between_two_obstacles_stops():
+    """A unit disc touching two discs at once, whose normals are 0.1° from opposite, would
+    reflect between them about 900 times at one instant: it is pinched and stops."""
+    bounds = (-10.0, -10.0, 10.0, 10.0)
+    tilt = math.radians(0.05)
+    left = Circle([-2.0 * math.cos(tilt), 2.0 * math.sin(tilt)], 1.0 - 1e-12)
+    right = Circle([2.0 * math.cos(tilt), 2.0 * math.sin(tilt)], 1.0 - 1e-12)
+    disc = Circle([0.0, 0.0], 1.0)
+    world = World(
+        bounds, [left, right, Obstacle(disc, LinearMotion([1.0, 0.0], True, bounds, disc.bbox()))]
+    )
+    motion = world.obstacles[2].motion
+    (_, _, velocities), horizon = motion.track.covering(10.0)
+    assert horizon == math.inf
+    np.testing.assert_array_equal(velocities[-1], [0.0, 0.0])
+    np.testing.assert_allclose(motion.offset(50.0), [0.0, 0.0], atol=1e-9)
