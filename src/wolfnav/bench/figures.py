@@ -1,6 +1,8 @@
 """Figures of a sweep in ``DIR/figures/``: per scenario, the paths of every planner for one
 seed over the map with the oracle path (``<scenario>-paths.png``, like the paper's Figures
-6-10), and box plots of the length ratio per planner (``<scenario>-length-ratio.png``).
+6-10), and the length ratio per planner (``<scenario>-length-ratio.png``: every episode a
+point, a box over them from five). The rows of a ``.scen`` map get one length-ratio figure
+for the map and, only when asked (``row_figures``), a path and a length-ratio figure each.
 
 The box plots come from ``results.jsonl`` alone. The path figures need the trajectories,
 which the file does not hold: they are taken from the sweep's own runs of the figure seed
@@ -23,11 +25,23 @@ from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from tqdm.auto import tqdm
 
 from wolfnav.bench.backends import Backend
 from wolfnav.bench.config import EpisodeTask
 from wolfnav.bench.progress import progress_bar
-from wolfnav.bench.stats import REFERENCE, Setting, group_records, setting_labels, setting_of
+from wolfnav.bench.stats import (
+    REFERENCE,
+    Setting,
+    group_records,
+    map_groups,
+    map_label,
+    natural_key,
+    planner_order,
+    row_of,
+    setting_labels,
+    setting_of,
+)
 from wolfnav.bench.tasks import config_record
 from wolfnav.errors import ParameterError
 from wolfnav.sim import EpisodeResult
@@ -37,6 +51,7 @@ FIGURES_DIR = "figures"
 MANIFEST = "paths.json"
 DPI = 100
 _BOX_COLOR = "#1565c0"
+MIN_BOX = 5
 
 
 def figure_seed(seeds: Sequence[int]) -> int:
@@ -71,25 +86,54 @@ def _ratios(cell: Iterable[Mapping[str, Any]]) -> list[float]:
     ]
 
 
-def length_ratio_figure(label: str, by_planner: Mapping[str, Sequence[Mapping[str, Any]]]) -> Any:
-    """Box plots of the length ratio (reached episodes) of each planner in one scenario."""
+def _spread(n: int, width: float = 0.36) -> Any:
+    """Deterministic horizontal offsets of ``n`` strip-plot points (a golden-ratio
+    sequence: evenly filled, no random draw)."""
+    import numpy as np
+
+    return ((np.arange(n) * 0.6180339887) % 1.0 - 0.5) * width
+
+
+def length_ratio_figure(
+    label: str, by_planner: Mapping[str, Sequence[Mapping[str, Any]]], *, what: str = ""
+) -> Any:
+    """The length ratio (reached episodes) of each planner in one scenario or ``.scen`` map:
+    every episode as a point, with a box plot over it from :data:`MIN_BOX` episodes on (a
+    box of fewer is no distribution). ``what`` names what the episodes are, in the title."""
     planners = list(by_planner)
     data = [_ratios(by_planner[p]) for p in planners]
-    fig = _figure(max(4.5, 0.75 * len(planners) + 1.8), 4.2)
+    fig = _figure(max(5.0, 0.8 * len(planners) + 2.0), 4.4)
     ax = fig.add_subplot()
-    filled = [(i + 1, d) for i, d in enumerate(data) if d]
-    if filled:
+    boxed = [(i + 1, d) for i, d in enumerate(data) if len(d) >= MIN_BOX]
+    if boxed:
         ax.boxplot(
-            [d for _, d in filled],
-            positions=[i for i, _ in filled],
+            [d for _, d in boxed],
+            positions=[i for i, _ in boxed],
             widths=0.6,
             showmeans=True,
+            showfliers=False,
             patch_artist=True,
-            boxprops={"facecolor": "#bbdefb", "edgecolor": _BOX_COLOR},
+            boxprops={"facecolor": "#e3f2fd", "edgecolor": _BOX_COLOR},
+            whiskerprops={"color": _BOX_COLOR},
+            capprops={"color": _BOX_COLOR},
             medianprops={"color": _BOX_COLOR, "linewidth": 1.6},
             meanprops={"marker": "D", "markerfacecolor": "white", "markeredgecolor": "#424242"},
-            flierprops={"marker": "o", "markersize": 3, "markeredgecolor": "#757575"},
+            zorder=2,
         )
+    label_points = "episode"
+    for i, d in enumerate(data):
+        if d:
+            ax.scatter(
+                i + 1 + _spread(len(d)),
+                d,
+                s=14,
+                color=_BOX_COLOR,
+                alpha=0.55,
+                linewidths=0,
+                zorder=3,
+                label=label_points,
+            )
+            label_points = None
     ax.axhline(1.0, color="#212121", linestyle=(0, (5, 3)), linewidth=1.0, label="optimum")
     ticks = [f"{p}\n{len(d)}/{len(by_planner[p])}" for p, d in zip(planners, data, strict=True)]
     crowded = len(planners) > 6
@@ -101,9 +145,13 @@ def length_ratio_figure(label: str, by_planner: Mapping[str, Sequence[Mapping[st
         fontsize=8,
     )
     ax.set_xlim(0.4, len(planners) + 0.6)
+    ax.ticklabel_format(axis="y", useOffset=False)
     ax.set_ylabel("length ratio (path / optimal)")
     ax.set_xlabel("planner (reached / episodes)", fontsize=8)
-    ax.set_title(f"{label}: length ratio over reached episodes", fontsize=10)
+    box_note = f"; boxes from {MIN_BOX} episodes" if boxed else ""
+    ax.set_title(
+        f"{label}\nlength ratio of the reached episodes{what}{box_note}", fontsize=9, wrap=True
+    )
     ax.grid(axis="y", alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     return fig
@@ -122,15 +170,49 @@ def _save(fig: Any, path: Path) -> Path:
     return path
 
 
-def length_ratio_figures(records: Iterable[Mapping[str, Any]], folder: Path) -> list[Path]:
-    """One length-ratio box-plot PNG per scenario setting of ``records``."""
+def _figure_bar(total: int, enabled: bool) -> Any:
+    """A bar over the figures being written (stderr; none when disabled or nothing to do)."""
+    return tqdm(
+        total=total,
+        desc="figures",
+        unit="fig",
+        file=sys.stderr,
+        disable=not enabled or total == 0,
+        dynamic_ncols=True,
+    )
+
+
+def length_ratio_figures(
+    records: Iterable[Mapping[str, Any]],
+    folder: Path,
+    *,
+    row_figures: bool = False,
+    progress: bool = False,
+) -> list[Path]:
+    """The length-ratio PNGs of ``records``: one per scenario setting, except that the rows
+    of a ``.scen`` map get one figure for the whole map (and one each with ``row_figures``)."""
     groups = group_records(records)
     labels = setting_labels(groups)
+    maps = map_groups(groups)
+    jobs: list[tuple[str, Mapping[str, Sequence[Mapping[str, Any]]], str]] = []
+    for group, members in maps.items():
+        cells: dict[str, list[Mapping[str, Any]]] = {}
+        for _, setting in members:
+            for planner, cell in groups[setting].items():
+                cells.setdefault(planner, []).extend(cell)
+        ordered = {p: cells[p] for p in planner_order(cells)}
+        jobs.append((map_label(group), ordered, f", {len(members)} .scen rows"))
+    for setting, cells in groups.items():
+        if row_figures or row_of(setting) is None:
+            jobs.append((labels[setting], cells, ""))
     _folder(folder)
-    return [
-        _save(length_ratio_figure(labels[s], cells), folder / f"{slug(labels[s])}-length-ratio.png")
-        for s, cells in groups.items()
-    ]
+    written = []
+    with _figure_bar(len(jobs), progress) as bar:
+        for label, cells, what in jobs:
+            fig = length_ratio_figure(label, cells, what=what)
+            written.append(_save(fig, folder / f"{slug(label)}-length-ratio.png"))
+            bar.update(1)
+    return written
 
 
 def _key_text(task: EpisodeTask) -> str:
@@ -153,20 +235,25 @@ def path_figures(
     seed: int,
     backend: Backend,
     *,
+    row_figures: bool = False,
     progress: bool = True,
 ) -> list[Path]:
     """Draw (or keep, when up to date) the path figure of each scenario setting of ``tasks``,
-    planners in the summary's order.
+    planners in the summary's order; of a ``.scen`` row only with ``row_figures``.
 
     Episodes of ``seed`` that ended in an error are left out. ``kept`` holds results the
-    sweep already has; the others are rerun on ``backend``.
+    sweep already has; the others are rerun on ``backend``. With ``progress``, a bar on
+    stderr counts the figures drawn.
     """
     _folder(folder)
     by_setting: dict[Setting, list[EpisodeTask]] = {}
     for task in tasks:
         record = done.get(task.key)
-        if task.seed == seed and record is not None and record.get("status") != "error":
-            by_setting.setdefault(setting_of(config_record(task)), []).append(task)
+        if task.seed != seed or record is None or record.get("status") == "error":
+            continue
+        setting = setting_of(config_record(task))
+        if row_figures or row_of(setting) is None:
+            by_setting.setdefault(setting, []).append(task)
     for group in by_setting.values():
         group.sort(key=lambda t: (t.planner != REFERENCE, t.planner))
     labels = setting_labels(by_setting)
@@ -196,15 +283,16 @@ def path_figures(
                 if outcome is not None and outcome[1] is not None:
                     kept[task.key] = outcome[1]
                 bar.update(1)
-    for setting, path in stale.items():
-        group = [t for t in by_setting[setting] if t.key in kept]
-        if not group:
-            continue
-        fig = plot_paths([kept[t.key] for t in group], layout="grid")
-        written.append(_save(fig, path))
-        manifest[path.name] = [_key_text(t) for t in group]
+    with _figure_bar(len(stale), progress) as bar:
+        for setting, path in stale.items():
+            group = [t for t in by_setting[setting] if t.key in kept]
+            if group:
+                fig = plot_paths([kept[t.key] for t in group], layout="grid")
+                written.append(_save(fig, path))
+                manifest[path.name] = [_key_text(t) for t in group]
+            bar.update(1)
     try:
         manifest_path.write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
     except OSError as exc:
         raise ParameterError(f"{manifest_path}: cannot write ({exc.strerror})") from None
-    return sorted(written)
+    return sorted(written, key=lambda p: natural_key(p.name))

@@ -1,4 +1,10 @@
-"""``summary.md``, ``summary.csv`` and ``enhancement.csv``, rebuilt from ``results.jsonl`` alone."""
+"""``summary.md``, ``summary.csv``, ``maps.csv`` and ``enhancement.csv``, rebuilt from
+``results.jsonl`` alone.
+
+SPL is the headline score of every table, the BARN-style score a secondary column. The
+rows of a MovingAI ``.scen`` sweep are aggregated per map (the main table of that map),
+with a compact per-row table after it, rows in numeric order.
+"""
 
 from __future__ import annotations
 
@@ -15,23 +21,32 @@ from wolfnav.bench.figures import FIGURES_DIR, length_ratio_figures
 from wolfnav.bench.results import RESULTS_FILE, load_results
 from wolfnav.bench.stats import (
     REFERENCE,
+    MapGroup,
     Setting,
     cell_stats,
     enhancement,
     group_records,
     json_params,
+    map_groups,
+    map_label,
     mean,
+    planner_order,
+    row_of,
     setting_labels,
 )
 from wolfnav.errors import ParameterError
 
 SUMMARY_MD = "summary.md"
 SUMMARY_CSV = "summary.csv"
+MAPS_CSV = "maps.csv"
 ENHANCEMENT_CSV = "enhancement.csv"
 
 SETTING_COLUMNS = ("scenario", "scenario_hash", "params", "max_steps")
 STAT_COLUMNS = (
     "n",
+    "spl",
+    "spl_n",
+    "spl_excluded",
     "reached",
     "errors",
     "collision_ended",
@@ -56,8 +71,10 @@ STAT_COLUMNS = (
     "cpu_s_mean",
 )
 SUMMARY_COLUMNS = (*SETTING_COLUMNS, "planner", *STAT_COLUMNS)
+MAP_COLUMNS = ("map", "params", "max_steps", "planner", "rows", *STAT_COLUMNS)
 ENHANCEMENT_COLUMNS = (
     *SETTING_COLUMNS,
+    "rows",
     "rival",
     "pairs",
     "rival_length_mean",
@@ -74,6 +91,7 @@ class Summary:
     """The tables of a results folder, as data and as the Markdown text written."""
 
     rows: list[dict[str, Any]]
+    maps: list[dict[str, Any]]
     enhancement: list[dict[str, Any]]
     averages: list[dict[str, Any]]
     timing: list[dict[str, Any]]
@@ -92,28 +110,67 @@ def _setting_fields(setting: Setting) -> dict[str, Any]:
     }
 
 
+def _map_fields(group: MapGroup) -> dict[str, Any]:
+    return {
+        "map": group.map,
+        "params": group.params,
+        "max_steps": None if group.max_steps < 0 else group.max_steps,
+    }
+
+
+def _enhancement_rows(
+    fields: Mapping[str, Any], label: str, rows: int, by_planner: Mapping[str, Sequence[Any]]
+) -> list[dict[str, Any]]:
+    """Table 3 lines of one setting or map: mgwo against each rival (none without mgwo)."""
+    reference = by_planner.get(REFERENCE)
+    if reference is None:
+        return []
+    return [
+        {**fields, "label": label, "rows": rows, "rival": rival, **enhancement(reference, cell)}
+        for rival, cell in by_planner.items()
+        if rival != REFERENCE
+    ]
+
+
+def _pooled(
+    groups: Mapping[Setting, Mapping[str, Sequence[Mapping[str, Any]]]],
+    settings: Iterable[Setting],
+) -> dict[str, list[Mapping[str, Any]]]:
+    """The records of ``settings`` by planner, in the report's planner order."""
+    cells: dict[str, list[Mapping[str, Any]]] = {}
+    for setting in settings:
+        for planner, cell in groups[setting].items():
+            cells.setdefault(planner, []).extend(cell)
+    return {p: cells[p] for p in planner_order(cells)}
+
+
 def build_summary(records: Iterable[Mapping[str, Any]]) -> Summary:
     """The summary tables of ``records`` (nothing written)."""
     records = list(records)
     groups = group_records(records)
     labels = setting_labels(groups)
+    maps = map_groups(groups)
     rows: list[dict[str, Any]] = []
     enh: list[dict[str, Any]] = []
     for setting, by_planner in groups.items():
         for planner, cell in by_planner.items():
             rows.append({**_setting_fields(setting), "planner": planner, **cell_stats(cell)})
-        reference = by_planner.get(REFERENCE)
-        if reference is None:
-            continue
-        for rival, cell in by_planner.items():
-            if rival != REFERENCE:
-                enh.append(
-                    {**_setting_fields(setting), "rival": rival, **enhancement(reference, cell)}
-                )
+        if row_of(setting) is None:
+            enh += _enhancement_rows(_setting_fields(setting), labels[setting], 1, by_planner)
+    map_rows: list[dict[str, Any]] = []
+    for group, members in maps.items():
+        pooled = _pooled(groups, (s for _, s in members))
+        for planner, cell in pooled.items():
+            map_rows.append(
+                {**_map_fields(group), "planner": planner, "rows": len(members), **cell_stats(cell)}
+            )
+        fields = {"scenario": group.map, "scenario_hash": None, **_map_fields(group)}
+        del fields["map"]
+        enh += _enhancement_rows(fields, map_label(group), len(members), pooled)
     averages = _averages(enh)
     timing = _timing(groups)
-    markdown = _markdown(records, groups, labels, rows, enh, averages, timing)
-    return Summary(rows, enh, averages, timing, markdown, labels)
+    markdown = _markdown(records, groups, labels, rows, map_rows, enh, averages, timing)
+    return Summary(rows, map_rows, enh, averages, timing, markdown, labels)
 
 
 def _timing(groups: Mapping[Setting, Mapping[str, Sequence[Mapping[str, Any]]]]) -> list[dict]:
@@ -196,11 +253,168 @@ def _table(header: Sequence[str], lines: Iterable[Sequence[str]]) -> list[str]:
     return out
 
 
+def _spl(row: Mapping[str, Any]) -> str:
+    text = _num(row["spl"], 3)
+    if row["spl_excluded"]:
+        text += f" ({row['spl_excluded']} excl.)"
+    return text
+
+
+def _length(row: Mapping[str, Any]) -> str:
+    text = _num(row["path_length_mean"], 2)
+    if row["path_length_std"] is not None:
+        text += f" ± {row['path_length_std']:.2f}"
+    return text
+
+
+def _collisions(row: Mapping[str, Any]) -> str:
+    return f"{row['collisions']} ({_pct(row['collision_rate'])})"
+
+
+_INTRO = (
+    "SPL (the headline score; Anderson et al. 2018, success weighted by path length) = mean "
+    "over episodes of S · ℓ / max(p, ℓ): S = 1 when the episode reached the goal without a "
+    "contact, ℓ the optimal length, p the driven length; 1 is every episode reached along "
+    "the optimum, 0 none reached. Episodes whose optimum is unknown (no oracle path: the "
+    "goal cannot be reached) are left out of SPL and counted as '(k excl.)'; an error "
+    "counts as 0. Success = reached / n (an error counts as a failure). Path length "
+    "(mean ± std), length ratio, steps and turn are over the reached episodes; clearance "
+    "(mean / worst) over all that ran. BARN score (secondary) = mean of success · OT / "
+    "clip(AT, 2·OT, 8·OT), OT = optimal length / max speed, AT = simulated time (0.5 at "
+    "best, so it saturates for planners that drive near the top speed). Planning times are "
+    "wall-clock (median over episodes of each episode's median and 99th percentile) and "
+    "vary between runs and machines; every other number reproduces from the episodes."
+)
+_SETTING_HEADER = (
+    "planner",
+    "n",
+    "SPL",
+    "success",
+    "failures",
+    "collisions (episodes)",
+    "path length [m]",
+    "ratio mean",
+    "ratio max",
+    "steps",
+    "turn [rad]",
+    "clearance [m]",
+    "plan ms med / p99",
+    "BARN score",
+)
+
+
+def _setting_markdown(label: str, cells: Sequence[Mapping[str, Any]]) -> list[str]:
+    optimal = cells[0]["optimal_length"] if cells else None
+    known = isinstance(optimal, int | float) and math.isfinite(optimal)
+    unit = " m" if known else ""
+    lines = [f"## {label}", "", f"Optimal length {_num(optimal, 2)}{unit}.", ""]
+    table = [
+        (
+            r["planner"],
+            str(r["n"]),
+            _spl(r),
+            _pct(r["success_rate"]),
+            _failures(r),
+            _collisions(r),
+            _length(r),
+            _num(r["length_ratio_mean"], 3),
+            _num(r["length_ratio_max"], 3),
+            _num(r["steps_mean"], 0),
+            _num(r["total_turn_mean"], 2),
+            f"{_num(r['min_clearance_mean'], 3)} / {_num(r['min_clearance_min'], 3)}",
+            f"{_num(r['plan_ms_median'], 2)} / {_num(r['plan_ms_p99'], 2)}",
+            _num(r["score"], 3),
+        )
+        for r in cells
+    ]
+    return [*lines, *_table(_SETTING_HEADER, table), ""]
+
+
+def _map_markdown(
+    group: MapGroup,
+    members: Sequence[tuple[int, Setting]],
+    aggregate: Sequence[Mapping[str, Any]],
+    by_setting: Mapping[tuple, Sequence[Mapping[str, Any]]],
+) -> list[str]:
+    """A ``.scen`` map: the aggregate over its rows per planner, then one line per row and
+    planner, rows in numeric order."""
+    label = map_label(group)
+    lines = [
+        f"## {label}: {len(members)} .scen rows",
+        "",
+        "Over every row and seed of the map (one episode each); ratio over the reached ones.",
+        "",
+    ]
+    header = (
+        "planner",
+        "rows",
+        "episodes",
+        "SPL",
+        "success",
+        "failures",
+        "collisions (episodes)",
+        "ratio mean",
+        "ratio max",
+        "clearance [m]",
+        "BARN score",
+    )
+    table = [
+        (
+            r["planner"],
+            str(r["rows"]),
+            str(r["n"]),
+            _spl(r),
+            _pct(r["success_rate"]),
+            _failures(r),
+            _collisions(r),
+            _num(r["length_ratio_mean"], 3),
+            _num(r["length_ratio_max"], 3),
+            f"{_num(r['min_clearance_mean'], 3)} / {_num(r['min_clearance_min'], 3)}",
+            _num(r["score"], 3),
+        )
+        for r in aggregate
+    ]
+    lines += [*_table(header, table), "", f"### {label}: per row", ""]
+    row_header = (
+        "row",
+        "optimal [m]",
+        "planner",
+        "n",
+        "SPL",
+        "success",
+        "failures",
+        "collisions",
+        "path length [m]",
+        "ratio",
+        "steps",
+    )
+    row_table = []
+    for row, setting in members:
+        for r in by_setting[tuple(_setting_fields(setting).values())]:
+            row_table.append(
+                (
+                    str(row),
+                    _num(r["optimal_length"], 2),
+                    r["planner"],
+                    str(r["n"]),
+                    _spl(r),
+                    _pct(r["success_rate"]),
+                    _failures(r),
+                    str(r["collisions"]),
+                    _length(r),
+                    _num(r["length_ratio_mean"], 3),
+                    _num(r["steps_mean"], 0),
+                )
+            )
+    return [*lines, *_table(row_header, row_table), ""]
+
+
 def _markdown(
     records: Sequence[Mapping[str, Any]],
     groups: Mapping[Setting, Mapping[str, Any]],
     labels: Mapping[Setting, str],
     rows: Sequence[Mapping[str, Any]],
+    map_rows: Sequence[Mapping[str, Any]],
     enh: Sequence[Mapping[str, Any]],
     averages: Sequence[Mapping[str, Any]],
     timing: Sequence[Mapping[str, Any]],
@@ -208,69 +422,41 @@ def _markdown(
     planners = sorted({r["planner"] for r in records})
     versions = sorted({str(r.get("wolfnav_version")) for r in records})
     errors = sum(1 for r in records if r.get("status") == "error")
+    maps = map_groups(groups)
     lines = [
         "# Benchmark summary",
         "",
         f"Built from `{RESULTS_FILE}` alone: {len(records)} episodes ({errors} errors), "
-        f"{len(groups)} scenario settings, {len(planners)} planners; wolfnav "
-        f"{', '.join(versions)}. Rebuild with `wolfnav bench --summarize-only --out DIR`.",
+        f"{len(groups)} scenario settings"
+        + (
+            f" ({sum(len(m) for m in maps.values())} of them .scen rows of {len(maps)} maps)"
+            if maps
+            else ""
+        )
+        + f", {len(planners)} planners; wolfnav {', '.join(versions)}. Rebuild with "
+        "`wolfnav bench --summarize-only --out DIR`.",
         "",
-        "Success = reached / n (an error counts as a failure). Path length (mean ± std), "
-        "length ratio, steps and turn are over the reached episodes; clearance (mean / worst) "
-        "over all that ran. Score = mean of success · OT / clip(AT, 2·OT, 8·OT), OT = optimal "
-        "length / max speed, AT = simulated time (0.5 at best). Planning times are wall-clock "
-        "(median over episodes of each episode's median and 99th percentile) and vary between "
-        "runs and machines; every other number reproduces from the episodes.",
+        _INTRO,
         "",
     ]
-    header = (
-        "planner",
-        "n",
-        "success",
-        "failures",
-        "collisions (episodes)",
-        "path length [m]",
-        "ratio mean",
-        "ratio max",
-        "steps",
-        "turn [rad]",
-        "clearance [m]",
-        "plan ms med / p99",
-        "score",
-    )
     by_setting: dict[tuple, list[Mapping[str, Any]]] = {}
     for row in rows:
         by_setting.setdefault(tuple(row[c] for c in SETTING_COLUMNS), []).append(row)
+    by_map: dict[tuple, list[Mapping[str, Any]]] = {}
+    for row in map_rows:
+        by_map.setdefault((row["map"], row["params"], row["max_steps"]), []).append(row)
+    shown: set[MapGroup] = set()
     for setting in groups:
-        cells = by_setting[tuple(_setting_fields(setting).values())]
-        optimal = cells[0]["optimal_length"] if cells else None
-        known = isinstance(optimal, int | float) and math.isfinite(optimal)
-        unit = " m" if known else ""
-        lines += [f"## {labels[setting]}", "", f"Optimal length {_num(optimal, 2)}{unit}.", ""]
-        table = []
-        for r in cells:
-            length = _num(r["path_length_mean"], 2)
-            if r["path_length_std"] is not None:
-                length += f" ± {r['path_length_std']:.2f}"
-            table.append(
-                (
-                    r["planner"],
-                    str(r["n"]),
-                    _pct(r["success_rate"]),
-                    _failures(r),
-                    f"{r['collisions']} ({_pct(r['collision_rate'])})",
-                    length,
-                    _num(r["length_ratio_mean"], 3),
-                    _num(r["length_ratio_max"], 3),
-                    _num(r["steps_mean"], 0),
-                    _num(r["total_turn_mean"], 2),
-                    f"{_num(r['min_clearance_mean'], 3)} / {_num(r['min_clearance_min'], 3)}",
-                    f"{_num(r['plan_ms_median'], 2)} / {_num(r['plan_ms_p99'], 2)}",
-                    _num(r["score"], 3),
-                )
-            )
-        lines += [*_table(header, table), ""]
-    lines += _enhancement_markdown(groups, labels, enh, averages)
+        found = row_of(setting)
+        if found is None:
+            cells = by_setting[tuple(_setting_fields(setting).values())]
+            lines += _setting_markdown(labels[setting], cells)
+        elif found[0] not in shown:
+            group = found[0]
+            shown.add(group)
+            key = tuple(_map_fields(group).values())
+            lines += _map_markdown(group, maps[group], by_map[key], by_setting)
+    lines += _enhancement_markdown(enh, averages)
     lines += [
         "## Time per episode",
         "",
@@ -296,10 +482,7 @@ def _markdown(
 
 
 def _enhancement_markdown(
-    groups: Mapping[Setting, Any],
-    labels: Mapping[Setting, str],
-    enh: Sequence[Mapping[str, Any]],
-    averages: Sequence[Mapping[str, Any]],
+    enh: Sequence[Mapping[str, Any]], averages: Sequence[Mapping[str, Any]]
 ) -> list[str]:
     lines = ["## Table 3: enhancement rate of mgwo", ""]
     if not enh:
@@ -308,13 +491,13 @@ def _enhancement_markdown(
     lines += [
         "rate = (L_rival − L_mgwo) / L_rival × 100 %, L = mean path length over the seeds where "
         "both reached (positive: mgwo drives shorter); p = two-sided paired Wilcoxon "
-        "signed-rank test on the per-seed lengths (n/a below 6 pairs or with no difference).",
+        "signed-rank test on the per-seed lengths (n/a below 6 pairs or with no difference). "
+        "The rows of a .scen map are pooled: a pair is a row and seed where both reached.",
         "",
     ]
-    label_of = {tuple(_setting_fields(s).values()): labels[s] for s in groups}
     table = [
         (
-            label_of[tuple(row[c] for c in SETTING_COLUMNS)],
+            row["label"],
             row["rival"],
             str(row["pairs"]),
             _num(row["rival_length_mean"], 2),
@@ -367,9 +550,17 @@ def _write(path: Path, text: str) -> Path:
     return path
 
 
-def summarize(out: str | os.PathLike[str], *, figures: bool = True) -> Summary:
-    """Rebuild ``summary.md``, ``summary.csv`` and ``enhancement.csv`` of ``out`` from its
-    ``results.jsonl`` (and, with ``figures``, the length-ratio box plots)."""
+def summarize(
+    out: str | os.PathLike[str],
+    *,
+    figures: bool = True,
+    row_figures: bool = False,
+    progress: bool = False,
+) -> Summary:
+    """Rebuild ``summary.md``, ``summary.csv``, ``enhancement.csv`` (and ``maps.csv`` when
+    there are ``.scen`` rows) of ``out`` from its ``results.jsonl``; with ``figures``, the
+    length-ratio plots (one per ``.scen`` map, and per row too with ``row_figures``), with a
+    progress bar on stderr when ``progress``."""
     folder = Path(out)
     records = load_results(folder)
     summary = build_summary(records)
@@ -378,6 +569,10 @@ def summarize(out: str | os.PathLike[str], *, figures: bool = True) -> Summary:
         _write(folder / SUMMARY_CSV, to_csv(summary.rows, SUMMARY_COLUMNS)),
         _write(folder / ENHANCEMENT_CSV, to_csv(summary.enhancement, ENHANCEMENT_COLUMNS)),
     ]
+    if summary.maps:
+        summary.files.append(_write(folder / MAPS_CSV, to_csv(summary.maps, MAP_COLUMNS)))
     if figures:
-        summary.figures = length_ratio_figures(records, folder / FIGURES_DIR)
+        summary.figures = length_ratio_figures(
+            records, folder / FIGURES_DIR, row_figures=row_figures, progress=progress
+        )
     return summary

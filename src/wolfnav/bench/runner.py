@@ -17,6 +17,7 @@ import time
 from collections.abc import Mapping, Sequence
 from contextlib import closing
 from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -222,6 +223,7 @@ def sweep(
     figures: bool = True,
     retry_errors: bool = False,
     every_seed: bool = False,
+    row_figures: bool = False,
 ) -> SweepOutcome:
     """Run a sweep (see :func:`run_sweep`) and report what was run and what was skipped."""
     started = time.perf_counter()
@@ -284,7 +286,7 @@ def sweep(
                     and _drawn_now(tasks, done, loop.kept, fig_seed, backend)
                 ):
                     drawing = _Background(
-                        path_figures,
+                        partial(path_figures, row_figures=row_figures),
                         folder / FIGURES_DIR,
                         tasks,
                         done,
@@ -299,12 +301,19 @@ def sweep(
         # error of theirs is raised once the summary is written.)
         if drawing is not None:
             drawing.join()
-        summary = summarize(folder, figures=figures)
+        summary = summarize(folder, figures=figures, row_figures=row_figures, progress=progress)
         written = list(summary.figures)
         paths = drawing.result() if drawing is not None else None
         if figures and paths is None:
             paths = path_figures(
-                folder / FIGURES_DIR, tasks, done, loop.kept, fig_seed, backend, progress=progress
+                folder / FIGURES_DIR,
+                tasks,
+                done,
+                loop.kept,
+                fig_seed,
+                backend,
+                row_figures=row_figures,
+                progress=progress,
             )
         written += paths or []
         interrupted = False
@@ -356,6 +365,7 @@ def run_sweep(
     figures: bool = True,
     retry_errors: bool = False,
     every_seed: bool = False,
+    row_figures: bool = False,
 ) -> list[dict[str, Any]]:
     """Run every scenario x planner x seed episode not yet in ``out/results.jsonl``.
 
@@ -368,7 +378,9 @@ def run_sweep(
     figures. ``retry_errors`` runs episodes recorded as ``error`` again. An episode that
     drew nothing from its seed (deterministic planner, no sensor noise) is recorded for the
     other seeds of its setting without running them, marked ``same_as_seed``
-    (:func:`~wolfnav.bench.seeds.repeated_record`); ``every_seed`` runs them all. Returns the
+    (:func:`~wolfnav.bench.seeds.repeated_record`); ``every_seed`` runs them all.
+    ``row_figures`` also draws a path and a length-ratio figure for each ``.scen`` row
+    (by default one length-ratio figure per map). Returns the
     sweep's records (scenario, planner, seed order), including those found already done.
     """
     return sweep(
@@ -384,4 +396,5 @@ def run_sweep(
         figures=figures,
         retry_errors=retry_errors,
         every_seed=every_seed,
+        row_figures=row_figures,
     ).records

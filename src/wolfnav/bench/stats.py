@@ -1,5 +1,6 @@
-"""Statistics of a sweep: per scenario x planner aggregates, the BARN-style score, and the
-paper's Table 3 (mgwo's enhancement rate against each rival with a paired Wilcoxon test).
+"""Statistics of a sweep: per scenario x planner aggregates, SPL (the headline score), the
+BARN-style score, the grouping of MovingAI ``.scen`` rows by map, and the paper's Table 3
+(mgwo's enhancement rate against each rival with a paired Wilcoxon test).
 
 Everything here is a pure function of the records, grouped and sorted the same way
 whatever order they were written in, so a summary reproduces exactly from the file.
@@ -9,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -20,6 +22,8 @@ from wolfnav.bench.config import canonical_json
 REFERENCE = "mgwo"
 MIN_PAIRS = 6
 FAILURE_STATUSES = ("collision", "timeout", "stuck", "error")
+_ROW_NAME = re.compile(r"^(?P<map>.+)-row(?P<row>\d+)$")
+_DIGITS = re.compile(r"(\d+)")
 
 Record = Mapping[str, Any]
 
@@ -50,6 +54,37 @@ def setting_of(record: Record) -> Setting:
     )
 
 
+def natural_key(text: str) -> tuple:
+    """A sort key that orders the digit runs of ``text`` by value: row87 before row117."""
+    return tuple(int(part) if part.isdigit() else part for part in _DIGITS.split(text))
+
+
+def setting_order(setting: Setting) -> tuple:
+    """The report order of settings: scenario names in natural order, then the rest."""
+    return (natural_key(setting.scenario), setting)
+
+
+@dataclass(frozen=True, order=True)
+class MapGroup:
+    """The rows of one MovingAI ``.scen`` sweep that share a map, parameters and step limit.
+
+    A scenario named ``<map>-row<k>`` (the name :func:`~wolfnav.world.maps.scenarios.
+    scen_scenarios` gives) is row ``k`` of map ``<map>``.
+    """
+
+    map: str
+    params: str
+    max_steps: int
+
+
+def row_of(setting: Setting) -> tuple[MapGroup, int] | None:
+    """The map group and row number of a ``.scen`` row's setting, None for another scenario."""
+    match = _ROW_NAME.match(setting.scenario)
+    if match is None:
+        return None
+    return MapGroup(match["map"], setting.params, setting.max_steps), int(match["row"])
+
+
 def setting_labels(settings: Iterable[Setting]) -> dict[Setting, str]:
     """Readable, distinct labels: the scenario name, with the hash when a name has several
     contents, the parameters when given and the step limit when overridden."""
@@ -71,6 +106,31 @@ def setting_labels(settings: Iterable[Setting]) -> dict[Setting, str]:
     return labels
 
 
+def map_groups(settings: Iterable[Setting]) -> dict[MapGroup, list[tuple[int, Setting]]]:
+    """The ``.scen`` rows among ``settings`` by map group, each group's rows in numeric order
+    and the groups in the order of their first row in ``settings``."""
+    out: dict[MapGroup, list[tuple[int, Setting]]] = {}
+    for setting in settings:
+        found = row_of(setting)
+        if found is not None:
+            out.setdefault(found[0], []).append((found[1], setting))
+    return {
+        g: sorted(rows, key=lambda item: (item[0], setting_order(item[1])))
+        for g, rows in out.items()
+    }
+
+
+def map_label(group: MapGroup) -> str:
+    """A map group's label: the map, with the parameters and the step limit when set."""
+    label = group.map
+    params = json_params(group.params)
+    if params:
+        label += " [" + ", ".join(f"{k}={v}" for k, v in params.items()) + "]"
+    if group.max_steps >= 0:
+        label += f" (max_steps {group.max_steps})"
+    return label
+
+
 def json_params(text: str) -> dict[str, Any]:
     """The parameters of a setting as a dict."""
     return json.loads(text)
@@ -90,7 +150,7 @@ def group_records(records: Iterable[Record]) -> dict[Setting, dict[str, list[Rec
             record
         )
     ordered: dict[Setting, dict[str, list[Record]]] = {}
-    for setting in sorted(groups):
+    for setting in sorted(groups, key=setting_order):
         by_planner = groups[setting]
         ordered[setting] = {
             p: sorted(by_planner[p], key=lambda r: int(r["seed"]))
@@ -143,6 +203,41 @@ def maximum(values: Iterable[Any]) -> float | None:
     return max(xs) if xs else None
 
 
+def spl_term(record: Record) -> float | None:
+    """One episode's term of SPL (Anderson et al. 2018): ``S * l / max(p, l)``.
+
+    ``S`` = 1 when the episode reached the goal without a contact (status ``reached`` and
+    no collision), ``l`` the optimal length, ``p`` the driven length. A failure (an error
+    included) is 0 whatever ``l``. None when the episode cannot be scored: reached but its
+    optimum is unknown (no oracle path) or its path length missing; a non-reached episode
+    with an unknown optimum is None too, so that unreachable problems drop out of SPL for
+    every planner alike (they are counted as ``spl_excluded``, never scored 0 or 1). A
+    path no longer than the optimum (``p <= l``, round-off of the oracle's grid) scores 1.
+    """
+    status = record.get("status")
+    if status == "error":
+        return 0.0
+    optimal = record.get("optimal_length")
+    if optimal is None or isinstance(optimal, bool) or not math.isfinite(float(optimal)):
+        return None
+    if status != "reached" or int(record.get("collisions") or 0) > 0:
+        return 0.0
+    length = record.get("path_length")
+    if length is None or not math.isfinite(float(length)):
+        return None
+    optimal, length = max(float(optimal), 0.0), float(length)
+    return 1.0 if length <= optimal else optimal / length
+
+
+def spl(records: Iterable[Record]) -> tuple[float | None, int, int]:
+    """SPL of ``records``: the mean of :func:`spl_term` over the episodes it scores; also
+    how many it scored and how many it left out (unknown optimum)."""
+    terms = [spl_term(r) for r in records]
+    scored = [t for t in terms if t is not None]
+    value = math.fsum(scored) / len(scored) if scored else None
+    return value, len(scored), len(terms) - len(scored)
+
+
 def barn_score(record: Record) -> float | None:
     """``success x OT / clip(AT, 2 OT, 8 OT)``, OT = optimal length / max speed, AT = sim time.
 
@@ -168,6 +263,7 @@ def cell_stats(records: Sequence[Record]) -> dict[str, Any]:
     reached = [r for r in records if r.get("status") == "reached"]
     counts = {s: sum(1 for r in records if r.get("status") == s) for s in FAILURE_STATUSES}
     scores = [s for s in (barn_score(r) for r in records) if s is not None]
+    spl_value, spl_n, spl_excluded = spl(records)
     return {
         "n": n,
         "reached": len(reached),
@@ -175,6 +271,9 @@ def cell_stats(records: Sequence[Record]) -> dict[str, Any]:
         "collision_ended": counts["collision"],
         "timeouts": counts["timeout"],
         "stuck": counts["stuck"],
+        "spl": spl_value,
+        "spl_n": spl_n,
+        "spl_excluded": spl_excluded,
         "success_rate": len(reached) / n if n else None,
         "collision_rate": sum(1 for r in ran if (r.get("collisions") or 0) > 0) / n if n else None,
         "collisions": sum(int(r.get("collisions") or 0) for r in ran),
@@ -210,14 +309,19 @@ def paired_wilcoxon(rival: Sequence[float], reference: Sequence[float]) -> tuple
     return float(wilcoxon(d).pvalue), ""
 
 
+def _pair_key(record: Record) -> tuple[str, int]:
+    return str(record["scenario_hash"]), int(record["seed"])
+
+
 def enhancement(reference: Sequence[Record], rival: Sequence[Record]) -> dict[str, Any]:
     """The paper's enhancement rate of ``reference`` (mgwo) over ``rival`` on paired seeds.
 
-    Pairs are the seeds where both reached; ``rate_pct`` = (mean L_rival - mean L_ref) /
+    Pairs are the episodes (scenario content and seed: the rows of a ``.scen`` map pool)
+    where both reached; ``rate_pct`` = (mean L_rival - mean L_ref) /
     mean L_rival x 100, positive when mgwo drives shorter.
     """
-    ref = {int(r["seed"]): r for r in reference if r.get("status") == "reached"}
-    riv = {int(r["seed"]): r for r in rival if r.get("status") == "reached"}
+    ref = {_pair_key(r): r for r in reference if r.get("status") == "reached"}
+    riv = {_pair_key(r): r for r in rival if r.get("status") == "reached"}
     seeds = sorted(set(ref) & set(riv))
     lr = [float(riv[s]["path_length"]) for s in seeds]
     lm = [float(ref[s]["path_length"]) for s in seeds]

@@ -19,7 +19,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "bench",
         help="run every scenario x planner x seed and summarise (resumable)",
         description="Run every scenario x planner x seed episode not yet in OUT/results.jsonl "
-        "(one JSON line per episode), then write OUT/summary.md, OUT/summary.csv, "
+        "(one JSON line per episode), then write OUT/summary.md (SPL the headline score; "
+        ".scen rows aggregated per map), OUT/summary.csv, OUT/maps.csv (with --scen), "
         "OUT/enhancement.csv (the paper's Table 3) and OUT/figures/. A repeated or "
         "interrupted run resumes: finished episodes are never run again. An episode that drew "
         "nothing from its seed (a deterministic planner, no sensor noise) is run for one seed "
@@ -94,9 +95,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--summarize-only",
         action="store_true",
-        help="only rebuild the summaries and box plots from OUT/results.jsonl",
+        help="only rebuild the summaries and length-ratio plots from OUT/results.jsonl",
     )
     p.add_argument("--no-figures", action="store_true", help="do not draw figures")
+    p.add_argument(
+        "--row-figures",
+        action="store_true",
+        help="also draw a path and a length-ratio figure for every --scen row (by default "
+        "the rows of a map share one length-ratio figure; a bar shows the figures written)",
+    )
     p.add_argument(
         "--retry-errors", action="store_true", help="run episodes recorded as 'error' again"
     )
@@ -117,13 +124,18 @@ def _summary_only(args: argparse.Namespace) -> int:
     # should not pay for it.
     from wolfnav.bench import summarize
 
-    summary = summarize(args.out, figures=not args.no_figures)
+    summary = summarize(
+        args.out,
+        figures=not args.no_figures,
+        row_figures=args.row_figures,
+        progress=not args.no_progress,
+    )
     episodes = sum(r["n"] for r in summary.rows)
     print(f"summarised {episodes} episodes of {args.out}/results.jsonl")
     for path in summary.files:
         print(f"  {path}")
     if summary.figures:
-        print(f"  {len(summary.figures)} box plots in {summary.figures[0].parent}")
+        print(f"  {len(summary.figures)} length-ratio plots in {summary.figures[0].parent}")
     return 0
 
 
@@ -154,6 +166,7 @@ def run(args: argparse.Namespace) -> int:
         figures=not args.no_figures,
         retry_errors=args.retry_errors,
         every_seed=args.every_seed,
+        row_figures=args.row_figures,
     )
     repeated = (
         f", {outcome.repeated} repeated from a seed that drew nothing" if outcome.repeated else ""
