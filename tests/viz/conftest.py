@@ -35,3 +35,10 @@ def moving_target() -> EpisodeResult:
 def short_run() -> EpisodeResult:
     """A few steps without scans and without the oracle."""
     return simulate("paper-map2-narrow", planner="mgwo", seed=0, max_steps=15, oracle=False)
+
+
+@pytest.fixture(scope="session")
+def maze() -> EpisodeResult:
+    """The paper's serpentine maze (Fig. 10): a wide map, whose three-panel grid once had
+    its figure title over the middle panel's."""
+    return simulate("paper-map5-maze", planner="mgwo", seed=0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from PIL import Image
+from viz.text_layout import text_problems
 
 from wolfnav.errors import ParameterError
 from wolfnav.viz import plot_episode, plot_paths
@@ -51,7 +52,12 @@ def test_legend_lies_outside_the_map(dynamic):
     legend_box = ax.get_legend().get_window_extent(renderer)
     assert not legend_box.overlaps(ax.get_window_extent(renderer))
     labels = _legend_labels(ax)
-    for expected in ("robot path", "shortest path (oracle)", "sensed obstacle points", "start"):
+    for expected in (
+        "robot path (colour: time)",
+        "shortest path (oracle)",
+        "sensed obstacle points",
+        "start",
+    ):
         assert expected in labels
     assert "moving obstacle, t = 0" in labels and "moving obstacle, end" in labels
 
@@ -205,3 +211,45 @@ def test_grid_labels_each_column_under_its_lowest_panel(dynamic, count):
         assert (ax.get_xlabel() == "x [m]") == lowest, i
         assert all(t.get_visible() for t in ax.get_xticklabels()) or not lowest
         assert (ax.get_ylabel() == "y [m]") == (i % ncols == 0), i
+
+
+def test_grid_of_three_keeps_every_text_apart(maze, dynamic, dynamic_apso):
+    """The figure title above the panel titles (it overlapped "(b) apso" on the maze), the
+    x labels above the legend, nothing outside the figure."""
+    assert text_problems(plot_paths([maze] * 3, layout="grid")) == []
+    assert text_problems(plot_paths([dynamic, dynamic_apso, dynamic], layout="grid")) == []
+
+
+@pytest.mark.parametrize("count", [1, 2, 5])
+def test_grid_layouts_keep_every_text_apart(map3, count):
+    assert text_problems(plot_paths([map3] * count, layout="grid")) == []
+
+
+def test_single_episode_figures_keep_every_text_apart(dynamic, map3, moving_target):
+    for result in (dynamic, map3, moving_target):
+        assert text_problems(plot_episode(result)) == []
+
+
+def test_time_coloured_path_has_a_time_coloured_legend_entry(dynamic, map3):
+    """The legend draws the path the way the map does: through the time colours when the
+    path is coloured by time, one solid colour otherwise."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+
+    def handle(fig, label):
+        legend = fig.axes[0].get_legend()
+        for artist, text in zip(legend.legend_handles, legend.get_texts(), strict=True):
+            if text.get_text() == label:
+                return artist
+        raise AssertionError(f"{label!r} not in the legend")
+
+    fig = plot_episode(dynamic)
+    fig.canvas.draw()
+    path = handle(fig, "robot path (colour: time)")
+    assert isinstance(path, LineCollection)
+    assert len({tuple(c) for c in path.to_rgba(path.get_array())}) > 5
+    track = handle(fig, "moving obstacle track")
+    assert isinstance(track, LineCollection)
+    static = plot_episode(map3)
+    static.canvas.draw()
+    assert isinstance(handle(static, "robot path"), Line2D)

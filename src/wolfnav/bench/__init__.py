@@ -13,7 +13,7 @@ from wolfnav.bench.config import parse_seeds, resolve_planners, resolve_scenario
 from wolfnav.bench.report import Summary, build_summary, summarize
 from wolfnav.bench.results import load_results
 from wolfnav.bench.runner import SweepOutcome, run_sweep, sweep
-from wolfnav.bench.stats import barn_score, paired_wilcoxon
+from wolfnav.bench.stats import barn_score, paired_wilcoxon, spl, spl_term
 
 __all__ = [
     "Summary",
@@ -27,6 +27,8 @@ __all__ = [
     "resolve_scenarios",
     "run_sweep",
     "scenario_hash",
+    "spl",
+    "spl_term",
     "summarize",
     "sweep",
 ]

@@ -17,6 +17,7 @@ import json
 import os
 import re
 import sys
+import textwrap
 from collections.abc import Iterable, Mapping, Sequence
 from contextlib import closing
 from dataclasses import replace
@@ -25,6 +26,7 @@ from typing import Any
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from tqdm.auto import tqdm
 
 from wolfnav.bench.backends import Backend
@@ -84,6 +86,11 @@ def _ratios(cell: Iterable[Mapping[str, Any]]) -> list[float]:
         for r in cell
         if r.get("status") == "reached" and r.get("length_ratio") is not None
     ]
+
+
+def _title_chars(fig: Any) -> int:
+    """How many characters of a 9 pt title fit across ``fig`` (at most about 0.09 in each)."""
+    return max(30, int(fig.get_figwidth() / 0.09) - 4)
 
 
 def _spread(n: int, width: float = 0.36) -> Any:
@@ -147,13 +154,26 @@ def length_ratio_figure(
     ax.set_xlim(0.4, len(planners) + 0.6)
     ax.ticklabel_format(axis="y", useOffset=False)
     ax.set_ylabel("length ratio (path / optimal)")
-    ax.set_xlabel("planner (reached / episodes)", fontsize=8)
-    box_note = f"; boxes from {MIN_BOX} episodes" if boxed else ""
-    ax.set_title(
-        f"{label}\nlength ratio of the reached episodes{what}{box_note}", fontsize=9, wrap=True
+    ax.set_xlabel(
+        f"planner (reached / episodes; a box from {MIN_BOX} reached episodes)", fontsize=8
     )
+    title = textwrap.fill(label, width=_title_chars(fig), break_on_hyphens=False)
+    ax.set_title(f"{title}\nlength ratio of the reached episodes{what}", fontsize=9)
     ax.grid(axis="y", alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
+    handles, names = ax.get_legend_handles_labels()
+    if boxed:
+        handles.append(
+            Line2D(
+                [],
+                [],
+                linestyle="none",
+                marker="D",
+                markerfacecolor="white",
+                markeredgecolor="#424242",
+            )
+        )
+        names.append("mean")
+    ax.legend(handles, names, loc="best", fontsize=8)
     return fig
 
 

@@ -9,6 +9,7 @@ it works headless and from worker threads.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -79,6 +80,46 @@ def time_lines(xy: np.ndarray, times: np.ndarray, t_end: float, **style: Any) ->
     )
     lines.set_array(0.5 * (times[:-1] + times[1:]))
     return lines
+
+
+@cache
+def legend_handlers() -> dict[type, Any]:
+    """The legend ``handler_map`` of every wolfnav figure: a line coloured by time
+    (:func:`time_lines`) shows in the legend as a short line through the same colours,
+    not as one solid colour."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.colors import Normalize
+    from matplotlib.legend_handler import HandlerLineCollection
+
+    class TimeLineHandler(HandlerLineCollection):
+        def create_artists(
+            self,
+            legend: Any,
+            orig_handle: Any,
+            xdescent: float,
+            ydescent: float,
+            width: float,
+            height: float,
+            fontsize: float,
+            trans: Any,
+        ) -> list[Any]:
+            x = np.linspace(-xdescent, width - xdescent, 13)
+            y = np.full(x.shape, 0.5 * height - ydescent)
+            points = np.column_stack((x, y))
+            widths = orig_handle.get_linewidths()
+            line = LineCollection(
+                np.stack((points[:-1], points[1:]), axis=1),
+                cmap=orig_handle.get_cmap(),
+                norm=Normalize(0.0, 1.0),
+                linewidths=widths[0] if len(widths) else 1.5,
+                alpha=orig_handle.get_alpha(),
+                capstyle="projecting",
+                transform=trans,
+            )
+            line.set_array(np.linspace(0.0, 1.0, x.size - 1))
+            return [line]
+
+    return {LineCollection: TimeLineHandler()}
 
 
 def time_colors(t_end: float) -> tuple[Any, Any]:

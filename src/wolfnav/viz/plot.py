@@ -26,6 +26,7 @@ from wolfnav.viz.draw import (
     agg_figure,
     draw_map,
     draw_start,
+    legend_handlers,
     map_width,
     new_figure,
     shape_patch,
@@ -137,7 +138,9 @@ def _draw_path(
     xy = np.asarray(result.trajectory, dtype=float)[:, :2]
     if by_time and xy.shape[0] > 1:
         times = np.asarray(result.times, dtype=float)
-        lines = time_lines(xy, times, float(times[-1]), linewidth=2.0, zorder=5, label=label)
+        lines = time_lines(
+            xy, times, float(times[-1]), linewidth=2.0, zorder=5, label=f"{label} (colour: time)"
+        )
         ax.add_collection(lines)
         return lines
     ax.plot(xy[:, 0], xy[:, 1], color=color, linewidth=1.8, alpha=alpha, zorder=5, label=label)
@@ -232,6 +235,7 @@ def legend_outside(ax: Axes) -> None:
             borderaxespad=0.0,
             frameon=False,
             fontsize=8,
+            handler_map=legend_handlers(),
         )
 
 
@@ -350,10 +354,16 @@ def _grid(fig: Figure, runs: list[EpisodeResult], show_sensed: bool, show_oracle
     axes = fig.subplots(nrows, ncols, squeeze=False, sharex=True, sharey=True)
     for i, r in enumerate(runs):
         ax = axes[i // ncols][i % ncols]
+        # The map keeps its aspect inside the cell the layout gives it: pinned to the cell's
+        # top, the panel title stays where the layout measured it (centred, it crept into
+        # the figure title's space).
+        ax.set_anchor("N")
         _draw_episode(ax, r, show_sensed=show_sensed, show_oracle=show_oracle, by_time=False)
         if i + ncols < len(runs):
             ax.tick_params(labelbottom=False)
             ax.set_xlabel("")
+        else:  # the lowest panel of its column, also above an empty cell
+            ax.tick_params(labelbottom=True)
         if i % ncols:
             ax.tick_params(labelleft=False)
             ax.set_ylabel("")
@@ -366,7 +376,15 @@ def _grid(fig: Figure, runs: list[EpisodeResult], show_sensed: bool, show_oracle
     for j in range(len(runs), nrows * ncols):
         axes[j // ncols][j % ncols].set_axis_off()
     handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=4, frameon=False, fontsize=8)
+    fig.legend(
+        handles,
+        labels,
+        loc="outside lower center",
+        ncols=4 if ncols > 1 else 2,
+        frameon=False,
+        fontsize=8,
+        handler_map=legend_handlers(),
+    )
     fig.suptitle(runs[0].scenario.name, fontsize=11)
 
 
