@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from wolfnav.cli.main import main
 
 
@@ -121,3 +123,41 @@ def test_too_many_episodes_is_refused_at_once(tmp_path, capsys):
     argv = ["bench", "--planners", "all", "--seeds", "20000", "--out", str(tmp_path / "out")]
     assert main(argv) == 2
     assert "more than the 1000000 allowed" in capsys.readouterr().err
+
+
+def _tiny_scen(folder):
+    """A 10 x 10 MovingAI map with a wall, and a .scen of 12 rows beside it."""
+    rows = ["." * 10] * 4 + ["..@@@@@@.."] + ["." * 10] * 5
+    (folder / "box.map").write_text("type octile\nheight 10\nwidth 10\nmap\n" + "\n".join(rows))
+    lines = ["version 1"]
+    for k in range(12):
+        sx, gy = k % 8 + 1, 8
+        lines.append(f"{k % 3}\tbox.map\t10\t10\t{sx}\t1\t{9 - sx}\t{gy}\t{10.0 + k:.8f}")
+    scen = folder / "box.map.scen"
+    scen.write_text("\n".join(lines) + "\n")
+    return scen
+
+
+def test_scen_sweep_aggregates_per_map_and_draws_row_figures_on_request(tmp_path, capsys):
+    scen = _tiny_scen(tmp_path)
+    out = tmp_path / "out"
+    args = ["bench", "--scen", str(scen), "--planners", "dstar-lite", "--seeds", "1"]
+    assert main([*args, "--out", str(out)]) == 0
+    text = (out / "summary.md").read_text()
+    assert "## box: 12 .scen rows" in text and "## box-row" not in text
+    per_row = text[text.index("### box: per row") :].split("\n## ")[0]
+    numbers = [int(line.split("|")[1]) for line in per_row.splitlines()[4:] if line.startswith("|")]
+    assert numbers == sorted(numbers) == list(range(12))
+    assert (out / "maps.csv").is_file()
+    figures = sorted(p.name for p in (out / "figures").glob("*.png"))
+    assert figures == ["box-length-ratio.png"]
+    assert "figures" in capsys.readouterr().err
+    assert main([*args, "--out", str(out), "--row-figures"]) == 0
+    paths = sorted((out / "figures").glob("box-row*-paths.png"))
+    assert len(paths) == 12 and len(list((out / "figures").glob("box-row*-length-ratio.png"))) == 12
+
+
+def test_bench_help_documents_row_figures(capsys):
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    assert "--row-figures" in capsys.readouterr().out
