@@ -122,3 +122,9 @@ def test_length_ratio_figure_has_no_offset_and_keeps_a_long_title_inside():
     fig = length_ratio_figure(label, cells)
     assert text_problems(fig) == []
     assert fig.axes[0].yaxis.get_offset_text().get_text() == ""
+
+
+def test_a_single_episode_sits_on_its_tick():
+    fig = length_ratio_figure("maze", _ratio_cells({"mgwo": [1.2], "apso": [1.1]}))
+    xs = [float(c.get_offsets()[0][0]) for c in fig.axes[0].collections]
+    assert xs == [1.0, 2.0]

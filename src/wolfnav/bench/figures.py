@@ -95,10 +95,10 @@ def _title_chars(fig: Any) -> int:
 
 def _spread(n: int, width: float = 0.36) -> Any:
     """Deterministic horizontal offsets of ``n`` strip-plot points (a golden-ratio
-    sequence: evenly filled, no random draw)."""
+    sequence from the centre: evenly filled, a single point on its tick, no random draw)."""
     import numpy as np
 
-    return ((np.arange(n) * 0.6180339887) % 1.0 - 0.5) * width
+    return ((np.arange(n) * 0.6180339887 + 0.5) % 1.0 - 0.5) * width
 
 
 def length_ratio_figure(
@@ -133,9 +133,9 @@ def length_ratio_figure(
             ax.scatter(
                 i + 1 + _spread(len(d)),
                 d,
-                s=14,
+                s=18,
                 color=_BOX_COLOR,
-                alpha=0.55,
+                alpha=0.6,
                 linewidths=0,
                 zorder=3,
                 label=label_points,
