@@ -43,6 +43,19 @@ class Setting:
         return None if self.max_steps < 0 else self.max_steps
 
 
+SETTING_COLUMNS = ("scenario", "scenario_hash", "params", "max_steps")
+
+
+def setting_fields(setting: Setting) -> dict[str, Any]:
+    """The :data:`SETTING_COLUMNS` of a setting, as the tables and CSV files give them."""
+    return {
+        "scenario": setting.scenario,
+        "scenario_hash": setting.scenario_hash,
+        "params": setting.params,
+        "max_steps": setting.max_steps_value,
+    }
+
+
 def setting_of(record: Record) -> Setting:
     """The :class:`Setting` of a record."""
     max_steps = record.get("max_steps")
@@ -75,6 +88,15 @@ class MapGroup:
     map: str
     params: str
     max_steps: int
+
+
+def map_fields(group: MapGroup) -> dict[str, Any]:
+    """A map group's ``map``, ``params`` and ``max_steps`` (None for the scenarios' own)."""
+    return {
+        "map": group.map,
+        "params": group.params,
+        "max_steps": None if group.max_steps < 0 else group.max_steps,
+    }
 
 
 def row_of(setting: Setting) -> tuple[MapGroup, int] | None:
