@@ -1,4 +1,10 @@
-"""``summary.md``, ``summary.csv`` and ``enhancement.csv``, rebuilt from ``results.jsonl`` alone."""
+"""``summary.md``, ``summary.csv``, ``maps.csv`` and ``enhancement.csv``, rebuilt from
+``results.jsonl`` alone.
+
+SPL is the headline score of every table, the BARN-style score a secondary column. The
+rows of a MovingAI ``.scen`` sweep are aggregated per map as well as per row. The Markdown
+text is :mod:`wolfnav.bench.markdown`'s.
+"""
 
 from __future__ import annotations
 
@@ -12,26 +18,36 @@ from pathlib import Path
 from typing import Any
 
 from wolfnav.bench.figures import FIGURES_DIR, length_ratio_figures
-from wolfnav.bench.results import RESULTS_FILE, load_results
+from wolfnav.bench.markdown import summary_markdown
+from wolfnav.bench.results import load_results
 from wolfnav.bench.stats import (
     REFERENCE,
+    SETTING_COLUMNS,
     Setting,
     cell_stats,
     enhancement,
     group_records,
-    json_params,
+    map_fields,
+    map_groups,
+    map_label,
     mean,
+    planner_order,
+    row_of,
+    setting_fields,
     setting_labels,
 )
 from wolfnav.errors import ParameterError
 
 SUMMARY_MD = "summary.md"
 SUMMARY_CSV = "summary.csv"
+MAPS_CSV = "maps.csv"
 ENHANCEMENT_CSV = "enhancement.csv"
 
-SETTING_COLUMNS = ("scenario", "scenario_hash", "params", "max_steps")
 STAT_COLUMNS = (
     "n",
+    "spl",
+    "spl_n",
+    "spl_excluded",
     "reached",
     "errors",
     "timeouts",
@@ -55,8 +71,10 @@ STAT_COLUMNS = (
     "cpu_s_mean",
 )
 SUMMARY_COLUMNS = (*SETTING_COLUMNS, "planner", *STAT_COLUMNS)
+MAP_COLUMNS = ("map", "params", "max_steps", "planner", "rows", *STAT_COLUMNS)
 ENHANCEMENT_COLUMNS = (
     *SETTING_COLUMNS,
+    "rows",
     "rival",
     "pairs",
     "rival_length_mean",
@@ -73,6 +91,7 @@ class Summary:
     """The tables of a results folder, as data and as the Markdown text written."""
 
     rows: list[dict[str, Any]]
+    maps: list[dict[str, Any]]
     enhancement: list[dict[str, Any]]
     averages: list[dict[str, Any]]
     timing: list[dict[str, Any]]
@@ -82,13 +101,30 @@ class Summary:
     figures: list[Path] = field(default_factory=list)
 
 
-def _setting_fields(setting: Setting) -> dict[str, Any]:
-    return {
-        "scenario": setting.scenario,
-        "scenario_hash": setting.scenario_hash,
-        "params": setting.params,
-        "max_steps": setting.max_steps_value,
-    }
+def _enhancement_rows(
+    fields: Mapping[str, Any], label: str, rows: int, by_planner: Mapping[str, Sequence[Any]]
+) -> list[dict[str, Any]]:
+    """Table 3 lines of one setting or map: mgwo against each rival (none without mgwo)."""
+    reference = by_planner.get(REFERENCE)
+    if reference is None:
+        return []
+    return [
+        {**fields, "label": label, "rows": rows, "rival": rival, **enhancement(reference, cell)}
+        for rival, cell in by_planner.items()
+        if rival != REFERENCE
+    ]
+
+
+def _pooled(
+    groups: Mapping[Setting, Mapping[str, Sequence[Mapping[str, Any]]]],
+    settings: Iterable[Setting],
+) -> dict[str, list[Mapping[str, Any]]]:
+    """The records of ``settings`` by planner, in the report's planner order."""
+    cells: dict[str, list[Mapping[str, Any]]] = {}
+    for setting in settings:
+        for planner, cell in groups[setting].items():
+            cells.setdefault(planner, []).extend(cell)
+    return {p: cells[p] for p in planner_order(cells)}
 
 
 def build_summary(records: Iterable[Mapping[str, Any]]) -> Summary:
@@ -96,23 +132,28 @@ def build_summary(records: Iterable[Mapping[str, Any]]) -> Summary:
     records = list(records)
     groups = group_records(records)
     labels = setting_labels(groups)
+    maps = map_groups(groups)
     rows: list[dict[str, Any]] = []
     enh: list[dict[str, Any]] = []
     for setting, by_planner in groups.items():
         for planner, cell in by_planner.items():
-            rows.append({**_setting_fields(setting), "planner": planner, **cell_stats(cell)})
-        reference = by_planner.get(REFERENCE)
-        if reference is None:
-            continue
-        for rival, cell in by_planner.items():
-            if rival != REFERENCE:
-                enh.append(
-                    {**_setting_fields(setting), "rival": rival, **enhancement(reference, cell)}
-                )
+            rows.append({**setting_fields(setting), "planner": planner, **cell_stats(cell)})
+        if row_of(setting) is None:
+            enh += _enhancement_rows(setting_fields(setting), labels[setting], 1, by_planner)
+    map_rows: list[dict[str, Any]] = []
+    for group, members in maps.items():
+        pooled = _pooled(groups, (s for _, s in members))
+        for planner, cell in pooled.items():
+            map_rows.append(
+                {**map_fields(group), "planner": planner, "rows": len(members), **cell_stats(cell)}
+            )
+        fields = {"scenario": group.map, "scenario_hash": None, **map_fields(group)}
+        del fields["map"]
+        enh += _enhancement_rows(fields, map_label(group), len(members), pooled)
     averages = _averages(enh)
     timing = _timing(groups)
-    markdown = _markdown(records, groups, labels, rows, enh, averages, timing)
-    return Summary(rows, enh, averages, timing, markdown, labels)
+    markdown = summary_markdown(records, groups, labels, rows, map_rows, enh, averages, timing)
+    return Summary(rows, map_rows, enh, averages, timing, markdown, labels)
 
 
 def _timing(groups: Mapping[Setting, Mapping[str, Sequence[Mapping[str, Any]]]]) -> list[dict]:
@@ -158,188 +199,6 @@ def _averages(enh: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     ]
 
 
-def _num(value: Any, digits: int) -> str:
-    if value is None:
-        return "n/a"
-    text = f"{value:.{digits}f}"
-    return text[1:] if text.startswith("-") and not text.strip("-0.") else text
-
-
-def _pct(value: Any) -> str:
-    return "n/a" if value is None else f"{100.0 * value:.1f} %"
-
-
-def _p(value: float | None, note: str) -> str:
-    if value is None:
-        return f"n/a ({note})"
-    return f"{value:.3f}" if value >= 1e-3 else f"{value:.1e}"
-
-
-def _failures(row: Mapping[str, Any]) -> str:
-    parts = [
-        f"{label} {row[key]}"
-        for key, label in (
-            ("collisions", "collision"),
-            ("timeouts", "timeout"),
-            ("stuck", "stuck"),
-            ("errors", "error"),
-        )
-        if row[key]
-    ]
-    return ", ".join(parts) if parts else "–"
-
-
-def _table(header: Sequence[str], lines: Iterable[Sequence[str]]) -> list[str]:
-    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
-    out.extend("| " + " | ".join(cells) + " |" for cells in lines)
-    return out
-
-
-def _markdown(
-    records: Sequence[Mapping[str, Any]],
-    groups: Mapping[Setting, Mapping[str, Any]],
-    labels: Mapping[Setting, str],
-    rows: Sequence[Mapping[str, Any]],
-    enh: Sequence[Mapping[str, Any]],
-    averages: Sequence[Mapping[str, Any]],
-    timing: Sequence[Mapping[str, Any]],
-) -> str:
-    planners = sorted({r["planner"] for r in records})
-    versions = sorted({str(r.get("wolfnav_version")) for r in records})
-    errors = sum(1 for r in records if r.get("status") == "error")
-    lines = [
-        "# Benchmark summary",
-        "",
-        f"Built from `{RESULTS_FILE}` alone: {len(records)} episodes ({errors} errors), "
-        f"{len(groups)} scenario settings, {len(planners)} planners; wolfnav "
-        f"{', '.join(versions)}. Rebuild with `wolfnav bench --summarize-only --out DIR`.",
-        "",
-        "Success = reached / n (an error counts as a failure). Path length (mean ± std), "
-        "length ratio, steps and turn are over the reached episodes; clearance (mean / worst) "
-        "over all that ran. Score = mean of success · OT / clip(AT, 2·OT, 8·OT), OT = optimal "
-        "length / max speed, AT = simulated time (0.5 at best). Planning times are wall-clock "
-        "(median over episodes of each episode's median and 99th percentile) and vary between "
-        "runs and machines; every other number reproduces from the episodes.",
-        "",
-    ]
-    header = (
-        "planner",
-        "n",
-        "success",
-        "failures",
-        "collisions (episodes)",
-        "path length [m]",
-        "ratio mean",
-        "ratio max",
-        "steps",
-        "turn [rad]",
-        "clearance [m]",
-        "plan ms med / p99",
-        "score",
-    )
-    by_setting: dict[tuple, list[Mapping[str, Any]]] = {}
-    for row in rows:
-        by_setting.setdefault(tuple(row[c] for c in SETTING_COLUMNS), []).append(row)
-    for setting in groups:
-        cells = by_setting[tuple(_setting_fields(setting).values())]
-        optimal = cells[0]["optimal_length"] if cells else None
-        known = isinstance(optimal, int | float) and math.isfinite(optimal)
-        unit = " m" if known else ""
-        lines += [f"## {labels[setting]}", "", f"Optimal length {_num(optimal, 2)}{unit}.", ""]
-        table = []
-        for r in cells:
-            length = _num(r["path_length_mean"], 2)
-            if r["path_length_std"] is not None:
-                length += f" ± {r['path_length_std']:.2f}"
-            table.append(
-                (
-                    r["planner"],
-                    str(r["n"]),
-                    _pct(r["success_rate"]),
-                    _failures(r),
-                    f"{r['collisions']} ({_pct(r['collision_rate'])})",
-                    length,
-                    _num(r["length_ratio_mean"], 3),
-                    _num(r["length_ratio_max"], 3),
-                    _num(r["steps_mean"], 0),
-                    _num(r["total_turn_mean"], 2),
-                    f"{_num(r['min_clearance_mean'], 3)} / {_num(r['min_clearance_min'], 3)}",
-                    f"{_num(r['plan_ms_median'], 2)} / {_num(r['plan_ms_p99'], 2)}",
-                    _num(r["score"], 3),
-                )
-            )
-        lines += [*_table(header, table), ""]
-    lines += _enhancement_markdown(groups, labels, enh, averages)
-    lines += [
-        "## Time per episode",
-        "",
-        "Wall and CPU time (of the episode's thread) measured in the worker around each "
-        "episode, oracle included; wall time also depends on the machine's load.",
-        "",
-        *_table(
-            ("planner", "episodes", "wall mean [s]", "wall total [s]", "CPU mean [s]"),
-            [
-                (
-                    t["planner"],
-                    str(t["episodes"]),
-                    _num(t["wall_s_mean"], 2),
-                    _num(t["wall_s_total"], 0),
-                    _num(t["cpu_s_mean"], 2),
-                )
-                for t in timing
-            ],
-        ),
-        "",
-    ]
-    return "\n".join(lines).rstrip() + "\n"
-
-
-def _enhancement_markdown(
-    groups: Mapping[Setting, Any],
-    labels: Mapping[Setting, str],
-    enh: Sequence[Mapping[str, Any]],
-    averages: Sequence[Mapping[str, Any]],
-) -> list[str]:
-    lines = ["## Table 3: enhancement rate of mgwo", ""]
-    if not enh:
-        lines += [f"No table: `{REFERENCE}` and at least one rival are needed in one scenario.", ""]
-        return lines
-    lines += [
-        "rate = (L_rival − L_mgwo) / L_rival × 100 %, L = mean path length over the seeds where "
-        "both reached (positive: mgwo drives shorter); p = two-sided paired Wilcoxon "
-        "signed-rank test on the per-seed lengths (n/a below 6 pairs or with no difference).",
-        "",
-    ]
-    label_of = {tuple(_setting_fields(s).values()): labels[s] for s in groups}
-    table = [
-        (
-            label_of[tuple(row[c] for c in SETTING_COLUMNS)],
-            row["rival"],
-            str(row["pairs"]),
-            _num(row["rival_length_mean"], 2),
-            _num(row["mgwo_length_mean"], 2),
-            _num(row["rate_pct"], 2),
-            f"{row['mgwo_shorter']} / {row['pairs']}",
-            _p(row["wilcoxon_p"], row["p_note"]),
-        )
-        for row in enh
-    ]
-    header = ("scenario", "rival", "pairs", "L_rival [m]", "L_mgwo [m]", "rate [%]")
-    lines += [*_table((*header, "mgwo shorter", "p"), table), ""]
-    lines += ["### Mean rate over scenarios", ""]
-    avg_table = []
-    for row in averages:
-        extra = []
-        if json_params(row["params"]):
-            extra.append(row["params"])
-        if row["max_steps"] is not None:
-            extra.append(f"max_steps {row['max_steps']}")
-        rival = row["rival"] + (f" ({'; '.join(extra)})" if extra else "")
-        avg_table.append((rival, str(row["scenarios"]), _num(row["rate_pct_mean"], 2)))
-    lines += [*_table(("rival", "scenarios", "mean rate [%]"), avg_table), ""]
-    return lines
-
-
 def _csv_value(value: Any) -> str:
     if value is None:
         return ""
@@ -366,9 +225,17 @@ def _write(path: Path, text: str) -> Path:
     return path
 
 
-def summarize(out: str | os.PathLike[str], *, figures: bool = True) -> Summary:
-    """Rebuild ``summary.md``, ``summary.csv`` and ``enhancement.csv`` of ``out`` from its
-    ``results.jsonl`` (and, with ``figures``, the length-ratio box plots)."""
+def summarize(
+    out: str | os.PathLike[str],
+    *,
+    figures: bool = True,
+    row_figures: bool = False,
+    progress: bool = False,
+) -> Summary:
+    """Rebuild ``summary.md``, ``summary.csv``, ``enhancement.csv`` (and ``maps.csv`` when
+    there are ``.scen`` rows) of ``out`` from its ``results.jsonl``; with ``figures``, the
+    length-ratio plots (one per ``.scen`` map, and per row too with ``row_figures``), with a
+    progress bar on stderr when ``progress``."""
     folder = Path(out)
     records = load_results(folder)
     summary = build_summary(records)
@@ -377,6 +244,10 @@ def summarize(out: str | os.PathLike[str], *, figures: bool = True) -> Summary:
         _write(folder / SUMMARY_CSV, to_csv(summary.rows, SUMMARY_COLUMNS)),
         _write(folder / ENHANCEMENT_CSV, to_csv(summary.enhancement, ENHANCEMENT_COLUMNS)),
     ]
+    if summary.maps:
+        summary.files.append(_write(folder / MAPS_CSV, to_csv(summary.maps, MAP_COLUMNS)))
     if figures:
-        summary.figures = length_ratio_figures(records, folder / FIGURES_DIR)
+        summary.figures = length_ratio_figures(
+            records, folder / FIGURES_DIR, row_figures=row_figures, progress=progress
+        )
     return summary
