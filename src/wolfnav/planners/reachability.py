@@ -72,7 +72,7 @@ def open_cells(
                 or lo_y >= bounds[3] - radius
             ):
                 free[r, c] = False
-    reach = int(math.ceil(radius / cell)) + 1
+    reach = math.ceil(radius / cell) + 1
     for r in range(height):
         for c in range(width):
             if evidence[r, c] <= 0:
