@@ -129,6 +129,8 @@ class APFPlanner(Planner):
         pose = np.asarray(obs.pose, dtype=float)
         reach = max(self._rho0 + self.spec.radius, self.sensing.lookahead + self.sensing.limit)
         self.sensing.update(obs, reach)
+        if self.sensing.unreachable(obs):
+            return Action(0.0, 0.0, unreachable=True)
         hits = self.sensing.scan_points
         f = self.force(pose[:2], np.asarray(obs.goal, dtype=float), hits)
         self.last_force = f

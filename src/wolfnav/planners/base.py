@@ -37,6 +37,11 @@ class PlannerSpec:
     lower-left corner of ``bounds``; ``None`` for worlds of shapes only. It is what a robot
     knows of a map's frame (as a ROS costmap takes the map's resolution), not its cells:
     planners align their memory grid to it."""
+    sensor_noise_std: float = 0.0
+    """Standard deviation (m) of the lidar's range noise, as a datasheet gives it: a planner
+    that proves a target unreachable leaves that much doubt about every hit."""
+    target_moves: bool = False
+    """Whether the target may move (pursuit) rather than being a fixed destination."""
 
 
 class Observation(NamedTuple):
@@ -50,10 +55,15 @@ class Observation(NamedTuple):
 
 
 class Action(NamedTuple):
-    """A velocity command: forward speed (m/s, negative backs off) and turn rate (rad/s)."""
+    """A velocity command: forward speed (m/s, negative backs off) and turn rate (rad/s).
+
+    ``unreachable`` is the planner's claim that its memory proves the target cannot be
+    reached (:mod:`wolfnav.planners.reachability`); the episode then ends with that status.
+    """
 
     speed: float
     turn_rate: float
+    unreachable: bool = False
 
 
 class Planner(ABC):

@@ -349,6 +349,8 @@ class DWAPlanner(Planner):
         p = pose[:2]
         goal = np.asarray(obs.goal, dtype=float)
         points = self.sensing.update(obs, self._reach, self._dense)
+        if self.sensing.unreachable(obs):
+            return Action(0.0, 0.0, unreachable=True)
         v, w = self.window()
         steps = self._steps
         if points.shape[0]:

@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from wolfnav._jit import jit
+from wolfnav.planners.base import PlannerSpec
 from wolfnav.sensing.memory import OccupancyMemory
 
 
@@ -165,3 +166,42 @@ def proves_unreachable(
     if goals.size == 0:
         return False  # the target lies off the memory's grid: nothing to prove
     return not reaches(free, row * memory.width + col, goals)
+
+
+# How often (s of simulated time) a planner without a path search of its own tries the proof.
+PROOF_PERIOD = 1.0
+# The hit points' doubt, in deviations of the lidar's range noise.
+NOISE_DEVIATIONS = 4.0
+
+
+class Unreachability:
+    """When a planner may claim the target unreachable: its memory proves it
+    (:func:`proves_unreachable`) and the target is a fixed point (``spec.target_moves`` is
+    false: a moving target may come out of where it is walled in). :meth:`due` says when a
+    planner with no path search of its own should try the proof."""
+
+    def __init__(self, spec: PlannerSpec) -> None:
+        self.spec = spec
+        self.next_time = 0.0
+
+    def due(self, time: float) -> bool:
+        """Whether the periodic proof is due at ``time`` (then the next one is a period on)."""
+        if self.spec.target_moves or time < self.next_time:
+            return False
+        self.next_time = time + PROOF_PERIOD
+        return True
+
+    def proven(self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray) -> bool:
+        """Whether ``memory`` proves ``goal`` unreachable from ``position``."""
+        spec = self.spec
+        if spec.target_moves:
+            return False
+        return proves_unreachable(
+            memory,
+            spec.bounds,
+            spec.radius,
+            position,
+            goal,
+            spec.goal_tolerance,
+            slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
+        )

@@ -17,6 +17,7 @@ import numpy as np
 
 from wolfnav._jit import jit
 from wolfnav.planners.base import Action, Observation, PlannerSpec
+from wolfnav.planners.reachability import Unreachability
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.sensing.tracking import MotionTracker
 
@@ -131,6 +132,7 @@ class SensedObstacles:
         self.limit = spec.radius + self.margin
         self.memory = memory_for(spec, cell_size, self.limit if inflation is None else inflation)
         self.tracker = make_tracker(spec)
+        self.verdict = Unreachability(spec)
         self.step_length = spec.max_speed * spec.dt
         self.lookahead = max(2 * spec.radius, 5 * self.step_length)
         self.points = np.empty((0, 2))
@@ -155,6 +157,14 @@ class SensedObstacles:
             obs.pose, reach, reach * reach, hits, np.ones(hits.shape[0], dtype=bool), dense * dense
         )
         return self.points
+
+    def unreachable(self, obs: Observation, search_failed: bool = False) -> bool:
+        """Whether the memory proves the target unreachable (:class:`Unreachability`), tried
+        when the planner's own path search found no path, or once a period for a planner
+        without one."""
+        if not (search_failed or self.verdict.due(obs.time)):
+            return False
+        return self.verdict.proven(self.memory, obs.pose[:2], obs.goal)
 
     def moves_clear(
         self, start: np.ndarray, ends: np.ndarray, points: np.ndarray, limit: float | None = None

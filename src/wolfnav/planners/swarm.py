@@ -50,6 +50,7 @@ from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_terms, moving_near
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
+from wolfnav.planners.reachability import Unreachability
 from wolfnav.planners.sensed import (
     default_margin,
     length_unit,
@@ -201,6 +202,7 @@ class SwarmPlanner(Planner):
         self.last_carrot = None
         self._horizon = float(self.horizon or self._lookahead / spec.max_speed)
         self.tracker = make_tracker(spec)
+        self.verdict = Unreachability(spec)
         unit = length_unit(spec)
         self._alpha_obstacle = float(
             0.05 * unit**2 if self.alpha_obstacle is None else self.alpha_obstacle
@@ -248,7 +250,11 @@ class SwarmPlanner(Planner):
         if self.goal_metric == "geodesic":
             carrot, carrot_cost = self.field.carrot(p, goal)
             if not math.isfinite(carrot_cost):
+                if self.verdict.proven(self.memory, p, goal):
+                    return Action(0.0, 0.0, unreachable=True)
                 carrot, carrot_cost = goal, 0.0
+        elif self.verdict.due(obs.time) and self.verdict.proven(self.memory, p, goal):
+            return Action(0.0, 0.0, unreachable=True)
         self.last_carrot = carrot
         carrot = np.asarray(carrot, dtype=float)
         # The memory keeps one point per cell; the current scan is denser near the robot

@@ -239,6 +239,8 @@ class TangentBugPlanner(Planner):
         goal = np.asarray(obs.goal, dtype=float)
         scan = obs.scan
         self.sensing.update(obs, self._reach)
+        if self.sensing.unreachable(obs):
+            return Action(0.0, 0.0, unreachable=True)
         if self.mode == BOUNDARY_FOLLOWING:
             seen = self._followed_seen(goal, scan)
             self.d_reach = self._reach_distance(p, goal, scan)
