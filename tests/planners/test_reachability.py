@@ -94,46 +94,38 @@ def test_the_target_disc_reaching_outside_the_ring_is_reachable():
     assert not proves_unreachable(m, BOUNDS, 0.5, np.r_[2, 2], np.r_[12, 12], 2.0)
 
 
-def brute_open(free_shape, points, cell, radius, bounds, samples=9):
-    """Reference: a cell is closed when every one of samples x samples points in it is
-    within radius of one single obstacle point covering all of them, or of the bounds."""
-    height, width = free_shape
-    out = np.ones(free_shape, dtype=bool)
-    u = np.linspace(0, 1, samples)
-    for r in range(height):
-        for c in range(width):
-            xs = (c + u) * cell
-            ys = (r + u) * cell
-            q = np.array([(x, y) for x in xs for y in ys])
-            near_bound = (
-                (q[:, 0] <= bounds[0] + radius)
-                | (q[:, 0] >= bounds[2] - radius)
-                | (q[:, 1] <= bounds[1] + radius)
-                | (q[:, 1] >= bounds[3] - radius)
-            )
-            if near_bound.all() and (
-                xs.max() <= bounds[0] + radius
-                or xs.min() >= bounds[2] - radius
-                or ys.max() <= bounds[1] + radius
-                or ys.min() >= bounds[3] - radius
-            ):
-                out[r, c] = False
-                continue
-            for p in points:
-                if (np.hypot(*(q - p).T) <= radius + 1e-12).all():
-                    out[r, c] = False
-                    break
-    return out
+def covered(q, points, radius, bounds):
+    """Reference: whether each sample point q is within radius of an obstacle point or of
+    the bounds (the configuration-space obstacle of a disc among points)."""
+    d = np.hypot(q[:, None, 0] - points[None, :, 0], q[:, None, 1] - points[None, :, 1])
+    near = (d <= radius + 1e-9).any(axis=1) if points.size else np.zeros(len(q), bool)
+    x, y = q[:, 0], q[:, 1]
+    wall = np.minimum.reduce([x - bounds[0], bounds[2] - x, y - bounds[1], bounds[3] - y])
+    return near | (wall <= radius + 1e-9)
 
 
-def test_open_cells_match_a_brute_force_reference():
-    rng = np.random.default_rng(3)
+@pytest.mark.parametrize("seed", range(4))
+def test_every_closed_cell_is_wholly_blocked(seed):
+    """Soundness, against a brute-force reference: 9 x 9 samples of every closed cell all lie
+    in the configuration-space obstacle; and clusters of points close cells between them."""
+    rng = np.random.default_rng(seed)
     m = OccupancyMemory((0.0, 0.0, 5.0, 5.0), 0.25, 0.5)
-    remember(m, rng.uniform(0, 5, (25, 2)))
+    centres = rng.uniform(0, 5, (4, 2))
+    remember(m, (centres[:, None, :] + rng.normal(0, 0.4, (4, 12, 2))).reshape(-1, 2))
     pts = m.points[m.evidence > 0]
-    got = open_cells(m.evidence, m.points, False, m.origin, m.cell, np.r_[0.0, 0, 5, 5], 0.5)
-    want = brute_open(got.shape, pts, 0.25, 0.5, (0, 0, 5, 5))
-    assert (got == want).all()
+    free = open_cells(m.evidence, m.points, False, m.origin, m.cell, np.r_[0.0, 0, 5, 5], 0.5)
+    u = np.linspace(0, 1, 9)
+    for r, c in zip(*np.nonzero(~free)):
+        q = np.array([((c + a) * 0.25, (r + b) * 0.25) for a in u for b in u])
+        assert covered(q, pts, 0.5, (0, 0, 5, 5)).all(), (r, c)
+    # More is closed than the single discs alone close (the segments between near points).
+    lone = np.ones_like(free)
+    for r, c in np.ndindex(free.shape):
+        q = np.array([((c + a) * 0.25, (r + b) * 0.25) for a in (0, 1) for b in (0, 1)])
+        d = np.hypot(q[:, None, 0] - pts[None, :, 0], q[:, None, 1] - pts[None, :, 1])
+        walls = covered(q, np.empty((0, 2)), 0.5, (0, 0, 5, 5)).all()
+        lone[r, c] = not ((d.max(axis=0) <= 0.5).any() or walls)
+    assert (~free).sum() > (~lone).sum()
 
 
 def test_reaches_is_a_four_connected_flood_fill():

@@ -38,8 +38,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "MovingAI cells x,y, or --scen FILE.scen --row K); without it the "
         f"built-in {DEFAULT_SCENARIO!r} runs.",
         epilog="Planners: " + ", ".join(available()) + ". Exit status: 0 when the target was "
-        "reached, 1 when the episode ended otherwise (collision, timeout, stuck), 2 on bad "
-        "input.",
+        "reached without touching anything, 1 when the episode ended otherwise (collision: "
+        "the first contact with a static or moving obstacle ends it; timeout; stuck), 2 on "
+        "bad input, 3 when the planner proved from what it had sensed that the target cannot "
+        "be reached (unreachable).",
     )
     p.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO")
     p.add_argument("--planner", default="mgwo", help="planner name (default: mgwo)")
@@ -120,21 +122,28 @@ def summary(result: Any) -> str:
             return "n/a"
         return format(value, fmt) + unit
 
+    hit = "" if m.collided_with is None else f" (a {m.collided_with} obstacle)"
     scen = "" if m.scen_optimal_length is None else f"   .scen octile {m.scen_optimal_length:.2f} m"
     lines = [
         f"{result.scenario.name}   planner {result.planner}   seed {result.seed}",
         f"  status       {m.status} after {m.steps} steps ({m.sim_time:.1f} s simulated)",
         f"  path length  {m.path_length:.2f} m   optimal {num(m.optimal_length, '.2f', ' m')}"
         f"   ratio {num(m.length_ratio, '.3f')}{scen}",
-        f"  safety       collisions {m.collisions}   min clearance {m.min_clearance:.3f} m",
+        f"  safety       collisions {m.collisions}{hit}   min clearance {m.min_clearance:.3f} m",
         f"  planning     median {num(m.plan_ms_median, '.3f', ' ms')}"
         f"   p99 {num(m.plan_ms_p99, '.3f', ' ms')} per step",
     ]
     return "\n".join(lines)
 
 
+# The exit status of each episode status; any other ending (collision, timeout, stuck) is 1.
+EXIT_STATUS = {"reached": 0, "unreachable": 3}
+
+
 def run(args: argparse.Namespace) -> int:
-    """Execute ``wolfnav run``; exit 0 when the target was reached, 1 otherwise."""
+    """Execute ``wolfnav run``; exit 0 when the target was reached (without contact: the
+    first contact ends an episode as a collision), 3 when the planner proved it unreachable,
+    1 otherwise."""
     params = parse_params(args.param)
     if args.plot:
         output_path(args.plot, {".png", ".svg", ".pdf"})
@@ -177,4 +186,4 @@ def run(args: argparse.Namespace) -> int:
         animate_episode(result, args.gif)
         if not args.json:
             print(f"  animation    {args.gif}")
-    return 0 if result.status == "reached" else 1
+    return EXIT_STATUS.get(result.status, 1)

@@ -10,9 +10,10 @@ The relaxed problem is decided on the memory's grid, erring only towards "a path
 - An obstacle is a remembered hit point (a point on a real surface; an aligned memory nudges
   it a hair inside the obstacle) or, in a memory aligned cell for cell with a grid map, the
   whole occupied cell. The robot's centre must keep ``radius`` from every obstacle.
-- A cell is *surely blocked* when every point of it is within ``radius`` of one obstacle
-  (the farthest corner is, since the distance to a point or to a square is convex), or within
-  ``radius`` of the arena's bounds. Only such cells are closed.
+- A cell is *surely blocked* when every point of it is within ``radius`` of one obstacle or
+  of the arena's bounds, or close enough to the segment between two obstacles nearer to each
+  other than the robot's diameter that every point of the cell is within ``radius`` of one
+  of them (:func:`open_cells`). Only such cells are closed.
 - A continuous path of the centre passes from cell to cell through shared sides or corners;
   a shared corner is a point of both other cells around it, which are then not surely
   blocked. So the cells of any path are joined by sides, and a 4-connected flood fill from
@@ -37,12 +38,70 @@ from wolfnav.sensing.memory import OccupancyMemory
 
 
 @jit
-def _far(px: float, py: float, x0: float, y0: float, x1: float, y1: float) -> float:
-    """Squared distance from the point (px, py) to the farthest corner of the box
-    [x0, x1] x [y0, y1]."""
-    dx = max(abs(px - x0), abs(px - x1))
-    dy = max(abs(py - y0), abs(py - y1))
-    return dx * dx + dy * dy
+def _segment_gap2(qx: float, qy: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Squared distance from the point (qx, qy) to the segment from (ax, ay) to (bx, by)."""
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    t = 0.0
+    if length2 > 0:
+        t = min(max(((qx - ax) * dx + (qy - ay) * dy) / length2, 0.0), 1.0)
+    ex, ey = qx - ax - t * dx, qy - ay - t * dy
+    return ex * ex + ey * ey
+
+
+@jit
+def _close_near(
+    free: np.ndarray,
+    x0: float,
+    y0: float,
+    cell: float,
+    seg: tuple[float, float, float, float],
+    rho: float,
+) -> None:
+    """Close every cell of ``free`` that lies wholly within ``rho`` of the segment ``seg`` =
+    (ax, ay, bx, by): its farthest corner does, the distance to a segment being convex."""
+    ax, ay, bx, by = seg
+    height, width = free.shape
+    c0 = max(math.floor((min(ax, bx) - rho - x0) / cell), 0)
+    c1 = min(math.floor((max(ax, bx) + rho - x0) / cell), width - 1)
+    r0 = max(math.floor((min(ay, by) - rho - y0) / cell), 0)
+    r1 = min(math.floor((max(ay, by) + rho - y0) / cell), height - 1)
+    rho2 = rho * rho
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            if not free[r, c]:
+                continue
+            lo_x, lo_y = x0 + c * cell, y0 + r * cell
+            far = 0.0
+            for qx in (lo_x, lo_x + cell):
+                for qy in (lo_y, lo_y + cell):
+                    far = max(far, _segment_gap2(qx, qy, ax, ay, bx, by))
+            if far <= rho2:
+                free[r, c] = False
+
+
+@jit
+def _obstacle_points(
+    evidence: np.ndarray, points: np.ndarray, whole: bool, x0: float, y0: float, cell: float
+) -> np.ndarray:
+    """The remembered obstacle points, (k, 2): each occupied cell's hit point and, when
+    ``whole`` (occupied cells are obstacles in full), its four corners."""
+    height, width = evidence.shape
+    per = 5 if whole else 1
+    out = np.empty((height * width * per, 2))
+    n = 0
+    for r in range(height):
+        for c in range(width):
+            if evidence[r, c] <= 0:
+                continue
+            out[n, 0], out[n, 1] = points[r, c, 0], points[r, c, 1]
+            n += 1
+            if whole:
+                for i in range(2):
+                    for j in range(2):
+                        out[n, 0], out[n, 1] = x0 + (c + j) * cell, y0 + (r + i) * cell
+                        n += 1
+    return out[:n]
 
 
 @jit
@@ -57,45 +116,52 @@ def open_cells(
 ) -> np.ndarray:
     """The cells (height, width) of the memory grid that are not surely blocked for a disc of
     ``radius`` among the remembered obstacles (``whole``: occupied cells are obstacles in
-    full, else their hit points) and the arena's ``bounds`` (xmin, ymin, xmax, ymax)."""
+    full, else their hit points) and the arena's ``bounds`` (xmin, ymin, xmax, ymax).
+
+    A cell is closed when it lies wholly within ``radius`` of an obstacle point or of the
+    bounds, or wholly within ``sqrt(radius² - L²/4)`` of a segment of length ``L < 2·radius``
+    between two obstacle points (or a point and its foot on the bounds): every point that
+    close to such a segment is within ``radius`` of one of its ends, so the robot cannot pass
+    between two obstacles closer than its diameter even where no single disc covers a cell."""
     height, width = evidence.shape
     x0, y0 = origin[0], origin[1]
-    r2 = radius * radius
     free = np.ones((height, width), dtype=np.bool_)
     for r in range(height):
         for c in range(width):
             lo_x, lo_y = x0 + c * cell, y0 + r * cell
-            hi_x, hi_y = lo_x + cell, lo_y + cell
             if (
-                hi_x <= bounds[0] + radius
+                lo_x + cell <= bounds[0] + radius
                 or lo_x >= bounds[2] - radius
-                or hi_y <= bounds[1] + radius
+                or lo_y + cell <= bounds[1] + radius
                 or lo_y >= bounds[3] - radius
             ):
                 free[r, c] = False
-    reach = math.ceil(radius / cell) + 1
-    for r in range(height):
-        for c in range(width):
-            if evidence[r, c] <= 0:
-                continue
-            for rr in range(max(r - reach, 0), min(r + reach + 1, height)):
-                for cc in range(max(c - reach, 0), min(c + reach + 1, width)):
-                    if not free[rr, cc]:
-                        continue
-                    lo_x, lo_y = x0 + cc * cell, y0 + rr * cell
-                    hi_x, hi_y = lo_x + cell, lo_y + cell
-                    if whole:
-                        # The farthest point of cell (rr, cc) from the square (r, c) is a
-                        # corner, at the larger gap between the two boxes on each axis.
-                        ox0, oy0 = x0 + c * cell, y0 + r * cell
-                        gx = max(max(ox0 - lo_x, hi_x - ox0 - cell), 0.0)
-                        gy = max(max(oy0 - lo_y, hi_y - oy0 - cell), 0.0)
-                        covered = gx * gx + gy * gy <= r2
-                    else:
-                        covered = _far(points[r, c, 0], points[r, c, 1], lo_x, lo_y, hi_x, hi_y)
-                        covered = covered <= r2
-                    if covered:
-                        free[rr, cc] = False
+            elif whole and evidence[r, c] > 0:
+                free[r, c] = False
+    pts = _obstacle_points(evidence, points, whole, x0, y0, cell)
+    order = np.argsort(pts[:, 0])  # pairs closer than 2 r are near in x: a sweep finds them
+    span = 2.0 * radius
+    r2 = radius * radius
+    for i in range(order.shape[0]):
+        ax, ay = pts[order[i], 0], pts[order[i], 1]
+        _close_near(free, x0, y0, cell, (ax, ay, ax, ay), radius)
+        feet = (
+            (bounds[0], ay),
+            (bounds[2], ay),
+            (ax, bounds[1]),
+            (ax, bounds[3]),
+        )
+        for fx, fy in feet:
+            gap2 = (fx - ax) ** 2 + (fy - ay) ** 2
+            if gap2 < span * span:
+                _close_near(free, x0, y0, cell, (ax, ay, fx, fy), math.sqrt(r2 - gap2 / 4))
+        for j in range(i + 1, order.shape[0]):
+            bx, by = pts[order[j], 0], pts[order[j], 1]
+            if bx - ax >= span:
+                break
+            gap2 = (bx - ax) ** 2 + (by - ay) ** 2
+            if gap2 < span * span:
+                _close_near(free, x0, y0, cell, (ax, ay, bx, by), math.sqrt(r2 - gap2 / 4))
     return free
 
 

@@ -1,4 +1,10 @@
-"""The episode loop: sense, plan, move, check, until reached, collision, timeout or stuck.
+"""The episode loop: sense, plan, move, check, until reached, collision, unreachable,
+timeout or stuck.
+
+An episode ends at the robot's first contact with anything, a static obstacle, a wall or a
+moving obstacle (status ``collision``, as in BARN and CrowdNav): reaching the target counts
+only without contact. It ends ``unreachable`` when the planner's memory proves that no path
+to the target exists (``Action.unreachable``, :mod:`wolfnav.planners.reachability`).
 
 Only this loop and the metrics see the world's obstacles; the robot's motion, its collision
 check against the static shapes and walls, and the stuck rule of one step are one compiled
@@ -18,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from wolfnav import __version__
 from wolfnav._jit import jit
 from wolfnav.errors import ParameterError, ScenarioError, WolfnavError
 from wolfnav.planners import Observation, Planner, PlannerSpec, make
@@ -36,6 +43,10 @@ from wolfnav.world.specs import MAX_STEPS, goal_leaves_bounds
 class EpisodeResult:
     """Everything one episode produced: the trajectory, timings, metrics, what was sensed.
 
+    ``params`` are the parameters given to the planner's constructor; ``planner_params``
+    every parameter the planner ran with (:meth:`~wolfnav.planners.base.Planner.params`
+    under this episode's spec: defaults included, those derived from the robot, sensor or
+    map as derived), None for a planner that is not a :class:`Planner`.
     ``used_seed`` is False when the episode drew nothing from either of its random streams
     (no sensor noise, and the planner neither drew from its generator nor spawned one from
     it): the seed then reached nothing, and every other seed gives this episode bit for bit.
@@ -55,18 +66,22 @@ class EpisodeResult:
     scans: np.ndarray | None = None
     params: dict[str, Any] = field(default_factory=dict)
     used_seed: bool = True
+    planner_params: dict[str, Any] | None = None
 
     @property
     def status(self) -> str:
-        """How the episode ended: reached, collision, timeout or stuck."""
+        """How the episode ended: reached, collision, unreachable, timeout or stuck."""
         return self.metrics.status
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON contract: scenario, planner, seed and every metric."""
+        """The JSON contract: scenario, planner, the parameters it ran with, seed, wolfnav's
+        version and every metric."""
         return {
             "scenario": self.scenario.name,
             "planner": self.planner,
+            "planner_params": self.planner_params,
             "seed": self.seed,
+            "wolfnav_version": __version__,
             **self.metrics.to_dict(),
         }
 
@@ -173,7 +188,8 @@ def move_and_check(
     return new, gap[0] - radius, still
 
 
-def _planner_spec(scenario: Scenario) -> PlannerSpec:
+def planner_spec(scenario: Scenario) -> PlannerSpec:
+    """What a planner is told of ``scenario`` at ``reset``: the robot, the sensor, the arena."""
     robot, sensor = scenario.robot, scenario.sensor
     return PlannerSpec(
         bounds=tuple(float(b) for b in scenario.world.bounds),
@@ -186,7 +202,15 @@ def _planner_spec(scenario: Scenario) -> PlannerSpec:
         sensor_beams=sensor.beams,
         goal_tolerance=scenario.goal.tolerance,
         grid_resolution=None if scenario.world.grid is None else scenario.world.grid.resolution,
+        sensor_noise_std=sensor.noise_std,
+        target_moves=not scenario.goal.motion.is_static,
     )
+
+
+def _params_of(agent: Any, spec: PlannerSpec) -> dict[str, Any] | None:
+    """``agent.params(spec)``, every parameter a :class:`Planner` runs with; None for another
+    object (any object with ``reset`` and ``act`` may drive an episode)."""
+    return agent.params(spec) if isinstance(agent, Planner) else None
 
 
 def simulate(
@@ -241,7 +265,9 @@ def simulate(
     world = scenario.world
     planner_rng = np.random.default_rng(planner_seq)
     planner_state = planner_rng.bit_generator.state
-    agent.reset(_planner_spec(scenario), planner_rng)
+    spec = planner_spec(scenario)
+    planner_params = _params_of(agent, spec)
+    agent.reset(spec, planner_rng)
 
     dt = sim.dt
     pose = np.array([robot.start[0], robot.start[1], robot.heading], dtype=float)
@@ -259,9 +285,7 @@ def simulate(
     clearances[0] = world.clearance(pose[None, :2], 0.0)[0] - robot.radius
     window = max(1, round(sim.stuck_window / dt))
     status = "timeout"
-    contacts = 0
-    in_contact = False
-    static_collision = 0
+    collided_with: str | None = None
     steps = 0
     noise = noise_rng if sensor.noise_std > 0 else None
     shapes = world.static_distance_inputs()
@@ -284,6 +308,9 @@ def simulate(
         started = time.perf_counter()
         action = agent.act(obs)
         plan_seconds[k] = time.perf_counter() - started
+        if getattr(action, "unreachable", False):
+            status = "unreachable"
+            break
         speed, turn_rate = float(action.speed), float(action.turn_rate)
         if not (math.isfinite(speed) and math.isfinite(turn_rate)):
             raise WolfnavError(f"planner {name!r} returned a non-finite action {action}")
@@ -298,15 +325,9 @@ def simulate(
         goals[steps] = scenario.goal.position_at(t_next) if fixed_goal is None else fixed_goal
         moving_gap -= robot.radius
         clearances[steps] = min(static_gap, moving_gap)
-        if moving_gap < 0:
-            if not in_contact:
-                contacts += 1
-            in_contact = True
-        else:
-            in_contact = False
-        if static_gap < 0:
-            static_collision = 1
+        if static_gap < 0 or moving_gap < 0:  # the first contact of any kind ends it
             status = "collision"
+            collided_with = "static" if static_gap < 0 else "moving"
             break
         if stuck:
             status = "stuck"
@@ -331,8 +352,8 @@ def simulate(
         path_length=length,
         steps=steps,
         sim_time=steps * dt,
-        collisions=static_collision + contacts,
-        moving_contacts=contacts,
+        collisions=int(status == "collision"),
+        collided_with=collided_with,
         min_clearance=float(clearances[: steps + 1].min()),
         total_turn=total_turn(trajectory),
         plan_ms_median=percentile_ms(plan_seconds, 50),
@@ -356,6 +377,7 @@ def simulate(
         oracle=best,
         scans=None if scans is None else scans[:steps],
         params=dict(params),
+        planner_params=planner_params,
         used_seed=sensor.noise_std > 0
         or planner_seq.n_children_spawned > 0
         or planner_rng.bit_generator.state != planner_state,
