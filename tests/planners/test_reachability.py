@@ -115,7 +115,7 @@ def test_every_closed_cell_is_wholly_blocked(seed):
     pts = m.points[m.evidence > 0]
     free = open_cells(m.evidence, m.points, False, m.origin, m.cell, np.r_[0.0, 0, 5, 5], 0.5)
     u = np.linspace(0, 1, 9)
-    for r, c in zip(*np.nonzero(~free)):
+    for r, c in zip(*np.nonzero(~free), strict=True):
         q = np.array([((c + a) * 0.25, (r + b) * 0.25) for a in u for b in u])
         assert covered(q, pts, 0.5, (0, 0, 5, 5)).all(), (r, c)
     # More is closed than the single discs alone close (the segments between near points).
@@ -143,3 +143,26 @@ def test_an_aligned_memory_closes_by_whole_occupied_cells():
     assert not proves_unreachable(m, BOUNDS, 0.4, np.r_[2.5, 2.5], np.r_[17.5, 2.5], 0.3)
     m.evidence[7, 10] = 1
     assert proves_unreachable(m, BOUNDS, 0.4, np.r_[2.5, 2.5], np.r_[17.5, 2.5], 0.3)
+
+
+def test_the_claim_waits_until_the_proof_has_held_for_the_hold_time():
+    from wolfnav.planners.base import PlannerSpec
+    from wolfnav.planners.reachability import PROOF_HOLD, PROOF_PERIOD, Unreachability
+
+    spec = PlannerSpec(BOUNDS, 0.5, 1.0, 3.0, 0.1, 6.0, 6.28, 120, 0.5)
+    closed, empty = memory(), memory()
+    remember(closed, ring((12, 12), 3.0, 0.2))
+    start, goal = np.r_[2.0, 2.0], np.r_[12.0, 12.0]
+    verdict = Unreachability(spec)
+    assert not verdict.proven(empty, start, goal, 0.0)
+    times = np.arange(0.5, 0.5 + PROOF_HOLD + 0.05, 0.1)
+    said = [verdict.proven(closed, start, goal, t) for t in times]
+    assert not any(said[:-1]) and said[-1]
+    # A try that fails, or a gap longer than the period, starts the wait again.
+    assert not verdict.proven(empty, start, goal, 10.0)
+    assert not verdict.proven(closed, start, goal, 10.1)
+    assert not verdict.proven(closed, start, goal, 10.1 + PROOF_PERIOD + 0.5)
+    moving = Unreachability(
+        PlannerSpec(BOUNDS, 0.5, 1.0, 3.0, 0.1, 6.0, 6.28, 120, 0.5, target_moves=True)
+    )
+    assert not any(moving.proven(closed, start, goal, t) for t in np.arange(0, 5, 0.1))

@@ -49,14 +49,14 @@ def test_timeout_when_steps_run_out():
     assert math.isnan(result.metrics.length_ratio)
 
 
-def test_unreachable_goal_ends_stuck_not_hanging():
+def test_an_unreachable_goal_is_proved_not_run_into_a_timeout():
     walls = [
         {"type": "rectangle", "min": [14, 14], "max": [20, 15]},
         {"type": "rectangle", "min": [14, 14], "max": [15, 20]},
     ]
     scenario = small(walls, stuck_window=10.0)
     result = simulate(scenario, "mgwo", seed=0)
-    assert result.status in ("stuck", "timeout")
+    assert result.status == "unreachable"
     assert result.metrics.collisions == 0
     assert result.oracle is not None and not result.oracle.reachable
     assert math.isnan(result.metrics.optimal_length)

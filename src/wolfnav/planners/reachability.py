@@ -236,33 +236,42 @@ def proves_unreachable(
 
 # How often (s of simulated time) a planner without a path search of its own tries the proof.
 PROOF_PERIOD = 1.0
+# How long (s) the proof must hold, tried at least once a period, before it is claimed: the
+# tracker takes a moving obstacle it first sees for a static one, until it has seen it move.
+PROOF_HOLD = 2.0
 # The hit points' doubt, in deviations of the lidar's range noise.
 NOISE_DEVIATIONS = 4.0
 
 
 class Unreachability:
     """When a planner may claim the target unreachable: its memory proves it
-    (:func:`proves_unreachable`) and the target is a fixed point (``spec.target_moves`` is
+    (:func:`proves_unreachable`) at every try for :data:`PROOF_HOLD` seconds, tries at most
+    :data:`PROOF_PERIOD` apart, and the target is a fixed point (``spec.target_moves`` is
     false: a moving target may come out of where it is walled in). :meth:`due` says when a
-    planner with no path search of its own should try the proof."""
+    planner with no path search of its own should try."""
 
     def __init__(self, spec: PlannerSpec) -> None:
         self.spec = spec
         self.next_time = 0.0
+        self.since = math.nan  # when the proof started holding
+        self.last = -math.inf  # the last try
 
     def due(self, time: float) -> bool:
-        """Whether the periodic proof is due at ``time`` (then the next one is a period on)."""
+        """Whether the periodic try is due at ``time`` (then the next one is a period on)."""
         if self.spec.target_moves or time < self.next_time:
             return False
         self.next_time = time + PROOF_PERIOD
         return True
 
-    def proven(self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray) -> bool:
-        """Whether ``memory`` proves ``goal`` unreachable from ``position``."""
+    def proven(
+        self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray, time: float
+    ) -> bool:
+        """Whether ``memory`` has proved ``goal`` unreachable from where the robot was, at every
+        try since at least :data:`PROOF_HOLD` seconds before ``time``."""
         spec = self.spec
         if spec.target_moves:
             return False
-        return proves_unreachable(
+        holds = proves_unreachable(
             memory,
             spec.bounds,
             spec.radius,
@@ -271,3 +280,9 @@ class Unreachability:
             spec.goal_tolerance,
             slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
         )
+        if not holds:
+            self.since = math.nan
+        elif math.isnan(self.since) or time - self.last > PROOF_PERIOD + 1e-9:
+            self.since = time  # holds, and did not at the last try or that was too long ago
+        self.last = time
+        return holds and time - self.since >= PROOF_HOLD - 1e-9

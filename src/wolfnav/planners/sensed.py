@@ -175,7 +175,7 @@ class SensedObstacles:
         without one."""
         if not (search_failed or self.verdict.due(obs.time)):
             return False
-        return self.verdict.proven(self.memory, obs.pose[:2], obs.goal)
+        return self.verdict.proven(self.memory, obs.pose[:2], obs.goal, obs.time)
 
     def moves_clear(
         self, start: np.ndarray, ends: np.ndarray, points: np.ndarray, limit: float | None = None
