@@ -40,7 +40,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         epilog="Planners: " + ", ".join(available()) + ". Exit status: 0 when the target was "
         "reached without touching anything, 1 when the episode ended otherwise (collision: "
         "the first contact with a static or moving obstacle ends it; timeout; stuck), 2 on "
-        "bad input.",
+        "bad input, 3 when the planner proved from what it had sensed that the target cannot "
+        "be reached (unreachable).",
     )
     p.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO")
     p.add_argument("--planner", default="mgwo", help="planner name (default: mgwo)")
@@ -135,9 +136,14 @@ def summary(result: Any) -> str:
     return "\n".join(lines)
 
 
+# The exit status of each episode status; any other ending (collision, timeout, stuck) is 1.
+EXIT_STATUS = {"reached": 0, "unreachable": 3}
+
+
 def run(args: argparse.Namespace) -> int:
     """Execute ``wolfnav run``; exit 0 when the target was reached (without contact: the
-    first contact ends an episode as a collision), 1 otherwise."""
+    first contact ends an episode as a collision), 3 when the planner proved it unreachable,
+    1 otherwise."""
     params = parse_params(args.param)
     if args.plot:
         output_path(args.plot, {".png", ".svg", ".pdf"})
@@ -180,4 +186,4 @@ def run(args: argparse.Namespace) -> int:
         animate_episode(result, args.gif)
         if not args.json:
             print(f"  animation    {args.gif}")
-    return 0 if result.status == "reached" else 1
+    return EXIT_STATUS.get(result.status, 1)

@@ -1,8 +1,10 @@
-"""The episode loop: sense, plan, move, check, until reached, collision, timeout or stuck.
+"""The episode loop: sense, plan, move, check, until reached, collision, unreachable,
+timeout or stuck.
 
 An episode ends at the robot's first contact with anything, a static obstacle, a wall or a
 moving obstacle (status ``collision``, as in BARN and CrowdNav): reaching the target counts
-only without contact.
+only without contact. It ends ``unreachable`` when the planner's memory proves that no path
+to the target exists (``Action.unreachable``, :mod:`wolfnav.planners.reachability`).
 
 Only this loop and the metrics see the world's obstacles; the robot's motion, its collision
 check against the static shapes and walls, and the stuck rule of one step are one compiled
@@ -68,7 +70,7 @@ class EpisodeResult:
 
     @property
     def status(self) -> str:
-        """How the episode ended: reached, collision, timeout or stuck."""
+        """How the episode ended: reached, collision, unreachable, timeout or stuck."""
         return self.metrics.status
 
     def to_dict(self) -> dict[str, Any]:
@@ -200,6 +202,8 @@ def planner_spec(scenario: Scenario) -> PlannerSpec:
         sensor_beams=sensor.beams,
         goal_tolerance=scenario.goal.tolerance,
         grid_resolution=None if scenario.world.grid is None else scenario.world.grid.resolution,
+        sensor_noise_std=sensor.noise_std,
+        target_moves=not scenario.goal.motion.is_static,
     )
 
 
@@ -304,6 +308,9 @@ def simulate(
         started = time.perf_counter()
         action = agent.act(obs)
         plan_seconds[k] = time.perf_counter() - started
+        if getattr(action, "unreachable", False):
+            status = "unreachable"
+            break
         speed, turn_rate = float(action.speed), float(action.turn_rate)
         if not (math.isfinite(speed) and math.isfinite(turn_rate)):
             raise WolfnavError(f"planner {name!r} returned a non-finite action {action}")

@@ -7,7 +7,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-STATUSES = ("reached", "collision", "timeout", "stuck")
+STATUSES = ("reached", "collision", "unreachable", "timeout", "stuck")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,71 @@
+"""Status ``unreachable``: an episode ends with it when the planner's memory proves that no
+path to the target exists, and never in a world that has one."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import yaml
+
+from wolfnav.cli.main import main
+from wolfnav.sim import simulate
+from wolfnav.world import scenario_from_dict
+
+
+def cut_in_two(gap: float, goal_motion: dict | None = None):
+    """A 30 x 20 m arena cut by a wall at x = 14..15, except for a door of ``gap`` m at
+    y = 9.6 (a robot of radius 0.5 passes a door of 1 m or more)."""
+    return scenario_from_dict(cut_in_two_data(gap, goal_motion))
+
+
+def cut_in_two_data(gap: float, goal_motion: dict | None = None) -> dict:
+    """:func:`cut_in_two` as scenario data."""
+    goal = {"position": [27, 10], "tolerance": 0.5}
+    if goal_motion:
+        goal["motion"] = goal_motion
+    return {
+        "name": f"cut-{gap}",
+        "world": {"bounds": [0, 0, 30, 20]},
+        "robot": {"start": [3, 10], "heading": 0.0, "radius": 0.5},
+        "goal": goal,
+        "obstacles": [
+            {"type": "rectangle", "min": [14, 0], "max": [15, 9.6]},
+            {"type": "rectangle", "min": [14, 9.6 + gap], "max": [15, 20]},
+        ],
+        "sim": {"max_steps": 1500},
+    }
+
+
+def test_mgwo_proves_a_world_cut_in_two_unreachable():
+    result = simulate(cut_in_two(0.7), planner="mgwo", seed=0)
+    assert result.status == "unreachable"
+    assert not result.oracle.reachable
+    assert result.metrics.collisions == 0
+    assert result.metrics.sim_time < 60.0  # soon after the wall is seen, not at the timeout
+
+
+def test_a_door_the_robot_fits_through_is_taken_not_claimed_closed():
+    result = simulate(cut_in_two(1.6), planner="mgwo", seed=0)
+    assert result.status == "reached"
+
+
+def test_a_moving_target_is_never_claimed_unreachable():
+    motion = {"type": "linear", "velocity": [0.0, 0.01]}
+    result = simulate(cut_in_two(0.7, motion), planner="mgwo", seed=0, max_steps=600)
+    assert result.status != "unreachable"
+
+
+@pytest.mark.parametrize("planner", ["mgwo", "dstar-lite", "tangent-bug", "apf"])
+@pytest.mark.parametrize("name", ["paper-map3-local-minima", "paper-map5-maze"])
+def test_no_claim_on_a_solvable_paper_map(planner, name):
+    result = simulate(name, planner=planner, seed=0, max_steps=800)
+    assert result.status != "unreachable"
+
+
+def test_wolfnav_run_exits_3_and_says_unreachable(tmp_path, capsys):
+    path = tmp_path / "cut.yaml"
+    path.write_text(yaml.safe_dump(cut_in_two_data(0.7)))
+    code = main(["run", str(path), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 3 and out["status"] == "unreachable"
