@@ -47,12 +47,15 @@ def _failures(row: Mapping[str, Any]) -> str:
         f"{label} {row[key]}"
         for key, label in (
             ("collisions", "collision"),
+            ("unreachable", "unreachable"),
             ("timeouts", "timeout"),
             ("stuck", "stuck"),
             ("errors", "error"),
         )
-        if row[key]
+        if row.get(key)
     ]
+    if row.get("unreachable_wrong"):
+        parts[1 if row.get("collisions") else 0] += f" ({row['unreachable_wrong']} with a path)"
     return ", ".join(parts) if parts else "–"
 
 
@@ -86,7 +89,9 @@ _INTRO = (
     "contact, ℓ the optimal length, p the driven length; 1 is every episode reached along "
     "the optimum, 0 none reached. Episodes whose optimum is unknown (no oracle path: the "
     "goal cannot be reached) are left out of SPL and counted as '(k excl.)'; an error "
-    "counts as 0. Success = reached / n (an error counts as a failure). Path length "
+    "counts as 0. Success = reached / n (an error counts as a failure). Failures "
+    "list the other endings; 'unreachable' is the planner's proof that no path exists "
+    "(correct when the optimum is n/a; '(k with a path)' counts wrong claims). Path length "
     "(mean ± std), length ratio, steps and turn are over the reached episodes; clearance "
     "(mean / worst) over all that ran. BARN score (secondary) = mean of success · OT / "
     "clip(AT, 2·OT, 8·OT), OT = optimal length / max speed, AT = simulated time (0.5 at "

@@ -52,6 +52,8 @@ STAT_COLUMNS = (
     "errors",
     "timeouts",
     "stuck",
+    "unreachable",
+    "unreachable_wrong",
     "success_rate",
     "collision_rate",
     "collisions",

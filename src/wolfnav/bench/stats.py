@@ -21,7 +21,7 @@ from wolfnav.bench.config import canonical_json
 
 REFERENCE = "mgwo"
 MIN_PAIRS = 6
-FAILURE_STATUSES = ("collision", "timeout", "stuck", "error")
+FAILURE_STATUSES = ("collision", "unreachable", "timeout", "stuck", "error")
 _ROW_NAME = re.compile(r"^(?P<map>.+)-row(?P<row>\d+)$")
 _DIGITS = re.compile(r"(\d+)")
 
@@ -292,6 +292,12 @@ def cell_stats(records: Sequence[Record]) -> dict[str, Any]:
         "errors": counts["error"],
         "timeouts": counts["timeout"],
         "stuck": counts["stuck"],
+        "unreachable": counts["unreachable"],
+        "unreachable_wrong": sum(
+            1
+            for r in records
+            if r.get("status") == "unreachable" and _finite([r.get("optimal_length")])
+        ),
         "spl": spl_value,
         "spl_n": spl_n,
         "spl_excluded": spl_excluded,
