@@ -19,7 +19,7 @@ from wolfnav import __version__
 from wolfnav._jit import interrupted_in_kernel
 from wolfnav.errors import WolfnavError
 
-SUBCOMMANDS = ("run", "scenarios", "optimize", "bench")
+SUBCOMMANDS = ("run", "scenarios", "optimize", "bench", "generate")
 # Options whose value may start with a minus sign (a point such as -0.5,-1.5, which argparse
 # would otherwise take for an option).
 POINT_OPTIONS = ("--start", "--goal")
