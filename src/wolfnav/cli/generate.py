@@ -33,7 +33,7 @@ INDEX = "index.csv"
 MAX_COUNT = 100_000
 COLUMNS = (
     "file", "name", "family", "seed", "construction", "blocker", "oracle_length", "verified",
-    *METRICS, "raster_length", "straight", "obstacles", "generate_s", "oracle_s",
+    *METRICS, "raster_length", "straight", "obstacles", "attempts",
 )  # fmt: skip
 
 
@@ -160,7 +160,7 @@ def _header(world: GeneratedWorld, length: float, ok: bool) -> str:
     return "".join(f"# {line}\n" for line in lines)
 
 
-def _row(world: GeneratedWorld, file: str, length: float, ok: bool, oracle_s: float) -> dict:
+def _row(world: GeneratedWorld, file: str, length: float, ok: bool) -> dict[str, Any]:
     oracle = (
         "error" if math.isnan(length) else "no path" if math.isinf(length) else round(length, 4)
     )
@@ -174,8 +174,7 @@ def _row(world: GeneratedWorld, file: str, length: float, ok: bool, oracle_s: fl
         "oracle_length": oracle,
         "verified": ok,
         "obstacles": len(world.scenario.world.obstacles),
-        "generate_s": round(world.seconds, 3),
-        "oracle_s": round(oracle_s, 3),
+        "attempts": world.attempts,
     }
     for key in (*METRICS, "raster_length", "straight"):
         row[key] = round(world.metrics[key], 4)
@@ -200,13 +199,13 @@ def run(args: argparse.Namespace) -> int:
             world.scenario.to_dict(), sort_keys=False, default_flow_style=None, width=100
         )
         (out / file).write_text(text, encoding="utf-8")
-        rows.append(_row(world, file, length, ok, oracle_s))
+        rows.append(_row(world, file, length, ok))
         worlds.append((world, points))
         r = rows[-1]
         print(
             f"{file}: {r['construction']}, oracle {r['oracle_length']}"
             f"{'' if ok else ' (DISAGREES with the construction)'}, tortuosity "
-            f"{r['tortuosity']}, {r['generate_s'] + r['oracle_s']:.2f} s"
+            f"{r['tortuosity']}, generated in {world.seconds:.2f} s, oracle {oracle_s:.2f} s"
         )
     with (out / INDEX).open("w", newline="", encoding="utf-8") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS)

@@ -109,7 +109,7 @@ OPTIONS: dict[str, dict[str, Option]] = {
         "thickness": Option(0.2, 0.05, 2.0, "wall thickness (m)"),
     },
     "mazes": {
-        "width_min": Option(1.4, 1.05, 20.0, "least corridor pitch (robot diameters)"),
+        "width_min": Option(1.6, 1.05, 20.0, "least corridor pitch (robot diameters)"),
         "width_max": Option(4.0, 1.1, 40.0, "greatest corridor pitch (robot diameters)"),
         "loops": Option(0.1, 0.0, 1.0, "share of inner walls removed after the perfect maze"),
         "narrow_share": Option(0.15, 0.0, 1.0, "share of openings narrowed below the robot"),
@@ -176,6 +176,8 @@ class GeneratedWorld:
     ``blocker`` says which); the oracle's verdict is recorded by ``wolfnav generate``.
     ``metrics`` are BARN's (:mod:`.metrics`), measured on the world before any blocker, plus
     ``raster_length`` (the raster path's length, m) and ``straight`` (start-goal distance).
+    ``attempts`` counts the family's draws until one had a connected start and goal (the
+    rejected ones are BARN's regeneration: a bias towards more open worlds, reported).
     """
 
     scenario: Scenario
@@ -186,6 +188,7 @@ class GeneratedWorld:
     metrics: dict[str, float]
     options: dict[str, Any] = field(default_factory=dict)
     seconds: float = 0.0
+    attempts: int = 1
 
 
 def generate(
@@ -204,7 +207,9 @@ def generate(
     opts = _options(family, options)
     rng = np.random.default_rng(int(seed))
     radius, size = float(opts["radius"]), float(opts["size"])
+    attempts = 0
     for _ in range(_ATTEMPTS):
+        attempts += 1
         layout = BUILDERS[family](rng, radius, size, opts)
         raster = rasterize(layout.shapes, layout.bounds, radius)
         if layout.start is None or layout.goal is None:
@@ -251,4 +256,5 @@ def generate(
     return GeneratedWorld(
         scenario, family, int(seed), not unreachable, blocker, metrics, opts,
         time.perf_counter() - began,
+        attempts,
     )  # fmt: skip

@@ -103,9 +103,10 @@ class Raster:
 
 
 def rasterize(shapes: list[Shape], bounds: BBox, radius: float) -> Raster:
-    """The :class:`Raster` of static ``shapes`` inside ``bounds`` for a robot of ``radius``."""
+    """The :class:`Raster` of static ``shapes`` inside ``bounds`` for a robot of ``radius``:
+    400 cells along the longer side, none smaller than an eighth of the radius."""
     xmin, ymin, xmax, ymax = bounds
-    h = max(xmax - xmin, ymax - ymin) / _CELLS_ALONG
+    h = max(max(xmax - xmin, ymax - ymin) / _CELLS_ALONG, radius / 8.0)
     cols = max(1, math.ceil((xmax - xmin) / h))
     rows = max(1, math.ceil((ymax - ymin) / h))
     xs = xmin + (np.arange(cols) + 0.5) * h

@@ -76,13 +76,13 @@ def _door(rng: np.random.Generator, lo: float, hi: float, width: float) -> tuple
 
 
 def _width(rng: np.random.Generator, narrow: bool, d: float) -> float:
-    return float(rng.uniform(0.4, 0.9) * d if narrow else rng.uniform(1.3, 2.5) * d)
+    return float(rng.uniform(0.4, 0.9) * d if narrow else rng.uniform(1.5, 2.5) * d)
 
 
 def offices(rng: np.random.Generator, radius: float, size: float, opts: dict[str, Any]) -> Layout:
     """Rooms by recursive splitting of the floor; a random spanning tree of the rooms gets a
     door in each shared wall, other walls one with ``extra_doors`` chance; ``narrow_share``
-    of the doors are 0.4 to 0.9 robot diameters wide, the rest 1.3 to 2.5."""
+    of the doors are 0.4 to 0.9 robot diameters wide, the rest 1.5 to 2.5."""
     d, t = 2.0 * radius, float(opts["thickness"])
     rmin, rmax = float(opts["room_min"]), float(opts["room_max"])
     rooms: list[tuple[float, float, float, float]] = []
@@ -234,8 +234,9 @@ def mazes(rng: np.random.Generator, radius: float, size: float, opts: dict[str, 
     if rng.random() < 0.5:
         a, b = b, a
     narrow: set[Edge] = set()
-    for k in rng.permutation(len(opened)):
-        e = sorted(opened)[int(k)]
+    ordered = sorted(opened)
+    for k in rng.permutation(len(ordered)):
+        e = ordered[int(k)]
         if rng.random() < opts["narrow_share"]:
             rest = [f for f in opened if f not in narrow and f != e]
             if _joined(nx * ny, rest, a, b):

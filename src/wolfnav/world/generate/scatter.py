@@ -37,6 +37,15 @@ def _local_shape(rng: np.random.Generator, lo: float, hi: float) -> tuple[str, n
     return kind, pts
 
 
+def _turned(kind: str, pts: np.ndarray, angle: float) -> np.ndarray:
+    """The outline as :func:`_shape` places it, about the origin."""
+    if kind == "rectangle":
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        return np.array([lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]])
+    c, s = math.cos(angle), math.sin(angle)
+    return pts @ np.array([[c, -s], [s, c]]).T
+
+
 def _shape(kind: str, pts: np.ndarray, angle: float, centre: np.ndarray) -> Shape:
     if kind == "rectangle":
         lo, hi = pts.min(axis=0) + centre, pts.max(axis=0) + centre
@@ -72,9 +81,10 @@ def clutter(rng: np.random.Generator, radius: float, size: float, opts: dict[str
                 u = np.array([math.cos(theta), math.sin(theta)])
                 base = np.asarray(geoms[anchor].centroid.coords[0])
                 lo_t, hi_t = 0.0, 2.0 * opts["size_max"] + gap + 1.0
+                outline = _turned(kind, pts, angle)
                 for _step in range(40):
                     mid = 0.5 * (lo_t + hi_t)
-                    probe = _shape(kind, pts, angle, base + mid * u).to_shapely()
+                    probe = shapely.Polygon(outline + base + mid * u)
                     if shapely.distance(probe, geoms[anchor]) < gap:
                         lo_t = mid
                     else:
