@@ -124,3 +124,11 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, extra, message):
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_bad_preview_path_fails_before_anything_is_written(tmp_path, capsys):
+    out = tmp_path / "x"
+    png = tmp_path / "missing" / "g.png"
+    assert main(["generate", "mazes", "--out", str(out), "--preview", str(png)]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert not out.exists()

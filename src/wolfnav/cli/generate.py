@@ -100,6 +100,8 @@ def _check(args: argparse.Namespace) -> None:
         raise ParameterError(f"--seed: expected a non-negative integer, got {args.seed}")
     if not (math.isfinite(args.unreachable) and 0.0 <= args.unreachable <= 1.0):
         raise ParameterError(f"--unreachable: expected a share in [0, 1], got {args.unreachable}")
+    if args.preview:
+        output_path(args.preview, {".png"})  # a bad preview path fails before the work
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ParameterError(f"--out: {out} exists and is not a folder")
@@ -187,7 +189,10 @@ def run(args: argparse.Namespace) -> int:
     options = _parse_options(args.option)
     generate(args.family, args.seed, **options)  # bad options fail before anything is written
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ParameterError(f"--out: cannot make the folder {out} ({err.strerror})") from None
     blocked = unreachable_indices(args.count, args.unreachable, args.seed)
     rows, worlds, disagree = [], [], 0
     for i in range(args.count):

@@ -92,9 +92,9 @@ OPTIONS: dict[str, dict[str, Option]] = {
         "size_max": Option(5.0, 0.1, 40.0, "greatest obstacle side (m)"),
     },
     "forest": {
-        "density": Option(0.05, 0.001, 0.3, "trees per square metre"),
+        "density": Option(0.03, 0.001, 0.3, "trees per square metre"),
         "r_min": Option(0.15, 0.02, 5.0, "least trunk radius (m)"),
-        "r_max": Option(0.8, 0.02, 10.0, "greatest trunk radius (m)"),
+        "r_max": Option(1.0, 0.02, 10.0, "greatest trunk radius (m)"),
         "gap_min": Option(0.3, 0.0, 10.0, "least gap between trunks (robot diameters)"),
     },
     "traps": {
