@@ -50,6 +50,9 @@ def test_generate_writes_files_index_and_honours_the_unreachable_share(tmp_path,
             length = float(r["oracle_length"])
             assert length >= float(r["straight"]) - 1e-6
             assert f"oracle length: {length:.3f} m" in text
+            # What an episode on this file reports as its optimum: less the goal tolerance.
+            expect = length - scenario.goal.tolerance
+            assert float(r["optimal_length"]) == pytest.approx(expect, abs=1e-3)
     assert "wrote 5 scenarios" in capsys.readouterr().out
     # wolfnav bench --scenarios DIR reads the folder (index.csv is not a scenario).
     assert sorted(s.name for s in resolve_scenarios(str(out))) == sorted(r["name"] for r in rows)

@@ -32,7 +32,8 @@ from wolfnav.world.generate import FAMILIES, METRICS, OPTIONS, GeneratedWorld, g
 INDEX = "index.csv"
 MAX_COUNT = 100_000
 COLUMNS = (
-    "file", "name", "family", "seed", "construction", "blocker", "oracle_length", "verified",
+    "file", "name", "family", "seed", "construction", "blocker", "oracle_length", "optimal_length",
+    "verified",
     *METRICS, "raster_length", "straight", "obstacles", "attempts",
 )  # fmt: skip
 
@@ -151,7 +152,11 @@ def _header(world: GeneratedWorld, length: float, ok: bool) -> str:
     elif math.isinf(length):
         verdict = "oracle: no path"
     else:
-        verdict = f"oracle length: {length:.3f} m"
+        optimal = max(length - world.scenario.goal.tolerance, 0.0)
+        verdict = (
+            f"oracle length: {length:.3f} m (an episode's optimal_length: {optimal:.3f} m, "
+            "less the goal tolerance)"
+        )
     build = "reachable" if world.reachable else f"unreachable ({world.blocker})"
     metrics = ", ".join(f"{k} {world.metrics[k]:.3f}" for k in METRICS)
     lines = [
@@ -163,9 +168,11 @@ def _header(world: GeneratedWorld, length: float, ok: bool) -> str:
 
 
 def _row(world: GeneratedWorld, file: str, length: float, ok: bool) -> dict[str, Any]:
-    oracle = (
-        "error" if math.isnan(length) else "no path" if math.isinf(length) else round(length, 4)
-    )
+    oracle: Any = "error" if math.isnan(length) else "no path"
+    optimal: Any = oracle
+    if math.isfinite(length):
+        oracle = round(length, 4)
+        optimal = round(max(length - world.scenario.goal.tolerance, 0.0), 4)
     row: dict[str, Any] = {
         "file": file,
         "name": world.scenario.name,
@@ -174,6 +181,7 @@ def _row(world: GeneratedWorld, file: str, length: float, ok: bool) -> dict[str,
         "construction": "reachable" if world.reachable else "unreachable",
         "blocker": world.blocker,
         "oracle_length": oracle,
+        "optimal_length": optimal,
         "verified": ok,
         "obstacles": len(world.scenario.world.obstacles),
         "attempts": world.attempts,
