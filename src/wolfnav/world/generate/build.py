@@ -5,18 +5,20 @@ assembly of the ``Scenario``."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from wolfnav.errors import ScenarioError
 from wolfnav.world.generate.raster import Raster
 from wolfnav.world.geometry import BBox, Polygon, Rectangle, Shape
 
 __all__ = [
+    "DIGITS",
+    "POINT_MARGIN",
     "Layout",
     "block",
     "box",
+    "distance",
     "pick_far_pair",
     "rotated",
     "segment_wall",
@@ -38,7 +40,6 @@ class Layout:
     start: np.ndarray | None = None
     goal: np.ndarray | None = None
     note: str = ""
-    extra: dict[str, float] = field(default_factory=dict)
 
 
 def box(lo: tuple[float, float], hi: tuple[float, float]) -> Rectangle:
@@ -91,19 +92,6 @@ def pick_far_pair(
             goal = candidates[int(rng.integers(candidates.shape[0]))]
             return np.round(start, DIGITS), np.round(goal, DIGITS)
     return None
-
-
-def pick_near(
-    raster: Raster, rng: np.random.Generator, point: np.ndarray, within: float
-) -> np.ndarray | None:
-    """A free point (clear by the margin) within ``within`` of ``point``, or None."""
-    rows, cols = _free_points(raster, POINT_MARGIN)
-    pts = raster.centre(rows, cols)
-    near = np.hypot(*(pts - point).T) <= within
-    if not np.any(near):
-        return None
-    candidates = pts[near]
-    return np.round(candidates[int(rng.integers(candidates.shape[0]))], DIGITS)
 
 
 def _split_with_gap(
@@ -181,12 +169,6 @@ def block(
     if gap > 0:
         note += gap_note
     return walls, note
-
-
-def check_points(raster: Raster, start: np.ndarray, goal: np.ndarray) -> None:
-    """A family's own start and goal must be clear and connected; a bug otherwise."""
-    if not raster.connected(start, goal):
-        raise ScenarioError("internal: a generator placed a start and goal it cannot join")
 
 
 def distance(a: np.ndarray, b: np.ndarray) -> float:
