@@ -69,10 +69,14 @@ def test_free_space_clearance_matches_shapely_union(seed: int) -> None:
     expected = np.array(
         [min(union.distance(shapely.Point(p)), frame.distance(shapely.Point(p))) for p in pts]
     )
-    # Circles become 256-gons in shapely: inscribed, so at most r (1 - cos(pi/256)) closer.
-    np.testing.assert_allclose(clear[free], expected[free], atol=1.5 * (1 - np.cos(np.pi / 256)))
+    # Circles become 16-gons circumscribed about them (the oracle's convention): a point is
+    # never farther from the polygon than from the circle, and at most r (1/cos(pi/16) - 1)
+    # nearer (r <= 1.5 here).
+    slack = 1.5 * (1 / np.cos(np.pi / 16) - 1)
+    assert np.all(expected[free] <= clear[free] + 1e-9)
+    assert np.all(clear[free] - expected[free] <= slack + 1e-9)
     inside = np.array([union.contains(shapely.Point(p)) for p in pts])
-    assert np.all(clear[inside] <= 0)
+    assert np.all(clear[inside] <= slack)
 
 
 def test_clearance_is_negative_outside_the_bounds() -> None:

@@ -183,9 +183,11 @@ class Circle(ArrayEq):
         """The same circle moved by ``offset`` (2,)."""
         return Circle(self.center + np.asarray(offset, dtype=float), self.radius)
 
-    def to_shapely(self, quad_segs: int = 64) -> shapely.Geometry:
-        """A shapely polygon inscribed in the circle (``4 * quad_segs`` vertices)."""
-        return shapely.Point(self.center).buffer(self.radius, quad_segs=quad_segs)
+    def to_shapely(self, quad_segs: int = 64, *, outer: bool = False) -> shapely.Geometry:
+        """A shapely polygon of ``4 * quad_segs`` vertices inscribed in the circle, or with
+        ``outer`` circumscribed about it (its sides touch the circle, none cuts into it)."""
+        radius = self.radius / math.cos(math.pi / (4 * quad_segs)) if outer else self.radius
+        return shapely.Point(self.center).buffer(radius, quad_segs=quad_segs)
 
     def segments(self) -> np.ndarray:
         """No segments: a circle is its own primitive. Shape (0, 4)."""

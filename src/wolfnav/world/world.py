@@ -39,6 +39,9 @@ from wolfnav.world.maps.grid import OccupancyGrid
 from wolfnav.world.maps.mapfile import map_file_of
 from wolfnav.world.motion import LinearMotion, Motion, MotionGroup, StaticMotion
 
+# Segments per quarter circle of a circle given to the oracle: the oracle's own rounding.
+ORACLE_QUAD_SEGS = 4
+
 __all__ = ["Obstacle", "World"]
 
 
@@ -341,11 +344,20 @@ class World:
         return np.minimum(self._static_flat(pts), self._moving_flat(pts, t)).reshape(lead)
 
     def static_shapely(self) -> list[shapely.Geometry]:
-        """Shapely geometries of the static shapes (circles as 256-gons), for the oracle.
+        """Shapely geometries of the static shapes, for the oracle.
 
-        The grid is not included: the grid-aware oracle reads ``grid`` itself.
+        A circle is a 16-gon circumscribed about it: the oracle's convention for every
+        rounded corner (the C-space is grown by ``r / cos(pi / 16)`` with 16-sided roundings,
+        ``planners/oracle.py``), so the optimum is never shorter than the exact one and a
+        circle costs the visibility graph 16 vertices, not 256. The grid is not included:
+        the grid-aware oracle reads ``grid`` itself.
         """
-        return [o.shape.to_shapely() for o in self._static]
+        return [
+            o.shape.to_shapely(ORACLE_QUAD_SEGS, outer=True)
+            if isinstance(o.shape, Circle)
+            else o.shape.to_shapely()
+            for o in self._static
+        ]
 
     def to_dict(self) -> dict[str, Any]:
         """``{bounds: [...]}``, or ``{map: {file, format, ...}}`` for a world with a grid.
