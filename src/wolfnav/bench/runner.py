@@ -308,8 +308,13 @@ def sweep(
             )
         written += paths or []
         interrupted = False
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         drawing = None  # not waited for: it writes each figure whole or not at all
+        finished = sum(t.key in done for t in tasks)
+        exc.add_note(
+            f"{finished} of the sweep's {len(tasks)} episodes are in {results_path(folder)}; "
+            "run the same sweep again to resume (finished episodes are skipped)"
+        )
         raise
     finally:
         if drawing is not None:

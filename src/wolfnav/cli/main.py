@@ -2,7 +2,8 @@
 
 Each subcommand lives in its own module of this package and exposes
 ``add_parser(subparsers)`` and ``run(args) -> int``. Errors of ours become a one-line
-message on stderr and exit status 2, never a traceback.
+message on stderr and exit status 2, never a traceback; Ctrl-C one line and exit status 130
+(:mod:`wolfnav.cli.interrupts`).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import NoReturn
 
 from wolfnav import __version__
 from wolfnav._jit import interrupted_in_kernel
+from wolfnav.cli.interrupts import safe_interrupts
 from wolfnav.errors import WolfnavError
 
 SUBCOMMANDS = ("run", "scenarios", "optimize", "bench")
@@ -65,26 +67,37 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the process exit status."""
+def _interrupted(exc: BaseException) -> int:
+    """Ctrl-C: one line, with what was kept and how to resume (the notes a subcommand added
+    to the exception), and the status a shell gives a command stopped by SIGINT."""
+    notes = getattr(exc, "__notes__", None) or getattr(exc.__cause__, "__notes__", None) or []
+    print("; ".join(["wolfnav: interrupted", *notes]), file=sys.stderr, flush=True)
+    return 130  # 128 + SIGINT
+
+
+def _dispatch(argv: Sequence[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(join_negative_points(sys.argv[1:] if argv is None else argv))
     if args.command is None:
         parser.print_help()
         return 2
+    return int(args.handler(args) or 0)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the process exit status."""
     try:
-        return int(args.handler(args) or 0)
+        with safe_interrupts():
+            return _dispatch(argv)
     except WolfnavError as exc:
         print(f"wolfnav: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("wolfnav: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
     except SystemError as exc:
         if not interrupted_in_kernel(exc):
             raise
-        print("wolfnav: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(exc)
     except BrokenPipeError:
         # The reader of our output went away (``wolfnav ... | head``): stop quietly, and
         # keep Python from complaining again when it flushes stdout at exit.
