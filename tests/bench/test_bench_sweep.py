@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import multiprocessing
 
 import pytest
 
@@ -11,6 +12,7 @@ from wolfnav.bench import backends as bench_backends
 from wolfnav.bench import load_results, run_sweep, scenario_hash, sweep
 from wolfnav.bench import runner as bench_runner
 from wolfnav.bench import tasks as bench_tasks
+from wolfnav.bench.config import make_tasks
 from wolfnav.bench.results import METRIC_FIELDS, TIMING_FIELDS, read_runs
 from wolfnav.errors import ParameterError
 
@@ -180,19 +182,24 @@ def test_local_processes_give_the_sequential_results(tmp_path, tiny):
     assert [r["same_as_seed"] for r in parallel[3:]] == [None, 0, 0]
 
 
-def test_the_worker_processes_run_one_blas_thread_each():
+@pytest.mark.skipif("fork" not in multiprocessing.get_all_start_methods(), reason="no fork")
+def test_the_worker_processes_run_one_blas_thread_each(monkeypatch, tiny):
     """Each local worker limits its BLAS (and OpenMP) libraries to one thread: a worker has
-    a core, and the libraries' own threads would spin on the other workers' cores."""
+    a core, and the libraries' own threads would spin on the other workers' cores. (Forked
+    workers, so that they answer with the patched run_task.)"""
     from threadpoolctl import threadpool_info
 
-    backend = bench_backends.ProcessBackend(2)
+    monkeypatch.setattr(bench_backends, "run_task", lambda task: (threadpool_info(), None))
+    backend = bench_backends.ProcessBackend(2, context="fork")
+    tasks = make_tasks([tiny], ["mgwo"], [0, 1], {}, 5)
     try:
-        pools = backend._executor().submit(threadpool_info).result()
+        answers = [outcome[0] for _, outcome, _ in backend.run(tasks)]
     finally:
         backend.close()
-    if not pools:
+    if not any(answers):
         pytest.skip("threadpoolctl finds no BLAS or OpenMP library on this machine")
-    assert all(pool["num_threads"] == 1 for pool in pools)
+    assert len(answers) == 2
+    assert all(pool["num_threads"] == 1 for pools in answers for pool in pools)
 
 
 @pytest.mark.slow  # worker processes and figures: about 20-35 s

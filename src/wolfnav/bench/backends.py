@@ -12,15 +12,18 @@ import multiprocessing
 import os
 import signal
 import sys
+from collections import deque
 from collections.abc import Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from dataclasses import replace
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from threadpoolctl import threadpool_limits
 
 from wolfnav.bench.config import EpisodeTask
-from wolfnav.bench.tasks import Completed, Outcome, run_task
-from wolfnav.errors import ParameterError
+from wolfnav.bench.progress import note
+from wolfnav.bench.tasks import Completed, error_record, run_task
+from wolfnav.errors import ParameterError, WolfnavError
 
 
 class SequentialBackend:
@@ -33,8 +36,9 @@ class SequentialBackend:
         for task in tasks:
             yield task, run_task(task), None
 
-    def start(self) -> None:
-        """Nothing to start."""
+    def start(self, warm: Sequence[EpisodeTask] = ()) -> None:
+        """Run the ``warm`` tasks (see :func:`warm_up_tasks`)."""
+        warm_up(warm)
 
     def close(self, interrupted: bool = False) -> None:
         """Nothing to release."""
@@ -50,51 +54,187 @@ def _worker_start() -> None:
     threadpool_limits(1)  # and those loaded already
 
 
-class ProcessBackend:
-    """A :class:`~concurrent.futures.ProcessPoolExecutor` of ``workers`` processes."""
+def warm_up_tasks(tasks: Sequence[EpisodeTask], steps: int = 3) -> list[EpisodeTask]:
+    """``steps``-step copies of the first task of each planner, parameters and kind of world
+    in ``tasks``: running them compiles (or loads from the disk cache) the kernels the sweep
+    needs and sets up its scenarios, so that this time is not counted in the episodes'."""
+    chosen: dict[tuple, EpisodeTask] = {}
+    for task in tasks:
+        obstacles = task.scenario_data.get("obstacles") or []
+        kind = (
+            tuple(sorted(task.scenario_data.get("world") or {})),
+            tuple(sorted({str(k) for o in obstacles if isinstance(o, dict) for k in o})),
+        )
+        setting = (task.planner, repr(sorted(task.params.items())), kind)
+        chosen.setdefault(setting, replace(task, max_steps=steps, keep=False))
+    return list(chosen.values())
 
-    def __init__(self, workers: int) -> None:
+
+def warm_up(tasks: Sequence[EpisodeTask]) -> None:
+    """Run ``tasks`` (from :func:`warm_up_tasks`) and forget their records."""
+    for task in tasks:
+        run_task(task)
+
+
+def _worker_main(conn: Connection, warm: Sequence[EpisodeTask]) -> None:
+    """A worker process: warm up, say so, then run each task it is sent and send back
+    ``(outcome, None)`` or ``(None, exception)``; stops at ``None`` or a closed pipe."""
+    _worker_start()
+    warm_up(warm)
+    conn.send(None)
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        try:
+            reply: tuple[Any, BaseException | None] = (run_task(task), None)
+        except BaseException as exc:  # run_task records episode errors: this is ours
+            reply = (None, RuntimeError(f"{type(exc).__name__}: {exc}"))
+        conn.send(reply)
+
+
+def _death(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"killed by {signal.Signals(-exitcode).name}"
+        except ValueError:
+            return f"killed by signal {-exitcode}"
+    return f"exit status {exitcode}"
+
+
+class _Worker:
+    """One worker process and the pipe to it; runs one task at a time."""
+
+    def __init__(self, context: Any, warm: Sequence[EpisodeTask]) -> None:
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_worker_main, args=(child, warm), daemon=True)
+        self.process.start()
+        child.close()
+        self.ready = False
+        self.task: EpisodeTask | None = None
+
+    def stop(self, now: bool) -> None:
+        """Ask the process to end after its task, or end it now (``now``)."""
+        if now:
+            self.process.terminate()
+        else:
+            try:
+                self.conn.send(None)
+            except OSError:
+                pass
+        self.process.join(timeout=None if not now else 2.0)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.conn.close()
+
+
+class ProcessBackend:
+    """``workers`` local processes, each running one episode at a time.
+
+    A worker that dies (killed, out of memory) is replaced, and its episode is run once
+    more; when it dies on that episode again, the episode is recorded with status ``error``.
+    ``context`` is the multiprocessing start method (default ``forkserver`` where there is
+    one, else ``spawn``).
+    """
+
+    def __init__(self, workers: int, context: str | None = None) -> None:
         self.workers = workers
         self.name = f"{workers} local processes"
-        self._pool: ProcessPoolExecutor | None = None
-
-    def _executor(self) -> ProcessPoolExecutor:
-        if self._pool is None:
+        if context is None:
             methods = multiprocessing.get_all_start_methods()
-            method = "forkserver" if "forkserver" in methods else "spawn"
-            self._pool = ProcessPoolExecutor(
-                max_workers=self.workers,
-                mp_context=multiprocessing.get_context(method),
-                initializer=_worker_start,
-            )
-        return self._pool
+            context = "forkserver" if "forkserver" in methods else "spawn"
+        self._context = multiprocessing.get_context(context)
+        self._warm: list[EpisodeTask] = []
+        self._pool: list[_Worker] = []
+        self.retried: list[tuple[EpisodeTask, str]] = []
 
-    def start(self) -> None:
-        """Start the worker processes."""
-        self._executor()
+    def start(self, warm: Sequence[EpisodeTask] = ()) -> None:
+        """Start the worker processes; each runs the ``warm`` tasks (discarded) before it
+        takes episodes, and this returns when all are ready."""
+        if not self._pool:
+            self._warm = list(warm)
+            warm_up(self._warm)  # here first: kernels compile once, the workers load them
+        while len(self._pool) < self.workers:
+            self._pool.append(_Worker(self._context, self._warm))
+        for worker in self._pool:
+            self._ready(worker)
+
+    def _ready(self, worker: _Worker) -> bool:
+        """Wait for a new worker's warm-up; False when it died instead."""
+        if not worker.ready:
+            try:
+                worker.ready = worker.conn.recv() is None
+            except (EOFError, OSError):
+                return False
+        return worker.ready
+
+    def _replace(self, worker: _Worker) -> _Worker:
+        worker.process.join()
+        worker.conn.close()
+        fresh = _Worker(self._context, self._warm)
+        self._pool[self._pool.index(worker)] = fresh
+        return fresh
 
     def run(self, tasks: Sequence[EpisodeTask]) -> Iterator[Completed]:
-        """Submit every task; yield them as they complete."""
+        """Send the tasks to the workers one at a time each; yield them as they complete."""
         if not tasks:
             return
-        pool = self._executor()
-        futures: dict[Future[Outcome], EpisodeTask] = {pool.submit(run_task, t): t for t in tasks}
-        try:
-            for future in as_completed(futures):
-                task = futures.pop(future)
+        self.start()
+        queue = deque(tasks)
+        deaths: dict[tuple, int] = {}
+        while queue or any(w.task is not None for w in self._pool):
+            for worker in list(self._pool):
+                if worker.task is not None or not queue:
+                    continue
+                if not worker.process.is_alive() or not self._ready(worker):
+                    worker = self._replace(worker)  # died after its last episode
+                    if not self._ready(worker):
+                        continue
                 try:
-                    yield task, future.result(), None
-                except Exception as exc:
-                    yield task, None, exc
-        finally:
-            for future in futures:
-                future.cancel()
+                    worker.conn.send(queue[0])
+                except OSError:  # died before it took the task: it did not run it
+                    continue
+                worker.task = queue.popleft()
+            busy = [w for w in self._pool if w.task is not None]
+            if not busy:  # every worker died in its warm-up
+                raise WolfnavError(f"the worker processes of {self.name} die as they start")
+            ready = wait([w.conn for w in busy] + [w.process.sentinel for w in busy])
+            for worker in busy:
+                if worker.conn not in ready and worker.process.sentinel not in ready:
+                    continue
+                task = worker.task
+                assert task is not None
+                try:
+                    outcome, exc = worker.conn.recv()
+                except (EOFError, OSError):  # died: nothing was sent
+                    worker.process.join(5.0)
+                    death = _death(worker.process.exitcode)
+                    deaths[task.key] = deaths.get(task.key, 0) + 1
+                    self._replace(worker)
+                    if deaths[task.key] == 1:
+                        self.retried.append((task, death))
+                        note(
+                            f"wolfnav bench: a worker process died ({death}) running "
+                            f"{task.planner} on {task.scenario_name}, seed {task.seed}; started "
+                            "a new one, which runs that episode again"
+                        )
+                        queue.appendleft(task)
+                    else:
+                        message = f"the worker process died twice running this episode ({death})"
+                        yield task, (error_record(task, message), None), None
+                    continue
+                worker.task = None
+                yield task, outcome, exc
 
     def close(self, interrupted: bool = False) -> None:
-        """Shut the pool down (without waiting for running episodes when interrupted)."""
-        if self._pool is not None:
-            self._pool.shutdown(wait=not interrupted, cancel_futures=True)
-            self._pool = None
+        """Stop the workers (at once, ending their episodes, when interrupted)."""
+        for worker in self._pool:
+            worker.stop(now=interrupted or worker.task is not None)
+        self._pool = []
 
 
 def _distributed() -> Any:
@@ -141,8 +281,9 @@ class DaskBackend:
         self._owned = True
         return self._client
 
-    def start(self) -> None:
-        """Connect to the scheduler; say so when it has no workers yet."""
+    def start(self, warm: Sequence[EpisodeTask] = ()) -> None:
+        """Connect to the scheduler; say so when it has no workers yet. (``warm`` is not
+        sent: the workers' first episodes load their kernels.)"""
         client = self._connect()
         try:
             workers = client.scheduler_info().get("workers", {})

@@ -19,3 +19,8 @@ def progress_bar(total: int, enabled: bool, desc: str) -> Any:
         dynamic_ncols=True,
         smoothing=0.05,
     )
+
+
+def note(message: str) -> None:
+    """One line on stderr that does not tear a progress bar drawn there."""
+    tqdm.write(message, file=sys.stderr)

@@ -24,7 +24,7 @@ import numba
 import numpy as np
 
 from wolfnav import __version__
-from wolfnav.bench.backends import Backend, SequentialBackend, make_backend
+from wolfnav.bench.backends import Backend, SequentialBackend, make_backend, warm_up_tasks
 from wolfnav.bench.config import (
     EpisodeTask,
     ScenarioSpec,
@@ -120,9 +120,8 @@ class _EpisodeLoop:
         runnable = [t for t in batch if t.key not in self.done]
         with closing(self.backend.run(runnable)) as stream:
             for task, outcome, exc in stream:
-                if outcome is None:
+                if outcome is None:  # not run: not counted by the bar
                     self.failed.append((task, f"{type(exc).__name__}: {exc}"))
-                    bar.update(1)
                     continue
                 record, result = outcome
                 self._record(task, record, log, bar)
@@ -275,7 +274,7 @@ def sweep(
     try:
         with ResultsLog(folder) as log:
             if todo:
-                backend.start()
+                backend.start(warm_up_tasks(todo))  # before the bar: its rate is the episodes'
             with progress_bar(len(todo), progress, "episodes") as bar:
                 loop.run(loop.plan.first(todo), log, bar)
                 if (

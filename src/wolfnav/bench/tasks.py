@@ -51,6 +51,21 @@ def config_record(task: EpisodeTask) -> dict[str, Any]:
     }
 
 
+def error_record(
+    task: EpisodeTask, message: str, wall_s: float | None = None, cpu_s: float | None = None
+) -> dict[str, Any]:
+    """The record of an episode that could not finish: status ``error``, null metrics, the
+    ``message``."""
+    record = config_record(task)
+    record.update(dict.fromkeys(METRIC_FIELDS))
+    record["status"] = "error"
+    record["error"] = message
+    record["wall_s"] = wall_s
+    record["cpu_s"] = cpu_s
+    record["used_seed"] = record["same_as_seed"] = None
+    return record
+
+
 def run_task(task: EpisodeTask) -> Outcome:
     """Run one episode; an exception becomes a record with status ``error`` and its message."""
     record = config_record(task)
@@ -62,13 +77,8 @@ def run_task(task: EpisodeTask) -> Outcome:
     except Exception as exc:
         if interrupted_in_kernel(exc):  # Ctrl-C inside a kernel: stop, not an episode error
             raise KeyboardInterrupt from exc
-        record.update(dict.fromkeys(METRIC_FIELDS))
-        record["status"] = "error"
-        record["error"] = f"{type(exc).__name__}: {exc}"
-        record["wall_s"] = time.perf_counter() - started
-        record["cpu_s"] = time.thread_time() - cpu
-        record["used_seed"] = record["same_as_seed"] = None
-        return record, None
+        wall, cpu = time.perf_counter() - started, time.thread_time() - cpu
+        return error_record(task, f"{type(exc).__name__}: {exc}", wall, cpu), None
     record.update(result.metrics.to_dict())
     record["error"] = None
     record["wall_s"] = time.perf_counter() - started
