@@ -17,7 +17,6 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from wolfnav import __version__
-from wolfnav._jit import interrupted_in_kernel
 from wolfnav.cli.interrupts import safe_interrupts
 from wolfnav.errors import WolfnavError
 
@@ -95,6 +94,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         return _interrupted(exc)
     except SystemError as exc:
+        # Imported here: wolfnav._jit imports Numba, and until main() runs a Ctrl-C is
+        # Python's (a traceback), so this module's imports are kept light.
+        from wolfnav._jit import interrupted_in_kernel
+
         if not interrupted_in_kernel(exc):
             raise
         return _interrupted(exc)

@@ -1,0 +1,161 @@
+"""Ctrl-C, for real: a SIGINT sent to ``python -m wolfnav.cli.main`` stops it within a few
+seconds with one line and exit status 130; a sweep keeps its finished records, says how to
+resume, and the same command resumes without running them again."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+import wolfnav
+
+SRC = str(Path(wolfnav.__file__).resolve().parents[1])
+STOP_S = 5.0  # from SIGINT to exit (measured: 0.3-1.5 s on a loaded 2-core machine)
+# About 0.2-0.4 s an episode: a sweep of these outlasts any test.
+SWEEP = ["--scenarios", "paper-map5-maze", "--planners", "mgwo", "--seeds", "300"]
+
+
+def start(*args: str) -> subprocess.Popen[str]:
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])}
+    return subprocess.Popen(
+        [sys.executable, "-m", "wolfnav.cli.main", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+
+
+def records(out: Path) -> list[dict]:
+    path = out / "results.jsonl"
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.endswith("}")]
+
+
+def wait_for_records(proc: subprocess.Popen[str], out: Path, n: int, timeout: float = 180.0):
+    deadline = time.monotonic() + timeout
+    while len(records(out)) < n:
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, f"no {n} records in {timeout} s"
+        time.sleep(0.05)
+
+
+def interrupt(proc: subprocess.Popen[str]) -> tuple[int, str, str, float]:
+    """SIGINT; the exit status, stdout, stderr and the seconds it took to stop."""
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    return proc.returncode, stdout, stderr, time.monotonic() - sent
+
+
+def last_line(stderr: str) -> str:
+    return stderr.replace("\r", "\n").strip().splitlines()[-1]
+
+
+def check_sweep_interrupt(out: Path, *extra: str) -> list[dict]:
+    proc = start("bench", *SWEEP, "--out", str(out), "--no-figures", *extra)
+    wait_for_records(proc, out, 1)
+    code, _, stderr, seconds = interrupt(proc)
+    kept = records(out)
+    assert (code, "Traceback" not in stderr) == (130, True), stderr
+    assert seconds < STOP_S
+    assert last_line(stderr) == (
+        f"wolfnav: interrupted; {len(kept)} of the sweep's 300 episodes are in "
+        f"{out / 'results.jsonl'}; run the same sweep again to resume (finished episodes "
+        "are skipped)"
+    )
+    assert len((out / "results.jsonl").read_text().splitlines()) == len(kept)  # none cut
+    return kept
+
+
+def test_ctrl_c_stops_a_sweep_keeps_its_records_and_the_same_command_resumes(tmp_path):
+    out = tmp_path / "out"
+    kept = check_sweep_interrupt(out)
+    assert kept
+
+    again = start("bench", *SWEEP, "--out", str(out), "--no-figures")
+    wait_for_records(again, out, len(kept) + 1)
+    code, _, stderr, _ = interrupt(again)
+    assert code == 130
+    assert f": {len(kept)} already done in {out / 'results.jsonl'}, {300 - len(kept)} to run" in (
+        stderr
+    )
+    seeds = [r["seed"] for r in records(out)]
+    assert seeds[: len(kept)] == [r["seed"] for r in kept]
+    assert len(seeds) > len(kept) and len(set(seeds)) == len(seeds)  # none run twice
+
+
+@pytest.mark.slow  # worker processes: about 15-30 s
+def test_ctrl_c_stops_a_sweep_on_local_workers(tmp_path):
+    kept = check_sweep_interrupt(tmp_path / "out", "--workers", "2")
+    assert len({r["seed"] for r in kept}) == len(kept)
+
+
+def test_ctrl_c_stops_wolfnav_run_in_one_line():
+    proc = start("run", "paper-map5-maze", "--param", "n_agents=200", "--param", "n_iter=200")
+    time.sleep(3.0)  # start-up or the episode: either is interrupted the same way
+    code, stdout, stderr, seconds = interrupt(proc)
+    assert (code, stdout, stderr) == (130, "", "wolfnav: interrupted\n")
+    assert seconds < STOP_S
+
+
+def test_ctrl_c_stops_wolfnav_optimize_in_one_line():
+    proc = start("optimize", "--seeds", "1000", "--iterations", "2000", "--json")
+    time.sleep(3.0)
+    code, stdout, stderr, seconds = interrupt(proc)
+    assert (code, stdout, "Traceback" in stderr) == (130, "", False)
+    assert last_line(stderr) == "wolfnav: interrupted"
+    assert seconds < STOP_S
+
+
+BOXING = """
+import os, signal, threading
+from typing import NamedTuple
+import numba
+import numpy as np
+from wolfnav.cli.interrupts import safe_interrupts
+
+class Pair(NamedTuple):
+    total: float
+    ones: np.ndarray
+
+@numba.njit
+def kernel(n):
+    total = 0.0
+    for i in range(n):
+        total += i * 0.5
+    return Pair(total, np.ones(3))
+
+kernel(10)
+threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+with safe_interrupts():
+    try:
+        while True:
+            result = kernel(200000)
+    except KeyboardInterrupt:
+        print("interrupted", type(result).__name__)
+"""
+
+
+def test_a_ctrl_c_while_a_kernel_result_is_boxed_is_raised_after_it():
+    """The kernel returns a NamedTuple, which Numba builds by calling Python code: without
+    safe_interrupts a SIGINT handled there crashes the process (segmentation fault: 4 of 5
+    tries measured) or gives a SystemError; with it, a KeyboardInterrupt after the call."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(BOXING)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert (done.returncode, done.stdout, done.stderr) == (0, "interrupted Pair\n", "")
