@@ -3,17 +3,25 @@ the kernels are warmed up before the progress bar starts."""
 
 from __future__ import annotations
 
+import json
 import multiprocessing
 import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
+import wolfnav
 from wolfnav.bench import backends as bench_backends
 from wolfnav.bench import runner as bench_runner
 from wolfnav.bench import sweep
 from wolfnav.bench.config import make_tasks
 from wolfnav.bench.runner import _EpisodeLoop
 from wolfnav.bench.seeds import SeedPlan
+from wolfnav.errors import WolfnavError
 from wolfnav.world import scenario_from_dict
 
 # The workers must run a run_task patched in this process: forked workers inherit it (the
@@ -160,3 +168,71 @@ def test_the_bar_starts_after_the_warm_up(tmp_path, monkeypatch, tiny):
     sweep(tiny, "mgwo,apf", 2, out=tmp_path, max_steps=10, progress=False, figures=False)
     assert events[:3] == ["warm-up", "warm-up", "bar"]
     assert events.count("warm-up") == 2 and events.count("episode") >= 3
+
+
+@needs_fork
+def test_workers_that_die_as_they_start_stop_the_sweep_with_our_error(monkeypatch, tiny):
+    parent, real = os.getpid(), bench_backends.run_task
+
+    def dies_in_a_worker(task):
+        if os.getpid() != parent:
+            os._exit(4)
+        return real(task)
+
+    monkeypatch.setattr(bench_backends, "run_task", dies_in_a_worker)
+    backend = bench_backends.ProcessBackend(2, context="fork")
+    tasks = make_tasks([tiny], ["mgwo"], [0, 1], {}, 12)
+    with pytest.raises(WolfnavError, match=r"die as they start \(exit status 4\)"):
+        backend.start(bench_backends.warm_up_tasks(tasks))
+        run_all(backend, tasks)
+    backend.close(interrupted=True)
+
+
+def descendants(pid: int) -> list[int]:
+    """The processes below ``pid`` (from /proc)."""
+    children: dict[int, list[int]] = {}
+    for entry in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            stat = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        children.setdefault(int(stat[1]), []).append(int(entry))
+    found, todo = [], [pid]
+    while todo:
+        below = children.get(todo.pop(), [])
+        found += below
+        todo += below
+    return found
+
+
+@pytest.mark.slow  # worker processes through the CLI: about 20-60 s
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_killing_a_worker_of_wolfnav_bench_does_not_stop_the_sweep(tmp_path):
+    """The issue's experiment: SIGKILL to one of the two workers (forkserver, as a user
+    runs them) after the first record; the sweep ends with every episode recorded once."""
+    out = tmp_path / "out"
+    src = str(Path(wolfnav.__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([src, os.environ.get("PYTHONPATH", "")])}
+    args = ["--scenarios", "paper-map3-local-minima,paper-map5-maze", "--planners", "mgwo"]
+    args += ["--seeds", "6", "--workers", "2", "--out", str(out), "--no-figures"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wolfnav.cli.main", "bench", *args, "--no-progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    results = out / "results.jsonl"
+    deadline = time.monotonic() + 180
+    while not (results.exists() and results.read_text().count("\n") >= 1):
+        assert proc.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    # The newest process below the sweep is a worker (after the forkserver and the
+    # resource tracker).
+    os.kill(max(descendants(proc.pid)), signal.SIGKILL)
+    stdout, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 0, stderr
+    seeds = sorted((r["scenario"], r["seed"]) for r in map(json.loads, results.open()))
+    assert len(seeds) == 12 and len(set(seeds)) == 12
+    assert "Traceback" not in stderr
+    assert "12 episodes: 12 run now (0 errors)" in stdout

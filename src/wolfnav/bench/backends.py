@@ -151,6 +151,7 @@ class ProcessBackend:
         self._warm: list[EpisodeTask] = []
         self._pool: list[_Worker] = []
         self.retried: list[tuple[EpisodeTask, str]] = []
+        self._failed_starts = 0
 
     def start(self, warm: Sequence[EpisodeTask] = ()) -> None:
         """Start the worker processes; each runs the ``warm`` tasks (discarded) before it
@@ -175,6 +176,13 @@ class ProcessBackend:
     def _replace(self, worker: _Worker) -> _Worker:
         worker.process.join()
         worker.conn.close()
+        if not worker.ready:  # died in its warm-up: a new one would too, in the end
+            self._failed_starts += 1
+            if self._failed_starts > 2 * self.workers:
+                raise WolfnavError(
+                    f"the worker processes of {self.name} die as they start "
+                    f"({_death(worker.process.exitcode)})"
+                )
         fresh = _Worker(self._context, self._warm)
         self._pool[self._pool.index(worker)] = fresh
         return fresh
@@ -200,8 +208,8 @@ class ProcessBackend:
                     continue
                 worker.task = queue.popleft()
             busy = [w for w in self._pool if w.task is not None]
-            if not busy:  # every worker died in its warm-up
-                raise WolfnavError(f"the worker processes of {self.name} die as they start")
+            if not busy:  # every worker died in its warm-up: start new ones
+                continue
             ready = wait([w.conn for w in busy] + [w.process.sentinel for w in busy])
             for worker in busy:
                 if worker.conn not in ready and worker.process.sentinel not in ready:
