@@ -34,6 +34,22 @@ def start(*args: str) -> subprocess.Popen[str]:
     )
 
 
+def wait_until_in_main(proc: subprocess.Popen[str], timeout: float = 60.0) -> None:
+    """Until the process has loaded Numba, which ``wolfnav.cli.main`` imports only inside
+    ``main()`` (where Ctrl-C is ours: before it, during Python's own start-up, it is not),
+    then one more second; where there is no /proc, three seconds."""
+    maps = Path(f"/proc/{proc.pid}/maps")
+    if not maps.exists():
+        time.sleep(3.0)
+        return
+    deadline = time.monotonic() + timeout
+    while "numba" not in maps.read_text():
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "Numba not loaded"
+        time.sleep(0.05)
+    time.sleep(1.0)
+
+
 def records(out: Path) -> list[dict]:
     path = out / "results.jsonl"
     if not path.exists():
@@ -50,11 +66,17 @@ def wait_for_records(proc: subprocess.Popen[str], out: Path, n: int, timeout: fl
 
 
 def interrupt(proc: subprocess.Popen[str]) -> tuple[int, str, str, float]:
-    """SIGINT; the exit status, stdout, stderr and the seconds it took to stop."""
+    """SIGINT; the exit status, stdout, stderr and the seconds it took to stop.
+
+    The status is 130, as a shell shows it: wolfnav returns 130; when the interrupt came
+    while modules were still being imported, CPython sometimes ends the process by SIGINT
+    itself after wolfnav's line (measured: status -2, the one line, no traceback), which a
+    shell shows as 130 too."""
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
-    return proc.returncode, stdout, stderr, time.monotonic() - sent
+    code = 128 + signal.SIGINT if proc.returncode == -signal.SIGINT else proc.returncode
+    return code, stdout, stderr, time.monotonic() - sent
 
 
 def last_line(stderr: str) -> str:
@@ -102,17 +124,17 @@ def test_ctrl_c_stops_a_sweep_on_local_workers(tmp_path):
 
 def test_ctrl_c_stops_wolfnav_run_in_one_line():
     proc = start("run", "paper-map5-maze", "--param", "n_agents=200", "--param", "n_iter=200")
-    time.sleep(3.0)  # start-up or the episode: either is interrupted the same way
+    wait_until_in_main(proc)  # start-up or the episode: either is interrupted the same way
     code, stdout, stderr, seconds = interrupt(proc)
-    assert (code, stdout, stderr) == (130, "", "wolfnav: interrupted\n")
+    assert (code, stdout, stderr) == (130, "", "wolfnav: interrupted\n"), stderr
     assert seconds < STOP_S
 
 
 def test_ctrl_c_stops_wolfnav_optimize_in_one_line():
     proc = start("optimize", "--seeds", "1000", "--iterations", "2000", "--json")
-    time.sleep(3.0)
+    wait_until_in_main(proc)
     code, stdout, stderr, seconds = interrupt(proc)
-    assert (code, stdout, "Traceback" in stderr) == (130, "", False)
+    assert (code, stdout, "Traceback" in stderr) == (130, "", False), stderr
     assert last_line(stderr) == "wolfnav: interrupted"
     assert seconds < STOP_S
 
