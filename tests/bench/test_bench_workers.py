@@ -18,6 +18,7 @@ import wolfnav
 from wolfnav.bench import backends as bench_backends
 from wolfnav.bench import runner as bench_runner
 from wolfnav.bench import sweep
+from wolfnav.bench.backends import WARM_UP_STEPS
 from wolfnav.bench.config import make_tasks
 from wolfnav.bench.runner import _EpisodeLoop
 from wolfnav.bench.seeds import SeedPlan
@@ -37,7 +38,7 @@ def dying(marker, times):
     real = bench_backends.run_task
 
     def run_task(task):
-        if task.seed == 1 and task.max_steps != 3:  # (3: the warm-up's episodes)
+        if task.seed == 1 and task.max_steps != WARM_UP_STEPS:
             deaths = int(marker.read_text()) if marker.exists() else 0
             if deaths < times:
                 marker.write_text(str(deaths + 1))
@@ -148,7 +149,7 @@ def test_the_warm_up_runs_one_short_episode_per_planner_and_kind_of_world(tiny_d
         ("moving", "mgwo", 0),
         ("moving", "apf", 0),
     ]
-    assert {t.max_steps for t in warm} == {3} and not any(t.keep for t in warm)
+    assert {t.max_steps for t in warm} == {WARM_UP_STEPS} and not any(t.keep for t in warm)
 
 
 def test_the_bar_starts_after_the_warm_up(tmp_path, monkeypatch, tiny):
@@ -156,7 +157,7 @@ def test_the_bar_starts_after_the_warm_up(tmp_path, monkeypatch, tiny):
     real_task, real_bar = bench_backends.run_task, bench_runner.progress_bar
 
     def run_task(task):
-        events.append("warm-up" if task.max_steps == 3 else "episode")
+        events.append("warm-up" if task.max_steps == WARM_UP_STEPS else "episode")
         return real_task(task)
 
     def progress_bar(*args):

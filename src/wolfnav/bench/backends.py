@@ -25,6 +25,10 @@ from wolfnav.bench.progress import note
 from wolfnav.bench.tasks import Completed, error_record, run_task
 from wolfnav.errors import ParameterError, WolfnavError
 
+# Steps of a warm-up episode: some kernels are first called after a few steps (the
+# cost-to-go's rewind, D* Lite's cell updates); 50 steps take 0.02-0.2 s (measured).
+WARM_UP_STEPS = 50
+
 
 class SequentialBackend:
     """Episodes one after another in this process."""
@@ -54,7 +58,7 @@ def _worker_start() -> None:
     threadpool_limits(1)  # and those loaded already
 
 
-def warm_up_tasks(tasks: Sequence[EpisodeTask], steps: int = 3) -> list[EpisodeTask]:
+def warm_up_tasks(tasks: Sequence[EpisodeTask], steps: int = WARM_UP_STEPS) -> list[EpisodeTask]:
     """``steps``-step copies of the first task of each planner, parameters and kind of world
     in ``tasks``: running them compiles (or loads from the disk cache) the kernels the sweep
     needs and sets up its scenarios, so that this time is not counted in the episodes'."""
