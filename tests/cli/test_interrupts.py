@@ -91,7 +91,7 @@ def check_sweep_interrupt(out: Path, *extra: str) -> list[dict]:
     assert (code, "Traceback" not in stderr) == (130, True), stderr
     assert seconds < STOP_S
     assert last_line(stderr) == (
-        f"wolfnav: interrupted; {len(kept)} of the sweep's 300 episodes are in "
+        f"wolfnav: interrupted; the sweep's finished episodes ({len(kept)} of 300) are in "
         f"{out / 'results.jsonl'}; run the same sweep again to resume (finished episodes "
         "are skipped)"
     )

@@ -152,6 +152,8 @@ class ProcessBackend:
             methods = multiprocessing.get_all_start_methods()
             context = "forkserver" if "forkserver" in methods else "spawn"
         self._context = multiprocessing.get_context(context)
+        if context == "forkserver":  # workers forked with wolfnav imported: 3.7 s, not 9-13 s
+            self._context.set_forkserver_preload(["__main__", "wolfnav.bench.tasks"])
         self._warm: list[EpisodeTask] = []
         self._pool: list[_Worker] = []
         self.retried: list[tuple[EpisodeTask, str]] = []

@@ -311,7 +311,8 @@ def sweep(
         drawing = None  # not waited for: it writes each figure whole or not at all
         finished = sum(t.key in done for t in tasks)
         exc.add_note(
-            f"{finished} of the sweep's {len(tasks)} episodes are in {results_path(folder)}; "
+            f"the sweep's finished episodes ({finished} of {len(tasks)}) are in "
+            f"{results_path(folder)}; "
             "run the same sweep again to resume (finished episodes are skipped)"
         )
         raise
