@@ -1,9 +1,11 @@
 """Where a sweep's episodes run: in this process, in local processes, or on a Dask cluster.
 
-Every backend has the same small interface: :meth:`start`, :meth:`run` (submit tasks, yield
-``(task, outcome, exception)`` as each completes) and :meth:`close`. Workers only run
-:func:`~wolfnav.bench.tasks.run_task` and return its record: the parent process owns the
-results file.
+Every backend has the same small interface: :meth:`start` (with the warm-up tasks of
+:func:`warm_up_tasks`), :meth:`run` (submit tasks, yield ``(task, outcome, exception)`` as
+each completes) and :meth:`close`. Workers only run :func:`~wolfnav.bench.tasks.run_task`
+and return its record: the parent process owns the results file. The local processes are
+a small pool of our own, which knows which episode each worker runs, so that a worker that
+dies is replaced and its episode run again (``docs/design-notes.md``).
 """
 
 from __future__ import annotations
