@@ -25,7 +25,7 @@ import numba
 import numpy as np
 
 from wolfnav import __version__
-from wolfnav.bench.backends import Backend, SequentialBackend, make_backend
+from wolfnav.bench.backends import Backend, SequentialBackend, make_backend, warm_up_tasks
 from wolfnav.bench.config import (
     EpisodeTask,
     ScenarioSpec,
@@ -121,9 +121,8 @@ class _EpisodeLoop:
         runnable = [t for t in batch if t.key not in self.done]
         with closing(self.backend.run(runnable)) as stream:
             for task, outcome, exc in stream:
-                if outcome is None:
+                if outcome is None:  # not run: not counted by the bar
                     self.failed.append((task, f"{type(exc).__name__}: {exc}"))
-                    bar.update(1)
                     continue
                 record, result = outcome
                 self._record(task, record, log, bar)
@@ -277,7 +276,7 @@ def sweep(
     try:
         with ResultsLog(folder) as log:
             if todo:
-                backend.start()
+                backend.start(warm_up_tasks(todo))  # before the bar: its rate is the episodes'
             with progress_bar(len(todo), progress, "episodes") as bar:
                 loop.run(loop.plan.first(todo), log, bar)
                 if (
@@ -317,8 +316,14 @@ def sweep(
             )
         written += paths or []
         interrupted = False
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         drawing = None  # not waited for: it writes each figure whole or not at all
+        finished = sum(t.key in done for t in tasks)
+        exc.add_note(
+            f"the sweep's finished episodes ({finished} of {len(tasks)}) are in "
+            f"{results_path(folder)}; "
+            "run the same sweep again to resume (finished episodes are skipped)"
+        )
         raise
     finally:
         if drawing is not None:
