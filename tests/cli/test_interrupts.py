@@ -9,7 +9,6 @@ import os
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 from pathlib import Path
 
@@ -139,45 +138,15 @@ def test_ctrl_c_stops_wolfnav_optimize_in_one_line():
     assert seconds < STOP_S
 
 
-BOXING = """
-import os, signal, threading
-from typing import NamedTuple
-import numba
-import numpy as np
-from wolfnav.cli.interrupts import safe_interrupts
-
-class Pair(NamedTuple):
-    total: float
-    ones: np.ndarray
-
-@numba.njit
-def kernel(n):
-    total = 0.0
-    for i in range(n):
-        total += i * 0.5
-    return Pair(total, np.ones(3))
-
-kernel(10)
-threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
-with safe_interrupts():
-    try:
-        while True:
-            result = kernel(200000)
-    except KeyboardInterrupt:
-        print("interrupted", type(result).__name__)
-"""
-
-
-def test_a_ctrl_c_while_a_kernel_result_is_boxed_is_raised_after_it():
-    """The kernel returns a NamedTuple, which Numba builds by calling Python code: without
-    safe_interrupts a SIGINT handled there crashes the process (segmentation fault: 4 of 5
-    tries measured) or gives a SystemError; with it, a KeyboardInterrupt after the call."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([SRC, os.environ.get("PYTHONPATH", "")])}
-    done = subprocess.run(
-        [sys.executable, "-c", textwrap.dedent(BOXING)],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
-    assert (done.returncode, done.stdout, done.stderr) == (0, "interrupted Pair\n", "")
+@pytest.mark.parametrize("delay", [0.5, 1.0, 1.5, 2.0])
+def test_a_ctrl_c_mid_episode_never_crashes(delay):
+    """SIGINT while the control steps of a large pack run in compiled code: before no
+    kernel returned to Python an object that Numba builds by running Python code (a
+    NamedTuple), this killed the process with SIGSEGV in 3 of 5 tries (measured), or
+    became a SystemError."""
+    proc = start("run", "paper-map5-maze", "--param", "n_agents=100", "--param", "n_iter=100")
+    wait_until_in_main(proc)
+    time.sleep(delay)
+    code, stdout, stderr, seconds = interrupt(proc)
+    assert (code, stdout, stderr) == (130, "", "wolfnav: interrupted\n"), stderr[-2000:]
+    assert seconds < STOP_S

@@ -3,7 +3,8 @@
 Each subcommand lives in its own module of this package and exposes
 ``add_parser(subparsers)`` and ``run(args) -> int``. Errors of ours become a one-line
 message on stderr and exit status 2, never a traceback; Ctrl-C one line and exit status 130
-(:mod:`wolfnav.cli.interrupts`).
+(no compiled kernel returns to Python an object that Numba builds by running Python code,
+so a Ctrl-C always lands in plain Python: ``planners/swarm_step.py``).
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from wolfnav import __version__
-from wolfnav.cli.interrupts import safe_interrupts
 from wolfnav.errors import WolfnavError
 
 SUBCOMMANDS = ("run", "scenarios", "optimize", "bench", "generate")
@@ -86,8 +86,7 @@ def _dispatch(argv: Sequence[str] | None) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the process exit status."""
     try:
-        with safe_interrupts():
-            return _dispatch(argv)
+        return _dispatch(argv)
     except WolfnavError as exc:
         print(f"wolfnav: error: {exc}", file=sys.stderr)
         return 2

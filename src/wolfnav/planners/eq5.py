@@ -192,6 +192,39 @@ def eq5_costs(X: np.ndarray, t: Eq5Terms, out: np.ndarray) -> None:
 
 
 @jit
+def eq5_fields(
+    pose: np.ndarray,
+    carrot: np.ndarray,
+    carrot_cost: float,
+    static_pts: np.ndarray,
+    moving_pts: np.ndarray,
+    moving_vel: np.ndarray,
+    settings: np.ndarray,
+) -> tuple:
+    """:func:`eq5_terms` for Python callers, as a plain tuple in :class:`Eq5Terms`' field
+    order (``Eq5Terms(*fields)`` names them): Numba builds a NamedTuple it returns to Python
+    by calling Python code, where a Ctrl-C can land and leave the result half built."""
+    t = eq5_terms(pose, carrot, carrot_cost, static_pts, moving_pts, moving_vel, settings)
+    return (
+        t.heading,
+        t.lookahead,
+        t.carrot_x,
+        t.carrot_y,
+        t.carrot_cost,
+        t.alpha_goal,
+        t.alpha_obstacle,
+        t.alpha_turn,
+        t.radius,
+        t.penalty,
+        t.static_rel,
+        t.static_limit2,
+        t.moving_rel,
+        t.moving_frac,
+        t.moving_limit2,
+    )
+
+
+@jit
 def eq5_costs_of(X: np.ndarray, fields: tuple, out: np.ndarray) -> None:
     """:func:`eq5_costs` for Python callers, the terms as a plain tuple (``tuple(terms)``):
     Numba types a plain tuple argument several times faster than a named one."""

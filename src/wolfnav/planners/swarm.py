@@ -47,7 +47,7 @@ from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.optim.base import CHUNK_DOUBLES
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
-from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_terms, moving_near
+from wolfnav.planners.eq5 import INFEASIBLE, Eq5Terms, eq5_costs_of, eq5_fields, moving_near
 from wolfnav.planners.geodesic import CostToGo
 from wolfnav.planners.params import non_negative, optional_non_negative, positive
 from wolfnav.planners.reachability import Unreachability
@@ -295,19 +295,20 @@ class SwarmPlanner(Planner):
         if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
             head, per_iter = self.optimizer.draws(self.n_agents, self._d)
             usable = self.n_iter <= CHUNK_DOUBLES // max(per_iter, 1)
+        terms = None
         if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
             entry, params = plan
             u = self.rng.random(head + per_iter * self.n_iter)
             opt_params = params(self.optimizer, self.n_iter)
-            x, fun, terms, speed, turn_rate = entry(
+            x, fun, penalty, speed, turn_rate = entry(
                 sensed, best, u, head, opt_params, self.settings
             )
-            self._infeasible = terms.penalty
-            if fun < terms.penalty:
+            self._infeasible = penalty
+            if fun < penalty:
                 self._best = x
                 return Action(speed=speed, turn_rate=turn_rate)
         else:
-            terms = eq5_terms(*sensed, self.settings)
+            terms = Eq5Terms(*eq5_fields(*sensed, self.settings))
             self._infeasible = terms.penalty
             lo, hi, x0 = search_box(pose[2], best, self.settings)
             res = self.optimizer.minimize(
@@ -324,6 +325,8 @@ class SwarmPlanner(Planner):
                 factor = float(res.x[1]) if self.decide_speed else 1.0
                 return self._command(pose, float(res.x[0]), factor, static_pts)
         self._best = None
+        if terms is None:  # the compiled run found no feasible move: its terms, for the fallback
+            terms = Eq5Terms(*eq5_fields(*sensed, self.settings))
         moving_pts, _ = moving_near(
             tracked.moving_points, tracked.moving_velocities, pose, self._reach, self._horizon
         )

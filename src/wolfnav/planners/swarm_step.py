@@ -26,7 +26,7 @@ from wolfnav.optim.base import initial_pack
 from wolfnav.optim.gwo import first_leaders, gwo_move, merge_leaders
 from wolfnav.optim.pso import first_bests, global_best, personal_best, swarm_move, swarm_start
 from wolfnav.optim.wdo import wdo_start, wind_move
-from wolfnav.planners.eq5 import Eq5Terms, eq5_costs, eq5_terms
+from wolfnav.planners.eq5 import eq5_costs, eq5_terms
 from wolfnav.planners.sensed import moves_clear_of
 
 SETTINGS = np.dtype(
@@ -83,13 +83,16 @@ def command(
 
 @jit
 def finish(
-    sensed: tuple, x: np.ndarray, fun: float, terms: Eq5Terms, settings: np.ndarray
-) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
-    """The end of a path calculation: the best point ``x``, its cost, eq (5)'s terms, and
-    the :func:`command` towards ``x`` (its speed factor ``x[1]`` when there is one)."""
+    sensed: tuple, x: np.ndarray, fun: float, penalty: float, settings: np.ndarray
+) -> tuple[np.ndarray, float, float, float, float]:
+    """The end of a path calculation: the best point ``x``, its cost, eq (5)'s penalty of
+    an infeasible move, and the :func:`command` towards ``x`` (its speed factor ``x[1]``
+    when there is one). Plain numbers and arrays only: Numba builds a NamedTuple it returns
+    to Python by calling Python code, where a Ctrl-C can land and leave the result half
+    built (CPython then raises SystemError, or the process crashes)."""
     factor = x[1] if x.shape[0] == 2 else 1.0
     speed, turn_rate = command(sensed[0], x[0], factor, sensed[3], settings)
-    return x, fun, terms, speed, turn_rate
+    return x, fun, penalty, speed, turn_rate
 
 
 @jit
@@ -121,7 +124,7 @@ def plan_gwo(
     head: int,
     sched: np.ndarray,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
+) -> tuple[np.ndarray, float, float, float, float]:
     """One path calculation with GWO: eq (5) set up from ``sensed`` (:func:`eq5_terms`'s
     arguments before the settings: pose, carrot, its cost, static points, moving points and
     velocities), ``GWO._minimize``'s loop on it (``sched`` its schedule, ``u`` the run's
@@ -140,7 +143,7 @@ def plan_gwo(
         gwo_move(X, leaders, r[0, t], r[1, t], sched[t], lo, hi)
         eq5_costs(X, terms, c)
         merge_leaders(leaders, leader_costs, X, c)
-    return finish(sensed, leaders[0].copy(), leader_costs[0], terms, settings)
+    return finish(sensed, leaders[0].copy(), leader_costs[0], terms.penalty, settings)
 
 
 @jit
@@ -151,7 +154,7 @@ def plan_pso(
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
+) -> tuple[np.ndarray, float, float, float, float]:
     """:func:`plan_gwo` with PSO's loop (``rates`` as ``PSO.rates()``)."""
     w_start, w_end, c1, c2, v_max = rates
     terms = eq5_terms(*sensed, settings)
@@ -173,7 +176,7 @@ def plan_pso(
             gf = pc[g]
             for j in range(d):
                 G[j] = P[g, j]
-    return finish(sensed, G, gf, terms, settings)
+    return finish(sensed, G, gf, terms.penalty, settings)
 
 
 @jit
@@ -184,7 +187,7 @@ def plan_apso(
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
+) -> tuple[np.ndarray, float, float, float, float]:
     """:func:`plan_gwo` with APSO's loop (``rates`` as ``APSO.rates()``)."""
     c_start, delta_min, delta_max, sigma_max, sigma_min, v_max = rates
     terms = eq5_terms(*sensed, settings)
@@ -209,7 +212,7 @@ def plan_apso(
         carried = apso_update(*step, vmax, lo, hi)
         eq5_costs(X, terms, c)
         g, gf = global_best(c, pc, P, X, G, gf)
-    return finish(sensed, G, gf, terms, settings)
+    return finish(sensed, G, gf, terms.penalty, settings)
 
 
 @jit
@@ -220,7 +223,7 @@ def plan_wdo(
     head: int,
     rates: tuple,
     settings: np.ndarray,
-) -> tuple[np.ndarray, float, Eq5Terms, float, float]:
+) -> tuple[np.ndarray, float, float, float, float]:
     """:func:`plan_gwo` with WDO's loop (``rates`` as ``WDO.rates()``)."""
     terms = eq5_terms(*sensed, settings)
     lo, hi, x0 = search_box(sensed[0][2], best, settings)
@@ -243,4 +246,4 @@ def plan_wdo(
             for j in range(d):
                 UB[j] = U[b, j]
                 xb[j] = X[b, j]
-    return finish(sensed, xb, fb, terms, settings)
+    return finish(sensed, xb, fb, terms.penalty, settings)
