@@ -55,3 +55,17 @@ def test_first_compile_says_so_once_and_a_cached_start_says_nothing(tmp_path):
     assert cold.stderr.count("wolfnav: compiling kernels once") == 1
     warm = _run(code, NUMBA_CACHE_DIR=str(tmp_path))
     assert "compiling" not in warm.stderr
+
+
+def test_an_exception_raised_while_a_ctrl_c_was_handled_is_an_interrupt():
+    from wolfnav._jit import interrupted_in_kernel
+
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            raise RuntimeError("wrapped by someone's cleanup")  # noqa: B904
+    except RuntimeError as exc:
+        assert interrupted_in_kernel(exc)
+    assert not interrupted_in_kernel(RuntimeError("a plain error"))
+    assert not interrupted_in_kernel(ValueError("bad").with_traceback(None))

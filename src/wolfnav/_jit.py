@@ -35,10 +35,17 @@ def jit(fn: F | None = None, *, cache: bool = True) -> Any:
 
 
 def interrupted_in_kernel(exc: BaseException) -> bool:
-    """Whether ``exc`` is a Ctrl-C that arrived while compiled code ran: the kernel returns
-    with the interrupt pending, and CPython raises ``SystemError`` ("returned a result with
-    an exception set") caused by the ``KeyboardInterrupt``."""
-    return isinstance(exc, SystemError) and isinstance(exc.__cause__, KeyboardInterrupt)
+    """Whether ``exc`` is a Ctrl-C in disguise: an exception raised because a
+    ``KeyboardInterrupt`` arrived while compiled code or Numba's own Python code ran (CPython
+    raises ``SystemError``, "returned a result with an exception set", caused by it; other
+    code may wrap it). True when a ``KeyboardInterrupt`` is in its chain of causes."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 class _CompileNotice(event.Listener):

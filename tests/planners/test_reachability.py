@@ -140,9 +140,13 @@ def test_an_aligned_memory_closes_by_whole_occupied_cells():
         if r != 7:  # one free map cell in the wall: a 1 m door for a robot 0.8 m wide
             m.evidence[r, 10] = 1
             m.points[r, 10] = (10.5, r + 0.01)  # a hit on the cell's face, nudged inside
-    assert not proves_unreachable(m, BOUNDS, 0.4, np.r_[2.5, 2.5], np.r_[17.5, 2.5], 0.3)
+    start, goal = np.r_[2.5, 2.5], np.r_[17.5, 2.5]
+    assert not proves_unreachable(m, BOUNDS, 0.4, start, goal, 0.3, whole_cells=True)
     m.evidence[7, 10] = 1
-    assert proves_unreachable(m, BOUNDS, 0.4, np.r_[2.5, 2.5], np.r_[17.5, 2.5], 0.3)
+    m.points[7, 10] = (10.5, 7.01)
+    assert proves_unreachable(m, BOUNDS, 0.4, start, goal, 0.3, whole_cells=True)
+    # Without whole cells the hit points alone, 1 m apart, leave room for a 0.8 m robot.
+    assert not proves_unreachable(m, BOUNDS, 0.4, start, goal, 0.3)
 
 
 def test_the_claim_waits_until_the_proof_has_held_for_the_hold_time():
@@ -154,15 +158,16 @@ def test_the_claim_waits_until_the_proof_has_held_for_the_hold_time():
     remember(closed, ring((12, 12), 3.0, 0.2))
     start, goal = np.r_[2.0, 2.0], np.r_[12.0, 12.0]
     verdict = Unreachability(spec)
-    assert not verdict.proven(empty, start, goal, 0.0)
-    times = np.arange(0.5, 0.5 + PROOF_HOLD + 0.05, 0.1)
-    said = [verdict.proven(closed, start, goal, t) for t in times]
+    assert not verdict.claim(empty, start, goal, 0.0)
+    assert not verdict.claim(closed, start, goal, 0.5)  # not due: a period after the last
+    times = np.arange(1.0, 1.0 + PROOF_HOLD + 0.05, 0.1)
+    said = [verdict.claim(closed, start, goal, t) for t in times]
     assert not any(said[:-1]) and said[-1]
-    # A try that fails, or a gap longer than the period, starts the wait again.
-    assert not verdict.proven(empty, start, goal, 10.0)
-    assert not verdict.proven(closed, start, goal, 10.1)
-    assert not verdict.proven(closed, start, goal, 10.1 + PROOF_PERIOD + 0.5)
+    # A try that fails, or a gap longer than a period and a step, starts the wait again.
+    assert not verdict.claim(empty, start, goal, 10.0)
+    assert not verdict.claim(closed, start, goal, 11.0)
+    assert not verdict.claim(closed, start, goal, 11.0 + PROOF_PERIOD + 0.5)
     moving = Unreachability(
         PlannerSpec(BOUNDS, 0.5, 1.0, 3.0, 0.1, 6.0, 6.28, 120, 0.5, target_moves=True)
     )
-    assert not any(moving.proven(closed, start, goal, t) for t in np.arange(0, 5, 0.1))
+    assert not any(moving.claim(closed, start, goal, t) for t in np.arange(0, 5, 0.1))

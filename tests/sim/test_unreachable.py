@@ -69,3 +69,62 @@ def test_wolfnav_run_exits_3_and_says_unreachable(tmp_path, capsys):
     code = main(["run", str(path), "--json"])
     out = json.loads(capsys.readouterr().out)
     assert code == 3 and out["status"] == "unreachable"
+
+
+DOOR_MAP = """type octile
+height 7
+width 21
+map
+@@@@@@@@@@@@@@@@@@@@@
+@.........@.........@
+@.........@.........@
+@...................@
+@.........@.........@
+@.........@.........@
+@@@@@@@@@@@@@@@@@@@@@
+"""
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [
+        {"obstacles": [{"type": "circle", "center": [10.5, 3.07], "radius": 0.03}]},
+        {"sensor": {"range": 6.0, "beams": 360, "noise_std": 0.02}},
+    ],
+    ids=["a-pebble-in-the-door", "range-noise"],
+)
+@pytest.mark.parametrize("planner", ["dstar-lite", "tangent-bug"])
+def test_a_grid_door_the_robot_fits_is_not_claimed_closed(tmp_path, planner, extra):
+    """A one-cell door (1 m) for a robot 0.6 m wide: an occupied cell is a full map cell
+    only on a grid whose obstacles are its cells alone, sensed without noise; a hit on a
+    small shape, or moved by noise, does not fill its cell."""
+    (tmp_path / "door.map").write_text(DOOR_MAP)
+    data = {
+        "name": "door",
+        "world": {"map": {"file": str(tmp_path / "door.map")}},
+        "robot": {"start": [3, 3.5], "heading": 0.0, "radius": 0.3},
+        "sensor": {"range": 6.0, "beams": 360},
+        "goal": {"position": [17, 3.5], "tolerance": 0.3},
+        "sim": {"max_steps": 600},
+        **extra,
+    }
+    path = tmp_path / "door.yaml"
+    path.write_text(yaml.safe_dump(data))
+    result = simulate(str(path), planner=planner, seed=0)
+    assert result.oracle.reachable and result.status != "unreachable"
+
+
+@pytest.mark.parametrize("planner", ["tangent-bug", "apf", "dstar-lite"])
+def test_the_proof_is_claimed_whatever_the_time_step(planner):
+    """With dt = 0.3 s the tries of the proof come 1.2 s apart: still one held proof."""
+    data = {
+        "name": "cut",
+        "world": {"bounds": [0, 0, 21, 7]},
+        "robot": {"start": [8, 3.5], "heading": 0.0, "radius": 0.3},
+        "sensor": {"range": 6.0, "beams": 360},
+        "goal": {"position": [17, 3.5], "tolerance": 0.3},
+        "obstacles": [{"type": "rectangle", "min": [10, 0], "max": [11, 7]}],
+        "sim": {"max_steps": 400, "dt": 0.3},
+    }
+    result = simulate(scenario_from_dict(data), planner=planner, seed=0)
+    assert result.status == "unreachable" and result.metrics.sim_time < 10.0

@@ -92,7 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt as exc:
         return _interrupted(exc)
-    except SystemError as exc:
+    except Exception as exc:
         # Imported here: wolfnav._jit imports Numba, and until main() runs a Ctrl-C is
         # Python's (a traceback), so this module's imports are kept light.
         from wolfnav._jit import interrupted_in_kernel

@@ -47,6 +47,9 @@ class PlannerSpec:
     that proves a target unreachable leaves that much doubt about every hit."""
     target_moves: bool = False
     """Whether the target may move (pursuit) rather than being a fixed destination."""
+    cells_only: bool = False
+    """Whether the static obstacles are the grid map's cells alone (no shapes): an occupied
+    map cell is then an obstacle in full."""
 
 
 class Observation(NamedTuple):

@@ -361,6 +361,6 @@ class DStarLitePlanner(Planner):
             carrot = self._carrot(p, goal)
         self.last_carrot = carrot
         if carrot is None:
-            return Action(0.0, 0.0, unreachable=self.sensing.unreachable(obs, search_failed=True))
+            return Action(0.0, 0.0, unreachable=self.sensing.unreachable(obs))
         desired = math.atan2(carrot[1] - p[1], carrot[0] - p[0])
         return self.sensing.steer(pose, desired)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy import ndimage
 
 from wolfnav._jit import jit
 from wolfnav.planners.base import PlannerSpec
@@ -165,37 +166,14 @@ def open_cells(
     return free
 
 
-@jit
 def reaches(free: np.ndarray, start: int, goals: np.ndarray) -> bool:
-    """Whether a 4-connected flood fill over ``free`` from cell ``start`` (row-major) reaches
-    one of the cells ``goals``."""
-    height, width = free.shape
-    flat = free.reshape(free.size)
-    target = np.zeros(flat.size, dtype=np.bool_)
-    for g in goals:
-        target[g] = True
-    if not flat[start]:
+    """Whether the 4-connected region of ``free`` holding cell ``start`` (row-major) holds
+    one of the cells ``goals`` (``scipy.ndimage.label``'s default structure is the cross)."""
+    labels, _ = ndimage.label(free)
+    flat = labels.reshape(-1)
+    if flat[start] == 0:
         return True  # the robot's own cell closed: the proof does not apply (cannot happen)
-    seen = np.zeros(flat.size, dtype=np.bool_)
-    queue = np.empty(flat.size, dtype=np.int64)
-    queue[0] = start
-    seen[start] = True
-    head, tail = 0, 1
-    while head < tail:
-        v = queue[head]
-        head += 1
-        if target[v]:
-            return True
-        r, c = v // width, v % width
-        for dr, dc in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-            rr, cc = r + dr, c + dc
-            if 0 <= rr < height and 0 <= cc < width:
-                b = rr * width + cc
-                if flat[b] and not seen[b]:
-                    seen[b] = True
-                    queue[tail] = b
-                    tail += 1
-    return False
+    return bool(np.any(flat[np.asarray(goals, dtype=np.intp)] == flat[start]))
 
 
 def proves_unreachable(
@@ -206,14 +184,19 @@ def proves_unreachable(
     goal: np.ndarray,
     tolerance: float,
     slack: float = 0.0,
+    whole_cells: bool = False,
 ) -> bool:
     """Whether ``memory`` proves that a robot of ``radius`` at ``position`` cannot bring its
     centre within ``tolerance`` of ``goal`` (module docstring); ``slack`` is taken off the
-    radius for sensor noise. False means "not proven", never "reachable"."""
+    radius for sensor noise. ``whole_cells`` says an occupied cell of the memory is an
+    occupied map cell in full: true only for a memory aligned cell for cell with a grid map
+    whose obstacles are its cells alone, sensed without noise (a hit point moved by noise,
+    or one on a small shape, does not fill its cell). False means "not proven", never
+    "reachable"."""
     effective = radius - slack
     if effective <= 0:
         return False
-    whole = memory.aligned and abs(memory.cell - memory.map_cell) < 1e-12 * memory.cell
+    whole = whole_cells and abs(memory.cell - memory.map_cell) < 1e-12 * memory.cell
     free = open_cells(
         memory.evidence,
         memory.points,
@@ -234,7 +217,7 @@ def proves_unreachable(
     return not reaches(free, row * memory.width + col, goals)
 
 
-# How often (s of simulated time) a planner without a path search of its own tries the proof.
+# How often (s of simulated time) a planner tries the proof at most (a pass over the grid).
 PROOF_PERIOD = 1.0
 # How long (s) the proof must hold, tried at least once a period, before it is claimed: the
 # tracker takes a moving obstacle it first sees for a static one, until it has seen it move.
@@ -244,33 +227,30 @@ NOISE_DEVIATIONS = 4.0
 
 
 class Unreachability:
-    """When a planner may claim the target unreachable: its memory proves it
-    (:func:`proves_unreachable`) at every try for :data:`PROOF_HOLD` seconds, tries at most
-    :data:`PROOF_PERIOD` apart, and the target is a fixed point (``spec.target_moves`` is
-    false: a moving target may come out of where it is walled in). :meth:`due` says when a
-    planner with no path search of its own should try."""
+    """When a planner may claim the target unreachable (:meth:`claim`): its memory proves it
+    (:func:`proves_unreachable`) at every try for :data:`PROOF_HOLD` seconds, tries a
+    :data:`PROOF_PERIOD` apart (the proof costs a pass over the grid), and the target is a
+    fixed point (``spec.target_moves`` is false: a moving target may come out of where it
+    is walled in)."""
 
     def __init__(self, spec: PlannerSpec) -> None:
         self.spec = spec
         self.next_time = 0.0
         self.since = math.nan  # when the proof started holding
         self.last = -math.inf  # the last try
+        self.whole_cells = spec.cells_only and spec.sensor_noise_std == 0
 
-    def due(self, time: float) -> bool:
-        """Whether the periodic try is due at ``time`` (then the next one is a period on)."""
-        if self.spec.target_moves or time < self.next_time:
-            return False
-        self.next_time = time + PROOF_PERIOD
-        return True
-
-    def proven(
+    def claim(
         self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray, time: float
     ) -> bool:
-        """Whether ``memory`` has proved ``goal`` unreachable from where the robot was, at every
-        try since at least :data:`PROOF_HOLD` seconds before ``time``."""
+        """Whether ``memory`` has proved ``goal`` unreachable from where the robot was, at
+        every try since at least :data:`PROOF_HOLD` seconds before ``time``. A planner with
+        a path search of its own asks when that search finds no path, one without asks every
+        step; either way the proof runs at most once a period."""
         spec = self.spec
-        if spec.target_moves:
+        if spec.target_moves or time < self.next_time:
             return False
+        self.next_time = time + PROOF_PERIOD
         holds = proves_unreachable(
             memory,
             spec.bounds,
@@ -279,10 +259,11 @@ class Unreachability:
             goal,
             spec.goal_tolerance,
             slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
+            whole_cells=self.whole_cells,
         )
         if not holds:
             self.since = math.nan
-        elif math.isnan(self.since) or time - self.last > PROOF_PERIOD + 1e-9:
+        elif math.isnan(self.since) or time - self.last > PROOF_PERIOD + spec.dt + 1e-9:
             self.since = time  # holds, and did not at the last try or that was too long ago
         self.last = time
         return holds and time - self.since >= PROOF_HOLD - 1e-9

@@ -169,13 +169,11 @@ class SensedObstacles:
         )
         return self.points
 
-    def unreachable(self, obs: Observation, search_failed: bool = False) -> bool:
-        """Whether the memory proves the target unreachable (:class:`Unreachability`), tried
-        when the planner's own path search found no path, or once a period for a planner
+    def unreachable(self, obs: Observation) -> bool:
+        """Whether the memory proves the target unreachable (:meth:`Unreachability.claim`):
+        asked when the planner's own path search found no path, or every step by a planner
         without one."""
-        if not (search_failed or self.verdict.due(obs.time)):
-            return False
-        return self.verdict.proven(self.memory, obs.pose[:2], obs.goal, obs.time)
+        return self.verdict.claim(self.memory, obs.pose[:2], obs.goal, obs.time)
 
     def moves_clear(
         self, start: np.ndarray, ends: np.ndarray, points: np.ndarray, limit: float | None = None

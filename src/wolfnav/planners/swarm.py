@@ -269,10 +269,10 @@ class SwarmPlanner(Planner):
         if self.goal_metric == "geodesic":
             carrot, carrot_cost = self.field.carrot(p, goal)
             if not math.isfinite(carrot_cost):
-                if self.verdict.proven(self.memory, p, goal, obs.time):
+                if self.verdict.claim(self.memory, p, goal, obs.time):
                     return Action(0.0, 0.0, unreachable=True)
                 carrot, carrot_cost = goal, 0.0
-        elif self.verdict.due(obs.time) and self.verdict.proven(self.memory, p, goal, obs.time):
+        elif self.verdict.claim(self.memory, p, goal, obs.time):
             return Action(0.0, 0.0, unreachable=True)
         self.last_carrot = carrot
         carrot = np.asarray(carrot, dtype=float)

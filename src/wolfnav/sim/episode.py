@@ -204,6 +204,7 @@ def planner_spec(scenario: Scenario) -> PlannerSpec:
         grid_resolution=None if scenario.world.grid is None else scenario.world.grid.resolution,
         sensor_noise_std=sensor.noise_std,
         target_moves=not scenario.goal.motion.is_static,
+        cells_only=scenario.world.grid is not None and not scenario.world.obstacles,
     )
 
 
