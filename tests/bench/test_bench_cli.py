@@ -138,6 +138,7 @@ def _tiny_scen(folder):
     return scen
 
 
+@pytest.mark.slow  # a .scen sweep with every figure: about 15 s
 def test_scen_sweep_aggregates_per_map_and_draws_row_figures_on_request(tmp_path, capsys):
     scen = _tiny_scen(tmp_path)
     out = tmp_path / "out"

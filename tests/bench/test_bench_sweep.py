@@ -211,7 +211,8 @@ def test_path_figures_drawn_beside_the_workers_are_the_sequential_ones(monkeypat
     start = bench_runner._Background.start
 
     def counting(self):
-        drawn.append(self._call[0].__name__)
+        fn = self._call[0]
+        drawn.append(getattr(fn, "func", fn).__name__)  # a functools.partial's function
         start(self)
 
     monkeypatch.setattr(bench_runner._Background, "start", counting)

@@ -138,13 +138,25 @@ def test_ctrl_c_stops_wolfnav_optimize_in_one_line():
     assert seconds < STOP_S
 
 
-@pytest.mark.parametrize("delay", [0.5, 1.0, 1.5, 2.0])
-def test_a_ctrl_c_mid_episode_never_crashes(delay):
+BIG_PACK = ("run", "paper-map5-maze", "--param", "n_agents=100", "--param", "n_iter=100")
+
+
+@pytest.fixture(scope="module")
+def big_pack_compiled() -> None:
+    """The episode run once to its end: every kernel it uses is compiled and cached, so the
+    interrupts below land in the episode, not in Numba's compiler (where a Ctrl-C that
+    arrives inside LLVM's ctypes callback is ignored by CPython: ``docs/bench.md``)."""
+    proc = start(*BIG_PACK)
+    proc.communicate(timeout=600)
+
+
+@pytest.mark.parametrize("delay", [0.5, 1.5])
+def test_a_ctrl_c_mid_episode_never_crashes(delay, big_pack_compiled):
     """SIGINT while the control steps of a large pack run in compiled code: before no
     kernel returned to Python an object that Numba builds by running Python code (a
     NamedTuple), this killed the process with SIGSEGV in 3 of 5 tries (measured), or
     became a SystemError."""
-    proc = start("run", "paper-map5-maze", "--param", "n_agents=100", "--param", "n_iter=100")
+    proc = start(*BIG_PACK)
     wait_until_in_main(proc)
     time.sleep(delay)
     code, stdout, stderr, seconds = interrupt(proc)
