@@ -17,3 +17,9 @@ def test_entry_points_and_subpackages_are_attributes():
 def test_an_unknown_attribute_is_an_attribute_error():
     with pytest.raises(AttributeError, match="has no attribute 'nope'"):
         wn.nope  # noqa: B018
+
+
+def test_dir_lists_the_public_names_only():
+    names = dir(wn)
+    assert {"simulate", "load_scenario", "planners", "WolfnavError"} <= set(names)
+    assert not {"importlib", "annotations", "Any"} & set(names)
