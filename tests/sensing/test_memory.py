@@ -114,3 +114,21 @@ def test_a_memory_too_large_is_a_clear_error():
         OccupancyMemory((0.0, 0.0, 30.0, 20.0), 1e-3, 0.5)
     with pytest.raises(ParameterError, match="smaller world bounds"):
         OccupancyMemory((0.0, 0.0, 1e300, 1e300), 1e-300, 0.5)
+
+
+def test_a_face_seen_head_on_keeps_its_points_when_later_beams_run_along_it():
+    # A slab's face seen from in front, then from below: the beams that run up along the
+    # face (to a wall far behind) pass within a few centimetres of its remembered points,
+    # beside them, not through them, and must not erase them. A robot kept planning
+    # through the holes this left in faces it had seen edge-on.
+    mem = OccupancyMemory(BOUNDS, 0.25, 0.5)
+    slab = np.array([[10.1, 10.0, 10.1, 12.0], [10.6, 10.0, 10.6, 12.0]])
+    slab = np.vstack([slab, [[10.1, 10.0, 10.6, 10.0], [10.1, 12.0, 10.6, 12.0]]])
+    world = np.vstack([slab, [[2.0, 18.0, 18.0, 18.0]]])
+    mem.update(scan_of([7.0, 11.0, 0.0], segments=world, beams=360))
+    face = mem.points_near(np.array([10.1, 11.0]), 0.9)
+    assert face.shape[0] >= 5 and np.allclose(face[:, 0], 10.1)
+    for _ in range(12):
+        mem.update(scan_of([9.95, 5.0, 0.0], segments=world, beams=720, rng=15.0))
+    kept = mem.points_near(np.array([10.1, 11.0]), 0.9)
+    assert kept.shape[0] >= face.shape[0]

@@ -50,6 +50,16 @@ def test_a_door_the_robot_fits_through_is_taken_not_claimed_closed():
     assert result.status == "reached"
 
 
+def test_a_door_narrower_than_the_inflated_memory_allows_is_still_taken():
+    # 1.2 m: the robot (1 m) fits with 10 cm a side, but D* Lite's memory, inflated by its
+    # radius and margin on 0.25 m cells, closes the door. Its relaxed problem does not:
+    # the planner follows that route, passes the door keeping half its margin, and must
+    # neither stop in front of it (stuck, as before the relaxed route) nor claim it closed.
+    result = simulate(cut_in_two(1.2), planner="dstar-lite", seed=0)
+    assert result.status == "reached"
+    assert result.metrics.min_clearance > 0
+
+
 def test_a_moving_target_is_never_claimed_unreachable():
     motion = {"type": "linear", "velocity": [0.0, 0.01]}
     result = simulate(cut_in_two(0.7, motion), planner="mgwo", seed=0, max_steps=600)

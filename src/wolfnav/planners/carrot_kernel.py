@@ -69,7 +69,7 @@ def mark_chain(pred: np.ndarray, start: int, on_path: np.ndarray) -> None:
 
 
 @jit
-def _carrot(
+def sighted_carrot(
     chain: np.ndarray,
     position: np.ndarray,
     goal: np.ndarray,
@@ -80,7 +80,8 @@ def _carrot(
     pad: int,
     out: np.ndarray,
 ) -> int:
-    """The carrot of :meth:`CostToGo.carrot` on a memory that is not aligned: of the centres
+    """The carrot of :meth:`CostToGo.carrot` on a memory that is not aligned (and of the
+    relaxed route, :meth:`~wolfnav.planners.reachability.Unreachability.detour`): of the centres
     of ``chain``'s cells (the goal itself for the goal cell at its end), the last one in
     straight sight of ``position`` (the first, when none is), into ``out``; returns its
     index, or -1 for coordinates too large to sample (the caller then asks the memory).
@@ -134,7 +135,7 @@ def carrot_path(
     is now blocked (:func:`chain_broken`), which ends the call with ``(-2, -1)`` and
     nothing changed; the path marked in ``on_path`` (to the goal when ``stale``,
     :func:`mark_chain`, else the part found); and the carrot on it into ``out``
-    (:func:`_carrot`). Returns the carrot's index on the path and its cell, or
+    (:func:`sighted_carrot`). Returns the carrot's index on the path and its cell, or
     ``(-1, -1)`` for coordinates too large to sample (``on_path`` marked)."""
     cells = np.empty(limit + 1, dtype=np.intp)
     path = cells[: chain(pred, entry, cells)]
@@ -145,5 +146,5 @@ def carrot_path(
     else:
         for c in path:
             on_path[c] = True
-    k = _carrot(path, position, goal, goal_cell, origin, cell, blocked, pad, out)
+    k = sighted_carrot(path, position, goal, goal_cell, origin, cell, blocked, pad, out)
     return k, path[k] if k >= 0 else -1

@@ -40,7 +40,7 @@ import numpy as np
 from wolfnav.planners import dstar_kernel as dk
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import optional_non_negative, optional_positive
-from wolfnav.planners.sensed import SensedObstacles, sensing_params
+from wolfnav.planners.sensed import SensedObstacles, passage_margin, sensing_params
 
 __all__ = ["DStarLite", "DStarLitePlanner"]
 
@@ -360,7 +360,14 @@ class DStarLitePlanner(Planner):
         else:
             carrot = self._carrot(p, goal)
         self.last_carrot = carrot
-        if carrot is None:
-            return Action(0.0, 0.0, unreachable=self.sensing.unreachable(obs))
+        margin = None
+        if carrot is None:  # no path in the inflated memory: the proof, or the relaxed route
+            if self.sensing.unreachable(obs):
+                return Action(0.0, 0.0, unreachable=True)
+            route = self.sensing.verdict.detour(self.memory, p, goal)
+            if route is None:
+                return Action(0.0, 0.0)
+            carrot, margin = route[0], passage_margin(self.spec, self.sensing.margin)
+            self.last_carrot = carrot
         desired = math.atan2(carrot[1] - p[1], carrot[0] - p[0])
-        return self.sensing.steer(pose, desired)
+        return self.sensing.steer(pose, desired, margin=margin)

@@ -35,6 +35,8 @@ from scipy import ndimage
 
 from wolfnav._jit import jit
 from wolfnav.planners.base import PlannerSpec
+from wolfnav.planners.carrot_kernel import chain, sighted_carrot
+from wolfnav.planners.field_kernel import whole_search
 from wolfnav.sensing.memory import OccupancyMemory
 
 
@@ -176,6 +178,43 @@ def reaches(free: np.ndarray, start: int, goals: np.ndarray) -> bool:
     return bool(np.any(flat[np.asarray(goals, dtype=np.intp)] == flat[start]))
 
 
+def relaxed_free(
+    memory: OccupancyMemory,
+    bounds: tuple[float, float, float, float],
+    radius: float,
+    slack: float = 0.0,
+    whole_cells: bool = False,
+) -> np.ndarray | None:
+    """The relaxed problem's open cells (:func:`open_cells`) for a robot of ``radius`` in
+    ``memory``, ``slack`` taken off the radius for sensor noise; ``whole_cells`` says an
+    occupied cell of the memory is an occupied map cell in full: true only for a memory
+    aligned cell for cell with a grid map whose obstacles are its cells alone, sensed
+    without noise (a hit point moved by noise, or one on a small shape, does not fill its
+    cell). None when the slack leaves no radius (nothing can be proved)."""
+    effective = radius - slack
+    if effective <= 0:
+        return None
+    whole = whole_cells and abs(memory.cell - memory.map_cell) < 1e-12 * memory.cell
+    return open_cells(
+        memory.evidence,
+        memory.points,
+        whole,
+        memory.origin,
+        memory.cell,
+        np.asarray(bounds, dtype=float),
+        effective,
+    )
+
+
+def target_cells(memory: OccupancyMemory, goal: np.ndarray, tolerance: float) -> np.ndarray:
+    """The memory cells (row-major) that meet the target disc: those whose nearest point
+    is within ``tolerance`` of ``goal``."""
+    centres = memory.centers(*np.indices((memory.height, memory.width)))
+    half = memory.cell / 2
+    gap = np.maximum(np.abs(centres - np.asarray(goal, dtype=float)) - half, 0.0)
+    return np.flatnonzero((gap**2).sum(axis=-1) <= tolerance**2)
+
+
 def proves_unreachable(
     memory: OccupancyMemory,
     bounds: tuple[float, float, float, float],
@@ -187,33 +226,15 @@ def proves_unreachable(
     whole_cells: bool = False,
 ) -> bool:
     """Whether ``memory`` proves that a robot of ``radius`` at ``position`` cannot bring its
-    centre within ``tolerance`` of ``goal`` (module docstring); ``slack`` is taken off the
-    radius for sensor noise. ``whole_cells`` says an occupied cell of the memory is an
-    occupied map cell in full: true only for a memory aligned cell for cell with a grid map
-    whose obstacles are its cells alone, sensed without noise (a hit point moved by noise,
-    or one on a small shape, does not fill its cell). False means "not proven", never
-    "reachable"."""
-    effective = radius - slack
-    if effective <= 0:
+    centre within ``tolerance`` of ``goal`` (module docstring; ``slack`` and ``whole_cells``
+    as in :func:`relaxed_free`). False means "not proven", never "reachable"."""
+    free = relaxed_free(memory, bounds, radius, slack, whole_cells)
+    if free is None:
         return False
-    whole = whole_cells and abs(memory.cell - memory.map_cell) < 1e-12 * memory.cell
-    free = open_cells(
-        memory.evidence,
-        memory.points,
-        whole,
-        memory.origin,
-        memory.cell,
-        np.asarray(bounds, dtype=float),
-        effective,
-    )
-    row, col = memory.cell_of(position)
-    # The cells that meet the target disc: those whose nearest point is within tolerance.
-    centres = memory.centers(*np.indices(free.shape))
-    half = memory.cell / 2
-    gap = np.maximum(np.abs(centres - np.asarray(goal, dtype=float)) - half, 0.0)
-    goals = np.flatnonzero((gap**2).sum(axis=-1) <= tolerance**2)
+    goals = target_cells(memory, goal, tolerance)
     if goals.size == 0:
         return False  # the target lies off the memory's grid: nothing to prove
+    row, col = memory.cell_of(position)
     return not reaches(free, row * memory.width + col, goals)
 
 
@@ -227,11 +248,19 @@ NOISE_DEVIATIONS = 4.0
 
 
 class Unreachability:
-    """When a planner may claim the target unreachable (:meth:`claim`): its memory proves it
+    """The relaxed problem a planner falls back on when its own search finds no path.
+
+    :meth:`claim` says when it may claim the target unreachable: its memory proves it
     (:func:`proves_unreachable`) at every try for :data:`PROOF_HOLD` seconds, tries a
     :data:`PROOF_PERIOD` apart (the proof costs a pass over the grid), and the target is a
     fixed point (``spec.target_moves`` is false: a moving target may come out of where it
-    is walled in)."""
+    is walled in). :meth:`detour` gives, while nothing is proved, a point to steer at on
+    the shortest path through the relaxed problem's open cells: the passage that the
+    planner's own, inflated memory closes but that may be open. Going there, the robot
+    sees it from near, densely, and either passes it or closes it in the relaxed problem
+    too; so a planner that falls back on the detour neither stops in front of a passage it
+    may fit through nor wanders: it ends at the target or with the proof.
+    """
 
     def __init__(self, spec: PlannerSpec) -> None:
         self.spec = spec
@@ -239,6 +268,29 @@ class Unreachability:
         self.since = math.nan  # when the proof started holding
         self.last = -math.inf  # the last try
         self.whole_cells = spec.cells_only and spec.sensor_noise_std == 0
+        self._free: np.ndarray | None = None  # the relaxed open cells of the last try
+        self._field: tuple[np.ndarray, np.ndarray, int] | None = None  # pred, dist, goal cell
+        self._grid: np.ndarray | None = None  # the closed cells, padded by one, as counts
+
+    def _try(self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray) -> bool:
+        """The relaxed problem now: refresh its open cells; whether they prove ``goal``
+        unreachable from ``position``."""
+        spec = self.spec
+        free = relaxed_free(
+            memory,
+            spec.bounds,
+            spec.radius,
+            slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
+            whole_cells=self.whole_cells,
+        )
+        self._free, self._field = free, None
+        if free is None:
+            return False
+        goals = target_cells(memory, goal, spec.goal_tolerance)
+        if goals.size == 0:
+            return False  # the target lies off the memory's grid: nothing to prove
+        row, col = memory.cell_of(position)
+        return not reaches(free, row * memory.width + col, goals)
 
     def claim(
         self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray, time: float
@@ -248,22 +300,51 @@ class Unreachability:
         a path search of its own asks when that search finds no path, one without asks every
         step; either way the proof runs at most once a period."""
         spec = self.spec
-        if spec.target_moves or time < self.next_time:
+        if time < self.next_time:
             return False
         self.next_time = time + PROOF_PERIOD
-        holds = proves_unreachable(
-            memory,
-            spec.bounds,
-            spec.radius,
-            position,
-            goal,
-            spec.goal_tolerance,
-            slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
-            whole_cells=self.whole_cells,
-        )
+        holds = self._try(memory, position, goal) and not spec.target_moves
         if not holds:
             self.since = math.nan
         elif math.isnan(self.since) or time - self.last > PROOF_PERIOD + spec.dt + 1e-9:
             self.since = time  # holds, and did not at the last try or that was too long ago
         self.last = time
         return holds and time - self.since >= PROOF_HOLD - 1e-9
+
+    def detour(
+        self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray
+    ) -> tuple[np.ndarray, float] | None:
+        """The point to steer at on the shortest 8-connected path (no corner cutting)
+        through the relaxed problem's open cells of the last :meth:`claim`, and its
+        cost-to-go (in cells, as the planners' own); None when there is none (no try yet,
+        or the robot's cell cannot reach the target in it). The target's cells count as
+        open: the robot only has to enter the target disc."""
+        free = self._free
+        if free is None:
+            return None
+        height, width = free.shape
+        goal_cell = memory.cell_of(goal)
+        goal_flat = goal_cell[0] * width + goal_cell[1]
+        if self._field is None or self._field[2] != goal_flat:
+            closed = (~free).astype(np.int32)
+            closed.reshape(-1)[target_cells(memory, goal, self.spec.goal_tolerance)] = 0
+            grid = np.pad(closed, 1, constant_values=1)
+            dist, pred = whole_search(grid, 1, height, width, goal_flat)
+            self._grid = grid
+            self._field = (pred, dist, goal_flat)
+        pred, dist, _ = self._field
+        row, col = memory.cell_of(position)
+        entry = row * width + col
+        if not math.isfinite(dist[entry]):
+            return None
+        lookahead = max(2 * self.spec.radius, 5 * self.spec.max_speed * self.spec.dt)
+        cells = np.empty(max(2, math.ceil(2 * lookahead / memory.cell)) + 1, dtype=np.intp)
+        path = cells[: chain(pred, entry, cells)]
+        point = np.empty(2)
+        k = sighted_carrot(
+            path, position, goal, goal_flat, memory.origin, memory.cell, self._grid, 1, point
+        )
+        if k < 0:
+            k = min(1, path.shape[0] - 1)
+            point = memory.centers(*np.divmod(path[k : k + 1], width))[0]
+        return point, float(dist[path[k]])

@@ -17,12 +17,13 @@ import numpy as np
 
 from wolfnav._jit import jit
 from wolfnav.planners.base import Action, Observation, PlannerSpec
-from wolfnav.planners.reachability import Unreachability
+from wolfnav.planners.reachability import NOISE_DEVIATIONS, Unreachability
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.sensing.tracking import MotionTracker
 
 MAX_MEMORY_CELLS = 40_000
 STEER_HEADINGS = 72
+PASSAGE_SHARE = 0.5
 
 
 def default_cell_size(spec: PlannerSpec) -> float:
@@ -111,6 +112,16 @@ def default_margin(spec: PlannerSpec) -> float:
     return 0.1 * spec.radius + 0.05 * length_unit(spec)
 
 
+def passage_margin(spec: PlannerSpec, margin: float) -> float:
+    """The margin (m) a planner keeps while it follows the relaxed route
+    (:meth:`~wolfnav.planners.reachability.Unreachability.detour`) through a passage its
+    inflated memory closes: half its ``margin``, and at least the hit points' doubt
+    under range noise (what the proof allows for too). A robot that kept the whole margin
+    could not pass a passage between its diameter and its diameter plus twice the margin,
+    nor prove it closed."""
+    return max(PASSAGE_SHARE * margin, NOISE_DEVIATIONS * spec.sensor_noise_std)
+
+
 def sensing_params(
     spec: PlannerSpec, safety_margin: float | None, cell_size: float | None
 ) -> dict[str, float]:
@@ -187,8 +198,11 @@ class SensedObstacles:
             float(self.limit if limit is None else limit),
         )
 
-    def step_safe(self, pose: np.ndarray, speed: float, turn_rate: float) -> bool:
-        """Whether the unicycle step (turn first, then drive) keeps ``radius + margin/2`` clear."""
+    def step_safe(
+        self, pose: np.ndarray, speed: float, turn_rate: float, margin: float | None = None
+    ) -> bool:
+        """Whether the unicycle step (turn first, then drive) keeps ``radius + margin/2``
+        clear (``margin`` by default the planner's)."""
         if speed == 0.0 or self.points.shape[0] == 0:
             return True
         spec = self.spec
@@ -196,26 +210,32 @@ class SensedObstacles:
         heading = pose[2] + rate * spec.dt
         start = pose[:2]
         end = start + speed * spec.dt * np.array([math.cos(heading), math.sin(heading)])
-        limit = spec.radius + 0.5 * self.margin
+        limit = spec.radius + 0.5 * (self.margin if margin is None else margin)
         return bool(self.moves_clear(start, end[None, :], self.points, limit)[0])
 
-    def command(self, pose: np.ndarray, phi: float, factor: float = 1.0) -> Action:
-        """Turn towards ``phi``, slower the more misaligned; zero speed when the step is unsafe."""
+    def command(
+        self, pose: np.ndarray, phi: float, factor: float = 1.0, margin: float | None = None
+    ) -> Action:
+        """Turn towards ``phi``, slower the more misaligned; zero speed when the step is
+        unsafe (:meth:`step_safe` with ``margin``)."""
         spec = self.spec
         error = math.remainder(phi - pose[2], 2 * math.pi)
         turn_rate = max(-spec.max_turn_rate, min(spec.max_turn_rate, error / spec.dt))
         residual = math.remainder(phi - (pose[2] + turn_rate * spec.dt), 2 * math.pi)
         speed = spec.max_speed * factor * max(0.0, math.cos(residual))
-        if not self.step_safe(pose, speed, turn_rate):
+        if not self.step_safe(pose, speed, turn_rate, margin):
             speed = 0.0
         return Action(speed=speed, turn_rate=turn_rate)
 
-    def steer(self, pose: np.ndarray, desired: float, factor: float = 1.0) -> Action:
+    def steer(
+        self, pose: np.ndarray, desired: float, factor: float = 1.0, margin: float | None = None
+    ) -> Action:
         """Head as close to ``desired`` as the sensed points allow, then :meth:`command`.
 
         Candidates are 72 headings around the circle starting at ``desired``, nearest first;
         one is feasible when a straight move of the look-ahead length along it keeps
-        ``radius + margin`` clear (shorter moves are tried when none is). Without any
+        ``radius + margin`` clear (``margin`` by default the planner's; shorter moves are
+        tried when none is). Without any
         feasible heading the robot backs off from a point in front of it, or else stops and
         turns towards ``desired``.
         """
@@ -223,15 +243,17 @@ class SensedObstacles:
         points = self.points
         if points.shape[0] == 0:
             return self.command(pose, desired, factor)
+        limit = self.limit if margin is None else self.spec.radius + margin
         headings = desired + self._offsets
         dirs = np.stack([np.cos(headings), np.sin(headings)], axis=1)
         for length in (self.lookahead, 0.5 * self.lookahead, self.step_length):
-            ok = self.moves_clear(p, p + length * dirs, points)
+            ok = self.moves_clear(p, p + length * dirs, points, limit)
             if ok.any():
-                return self.command(pose, float(headings[int(np.argmax(ok))]), factor)
+                return self.command(pose, float(headings[int(np.argmax(ok))]), factor, margin)
         nearest = points[np.argmin(np.einsum("ij,ij->i", points - p, points - p))]
         toward = math.atan2(nearest[1] - p[1], nearest[0] - p[0])
-        if math.cos(toward - pose[2]) > 0 and self.step_safe(pose, -self.spec.max_speed, 0.0):
+        backing = self.step_safe(pose, -self.spec.max_speed, 0.0, margin)
+        if math.cos(toward - pose[2]) > 0 and backing:
             return Action(speed=-self.spec.max_speed, turn_rate=0.0)
         spec = self.spec
         error = math.remainder(desired - pose[2], 2 * math.pi)

@@ -268,10 +268,11 @@ class SwarmPlanner(Planner):
         carrot, carrot_cost = goal, 0.0
         if self.goal_metric == "geodesic":
             carrot, carrot_cost = self.field.carrot(p, goal)
-            if not math.isfinite(carrot_cost):
+            if not math.isfinite(carrot_cost):  # the proof, or the relaxed route
                 if self.verdict.claim(self.memory, p, goal, obs.time):
                     return Action(0.0, 0.0, unreachable=True)
-                carrot, carrot_cost = goal, 0.0
+                route = self.verdict.detour(self.memory, p, goal)
+                carrot, carrot_cost = (goal, 0.0) if route is None else route
         elif self.verdict.claim(self.memory, p, goal, obs.time):
             return Action(0.0, 0.0, unreachable=True)
         self.last_carrot = carrot

@@ -125,6 +125,38 @@ def stamp(
     return sorted_unique(fresh[:n])
 
 
+# A beam that runs within this angle of the surface through a remembered point (the line to
+# a neighbouring cell's point) grazes that surface: it passes beside the point, not through
+# where its obstacle would be, and says nothing of it.
+GRAZING = math.sin(math.radians(20.0))
+
+
+@jit
+def _along_surface(
+    ev: np.ndarray, pts: np.ndarray, cell: int, width: int, dx: float, dy: float
+) -> bool:
+    """Whether the beam of direction ``(dx, dy)`` runs along the surface through the point
+    of ``cell``: the line from it to the point of an occupied neighbouring cell is within
+    :data:`GRAZING` of the beam (the flat grids of :func:`fold_scan`)."""
+    height = ev.shape[0] // width
+    row = cell // width
+    col = cell - row * width
+    px, py = pts[cell, 0], pts[cell, 1]
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            r, c = row + dr, col + dc
+            if (dr == 0 and dc == 0) or not (0 <= r < height and 0 <= c < width):
+                continue
+            n = r * width + c
+            if ev[n] <= 0:
+                continue
+            ex, ey = pts[n, 0] - px, pts[n, 1] - py
+            length = math.sqrt(ex * ex + ey * ey)
+            if length > 0 and abs(ex * dy - ey * dx) < GRAZING * length:
+                return True
+    return False
+
+
 @jit
 def fold_scan(
     origin: np.ndarray,
@@ -149,8 +181,10 @@ def fold_scan(
     Every beam adds evidence: the cells sampled one cell apart (``steps``, in cells) short
     of its hit become seen free, and a remembered point that the beam passes close to (within
     half the beam ``spacing``, a quarter to half a cell: a beam grazing a wall crosses cells
-    that hold the wall's surface beside its line) loses ``MISS_LOSS``; the hit cells of the
-    beams to ``keep`` gain ``HIT_GAIN`` (up to ``EVIDENCE_CAP``) and keep the exact point.
+    that hold the wall's surface beside its line) loses ``MISS_LOSS``, unless the beam runs
+    along the surface through it (:func:`_along_surface`: then it passed beside the point);
+    the hit cells of the beams to ``keep`` gain ``HIT_GAIN`` (up to ``EVIDENCE_CAP``) and
+    keep the exact point.
     Occupied cells are tested before any evidence changes (a cell is occupied for every beam
     of the scan or for none). ``prm`` and ``aligned`` are :func:`hit_cells`'.
     """
@@ -203,7 +237,11 @@ def fold_scan(
                 ahead = qx * dx + qy * dy
                 perp = abs(qx * dy - qy * dx)
                 tol = min(max(0.5 * spacing * ahead, 0.25 * cell), 0.5 * cell)
-                if perp < tol and ahead < limit_m:
+                if (
+                    perp < tol
+                    and ahead < limit_m
+                    and not _along_surface(ev, pts, miss, width, dx, dy)
+                ):
                     cand[n_cand] = miss
                     n_cand += 1
             else:
