@@ -93,7 +93,9 @@ _INTRO = (
     "list the other endings; 'unreachable' is the planner's proof that no path exists "
     "(correct when the optimum is n/a; '(k with a path)' counts wrong claims). Path length "
     "(mean ± std), length ratio, steps and turn are over the reached episodes; clearance "
-    "(mean / worst) over all that ran. BARN score (secondary) = mean of success · OT / "
+    "(mean / worst) and dithering (the mean share of the path driven again over ground "
+    "already driven: 0 never came back, about 0.5 out and back; n/a in records older than "
+    "the measure) over all that ran. BARN score (secondary) = mean of success · OT / "
     "clip(AT, 2·OT, 8·OT), OT = optimal length / max speed, AT = simulated time (0.5 at "
     "best, so it saturates for planners that drive near the top speed). Planning times are "
     "wall-clock (median over episodes of each episode's median and 99th percentile) and "
@@ -112,6 +114,7 @@ _SETTING_HEADER = (
     "steps",
     "turn [rad]",
     "clearance [m]",
+    "dithering",
     "plan ms med / p99",
     "BARN score",
 )
@@ -136,6 +139,7 @@ def _setting_markdown(label: str, cells: Sequence[Mapping[str, Any]]) -> list[st
             _num(r["steps_mean"], 0),
             _num(r["total_turn_mean"], 2),
             f"{_num(r['min_clearance_mean'], 3)} / {_num(r['min_clearance_min'], 3)}",
+            _num(r["dithering_mean"], 3),
             f"{_num(r['plan_ms_median'], 2)} / {_num(r['plan_ms_p99'], 2)}",
             _num(r["score"], 3),
         )
@@ -170,6 +174,7 @@ def _map_markdown(
         "ratio mean",
         "ratio max",
         "clearance [m]",
+        "dithering",
         "BARN score",
     )
     table = [
@@ -184,6 +189,7 @@ def _map_markdown(
             _num(r["length_ratio_mean"], 3),
             _num(r["length_ratio_max"], 3),
             f"{_num(r['min_clearance_mean'], 3)} / {_num(r['min_clearance_min'], 3)}",
+            _num(r["dithering_mean"], 3),
             _num(r["score"], 3),
         )
         for r in aggregate

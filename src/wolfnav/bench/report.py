@@ -65,6 +65,7 @@ STAT_COLUMNS = (
     "total_turn_mean",
     "min_clearance_mean",
     "min_clearance_min",
+    "dithering_mean",
     "plan_ms_median",
     "plan_ms_p99",
     "score",

@@ -312,6 +312,7 @@ def cell_stats(records: Sequence[Record]) -> dict[str, Any]:
         "total_turn_mean": mean(r.get("total_turn") for r in reached),
         "min_clearance_mean": mean(r.get("min_clearance") for r in ran),
         "min_clearance_min": minimum(r.get("min_clearance") for r in ran),
+        "dithering_mean": mean(r.get("dithering") for r in ran),
         "plan_ms_median": median(r.get("plan_ms_median") for r in ran),
         "plan_ms_p99": median(r.get("plan_ms_p99") for r in ran),
         "score": math.fsum(scores) / len(scores) if scores else None,

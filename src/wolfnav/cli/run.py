@@ -130,6 +130,7 @@ def summary(result: Any) -> str:
         f"  path length  {m.path_length:.2f} m   optimal {num(m.optimal_length, '.2f', ' m')}"
         f"   ratio {num(m.length_ratio, '.3f')}{scen}",
         f"  safety       collisions {m.collisions}{hit}   min clearance {m.min_clearance:.3f} m",
+        f"  dithering    {num(m.dithering, '.3f')} (share of the path driven over again)",
         f"  planning     median {num(m.plan_ms_median, '.3f', ' ms')}"
         f"   p99 {num(m.plan_ms_p99, '.3f', ' ms')} per step",
     ]

@@ -32,7 +32,7 @@ from wolfnav.planners.grid_oracle import grid_shortest_path
 from wolfnav.planners.oracle import OraclePath, shortest_path
 from wolfnav.robot.kinematics import Unicycle, unicycle_step
 from wolfnav.sensing.lidar import Lidar
-from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, total_turn
+from wolfnav.sim.metrics import Metrics, path_length, percentile_ms, retrace_share, total_turn
 from wolfnav.world import Scenario, load_scenario
 from wolfnav.world._util import as_count
 from wolfnav.world.geometry import signed_distance_loops
@@ -362,6 +362,7 @@ def simulate(
         optimal_length=optimal,
         length_ratio=ratio,
         final_distance=float(np.linalg.norm(trajectory[-1, :2] - final_goal)),
+        dithering=retrace_share(trajectory, scenario.robot.radius),
         scen_optimal_length=scenario.scen_optimal_length,
     )
     return EpisodeResult(

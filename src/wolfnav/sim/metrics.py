@@ -7,6 +7,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from wolfnav._jit import jit
+
 STATUSES = ("reached", "collision", "unreachable", "timeout", "stuck")
 
 
@@ -27,6 +29,9 @@ class Metrics:
     enter the tolerance disc); ``length_ratio`` is ``path_length / optimal_length``.
     ``scen_optimal_length`` (MovingAI runs only) is the ``.scen`` row's octile optimum times
     the map resolution, start to goal cell centre (no tolerance subtracted).
+    ``dithering`` is :func:`retrace_share`: the share of the path that drove again over
+    ground driven before (0 never came back, about 0.5 out and back, towards 1 oscillating);
+    NaN for a path of zero length.
     """
 
     status: str
@@ -42,6 +47,7 @@ class Metrics:
     optimal_length: float
     length_ratio: float
     final_distance: float
+    dithering: float
     scen_optimal_length: float | None = None
 
     def to_dict(self) -> dict[str, float | int | str | None]:
@@ -67,6 +73,85 @@ def total_turn(trajectory: np.ndarray) -> float:
     """Sum of absolute heading changes (rad)."""
     dh = np.diff(trajectory[:, 2])
     return float(np.abs(np.remainder(dh + np.pi, 2 * np.pi) - np.pi).sum())
+
+
+# retrace_share's constants, in robot radii (docs/bench.md gives the reasons).
+RETRACE_STEP = 0.25
+RETRACE_GAP = 4.0
+
+
+def resample(xy: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """The polyline ``xy`` (n, 2) cut into pieces of arc length ``step`` (the last one
+    shorter): each piece's midpoint (m, 2) and its length (m,); none for a zero length."""
+    d = np.diff(xy, axis=0)
+    seg = np.hypot(d[:, 0], d[:, 1])
+    moved = seg > 0
+    xy = xy[np.concatenate(([True], moved))]
+    arc = np.concatenate(([0.0], np.cumsum(seg[moved])))
+    starts = np.arange(math.ceil(arc[-1] / step)) * step
+    lengths = np.minimum(step, arc[-1] - starts)
+    mid = starts + lengths / 2
+    return np.column_stack((np.interp(mid, arc, xy[:, 0]), np.interp(mid, arc, xy[:, 1]))), lengths
+
+
+@jit
+def _retraced(
+    points: np.ndarray,
+    cells: np.ndarray,
+    stride: int,
+    keys: np.ndarray,
+    order: np.ndarray,
+    eps: float,
+    gap: int,
+) -> np.ndarray:
+    """The loop of :func:`retraced`: ``cells`` (m, 2) is each sample's cell (key column +
+    row * ``stride``), ``keys`` the sorted keys and ``order`` the samples in that order."""
+    n = points.shape[0]
+    out = np.zeros(n, dtype=np.bool_)
+    for i in range(gap, n):
+        for c in range(9):
+            key = (cells[i, 0] + c % 3 - 1) + (cells[i, 1] + c // 3 - 1) * stride
+            k = np.searchsorted(keys, key)
+            while k < n and keys[k] == key and order[k] <= i - gap:
+                j = order[k]
+                if math.hypot(points[i, 0] - points[j, 0], points[i, 1] - points[j, 1]) <= eps:
+                    out[i] = True
+                    break
+                k += 1
+            if out[i]:
+                break
+    return out
+
+
+def retraced(points: np.ndarray, eps: float, gap: int) -> np.ndarray:
+    """Which of the samples ``points`` (m, 2) lie within ``eps`` of a sample at least
+    ``gap`` places earlier.
+
+    Each sample looks at the earlier samples in the 3 x 3 cells of side ``eps`` around it,
+    oldest first, and stops at the first one near enough: about linear in m even when the
+    path runs many times over the same ground (where listing all neighbours is quadratic).
+    """
+    cells = np.floor((points - points.min(axis=0)) / eps).astype(np.int64) + 1
+    stride = int(cells[:, 0].max()) + 2
+    keys = cells[:, 0] + cells[:, 1] * stride
+    order = np.argsort(keys, kind="stable")
+    return _retraced(points, cells, stride, keys[order], order, float(eps), int(gap))
+
+
+def retrace_share(trajectory: np.ndarray, radius: float) -> float:
+    """The share of the driven length that ran over ground driven before (the dithering
+    measure; NaN when the robot did not move).
+
+    The (x, y) path is resampled every ``RETRACE_STEP`` radii of arc length (so the value
+    does not depend on ``dt``); a sample retraces when it lies within one radius of a sample
+    at least ``RETRACE_GAP`` radii of driving earlier, which leaves out the samples just
+    behind it, a curve and a loop around a point under the robot's disc.
+    """
+    points, lengths = resample(trajectory[:, :2], RETRACE_STEP * radius)
+    if len(points) == 0:
+        return math.nan
+    gap = math.ceil(RETRACE_GAP / RETRACE_STEP - 1e-9)
+    return float(lengths[retraced(points, radius, gap)].sum() / lengths.sum())
 
 
 def percentile_ms(plan_seconds: np.ndarray, q: float) -> float:
