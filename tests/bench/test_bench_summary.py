@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import random
 
@@ -154,3 +155,28 @@ def test_load_results_keeps_the_last_record_and_skips_bad_lines(tmp_path):
 def test_summarize_needs_a_results_file(tmp_path):
     with pytest.raises(ParameterError, match="no results file"):
         summarize(tmp_path)
+
+
+def test_dithering_is_averaged_over_runs_and_unknown_in_older_records(tmp_path):
+    older = [rec("mgwo", s) for s in range(3)]  # written before the measure: no such field
+    newer = [
+        rec("apso", 0, dithering=0.1),
+        rec("apso", 1, status="timeout", dithering=0.5),
+        rec("apso", 2, status="error", error="E: x", dithering=None),
+    ]
+    assert "dithering" not in older[0]
+    write(tmp_path, older + newer)
+    summary = summarize(tmp_path, figures=False)
+    by_planner = {r["planner"]: r for r in summary.rows}
+    assert by_planner["mgwo"]["dithering_mean"] is None
+    assert by_planner["apso"]["dithering_mean"] == pytest.approx(0.3)
+    with open(tmp_path / "summary.csv", newline="") as fh:
+        table = {r["planner"]: r for r in csv.DictReader(fh)}
+    assert table["mgwo"]["dithering_mean"] == ""
+    assert float(table["apso"]["dithering_mean"]) == pytest.approx(0.3)
+    lines = (tmp_path / "summary.md").read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("| planner |"))
+    stop = lines.index("", start)
+    table = [[c.strip() for c in line.strip("|").split("|")] for line in lines[start:stop]]
+    column = table[0].index("dithering")
+    assert {row[0]: row[column] for row in table[2:]} == {"mgwo": "n/a", "apso": "0.300"}

@@ -31,6 +31,7 @@ CONTRACT = (
     "optimal_length",
     "length_ratio",
     "final_distance",
+    "dithering",
 )
 
 

@@ -34,6 +34,9 @@ def test_run_json_contract(capsys):
     assert data["status"] == "reached"
     assert data["collisions"] == 0
     assert data["length_ratio"] == pytest.approx(1.0, abs=0.01)
+    assert 0.0 <= data["dithering"] < 0.01
+    assert main(["run", "paper-map1-free", "--seed", "1"]) == 0
+    assert f"dithering    {data['dithering']:.3f} (share" in capsys.readouterr().out
 
 
 RAMMED = """

@@ -76,6 +76,7 @@ def test_json_contract_keys():
         "plan_ms_p99",
         "optimal_length",
         "length_ratio",
+        "dithering",
     ):
         assert key in out
     assert out["status"] in STATUSES
