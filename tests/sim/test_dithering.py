@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from wolfnav import simulate
+from wolfnav.sim import metrics
 from wolfnav.sim.metrics import RETRACE_GAP, RETRACE_STEP, resample, retrace_share, retraced
 
 R = 0.5  # robot radius: eps = R, the gap G = 4 R = 2 m, the sample step R / 4
@@ -138,6 +139,21 @@ def test_oscillating_for_ten_thousand_steps():
     x = 2 - np.abs(s % 4 - 2)
     share = retrace_share(np.column_stack((x, np.zeros_like(x), np.zeros_like(x))), R)
     assert share == pytest.approx((1000 - 2 - (G - R) / 2) / 1000, abs=STEP / 1000)
+
+
+def test_a_long_path_is_sampled_more_coarsely(monkeypatch):
+    monkeypatch.setattr(metrics, "MAX_SAMPLES", 400)  # the step becomes 1 m instead of R / 4
+    steps = []
+
+    def spy(xy, step):
+        steps.append(step)
+        return resample(xy, step)
+
+    monkeypatch.setattr(metrics, "resample", spy)
+    length = 200.0
+    share = retrace_share(polyline((0, 0), (length, 0), (0, 0), spacing=0.1), R)
+    assert steps == [pytest.approx(1.0)]
+    assert share == pytest.approx((length - (G - R) / 2) / (2 * length), abs=1 / length)
 
 
 def test_a_robot_that_never_moved_has_no_value():

@@ -75,9 +75,11 @@ def total_turn(trajectory: np.ndarray) -> float:
     return float(np.abs(np.remainder(dh + np.pi, 2 * np.pi) - np.pi).sum())
 
 
-# retrace_share's constants, in robot radii (docs/bench.md gives the reasons).
+# retrace_share's constants, in robot radii (docs/bench.md gives the reasons), and its
+# bound on the samples (a path of more than 250 000 radii is sampled more coarsely).
 RETRACE_STEP = 0.25
 RETRACE_GAP = 4.0
+MAX_SAMPLES = 1_000_000
 
 
 def resample(xy: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
@@ -143,14 +145,17 @@ def retrace_share(trajectory: np.ndarray, radius: float) -> float:
     measure; NaN when the robot did not move).
 
     The (x, y) path is resampled every ``RETRACE_STEP`` radii of arc length (so the value
-    does not depend on ``dt``); a sample retraces when it lies within one radius of a sample
-    at least ``RETRACE_GAP`` radii of driving earlier, which leaves out the samples just
-    behind it, a curve and a loop around a point under the robot's disc.
+    does not depend on ``dt``; coarser beyond ``MAX_SAMPLES`` samples); a sample retraces
+    when it lies within one radius of a sample at least ``RETRACE_GAP`` radii of driving
+    earlier, which leaves out the samples just behind it, a curve and a loop around a point
+    under the robot's disc.
     """
-    points, lengths = resample(trajectory[:, :2], RETRACE_STEP * radius)
-    if len(points) == 0:
+    length = path_length(trajectory)
+    if not length > 0:
         return math.nan
-    gap = math.ceil(RETRACE_GAP / RETRACE_STEP - 1e-9)
+    step = max(RETRACE_STEP * radius, length / MAX_SAMPLES)
+    points, lengths = resample(trajectory[:, :2], step)
+    gap = math.ceil(RETRACE_GAP * radius / step - 1e-9)
     return float(lengths[retraced(points, radius, gap)].sum() / lengths.sum())
 
 
