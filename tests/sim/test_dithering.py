@@ -146,8 +146,9 @@ def test_a_long_path_is_sampled_more_coarsely(monkeypatch):
     steps = []
 
     def spy(xy, step):
-        steps.append(step)
-        return resample(xy, step)
+        points, lengths = resample(xy, step)
+        steps.append(lengths[0])
+        return points, lengths
 
     monkeypatch.setattr(metrics, "resample", spy)
     length = 200.0

@@ -83,13 +83,15 @@ MAX_SAMPLES = 1_000_000
 
 
 def resample(xy: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
-    """The polyline ``xy`` (n, 2) cut into pieces of arc length ``step`` (the last one
-    shorter): each piece's midpoint (m, 2) and its length (m,); none for a zero length."""
+    """The polyline ``xy`` (n, 2) cut into pieces of arc length ``step``, or of its length
+    / ``MAX_SAMPLES`` when that is longer (the last piece shorter): each piece's midpoint
+    (m, 2) and its length (m,); none for a zero length."""
     d = np.diff(xy, axis=0)
     seg = np.hypot(d[:, 0], d[:, 1])
     moved = seg > 0
     xy = xy[np.concatenate(([True], moved))]
     arc = np.concatenate(([0.0], np.cumsum(seg[moved])))
+    step = max(step, arc[-1] / MAX_SAMPLES)
     starts = np.arange(math.ceil(arc[-1] / step)) * step
     lengths = np.minimum(step, arc[-1] - starts)
     mid = starts + lengths / 2
@@ -99,20 +101,21 @@ def resample(xy: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
 @jit
 def _retraced(
     points: np.ndarray,
-    cells: np.ndarray,
+    corner: np.ndarray,
     stride: int,
     keys: np.ndarray,
     order: np.ndarray,
     eps: float,
     gap: int,
 ) -> np.ndarray:
-    """The loop of :func:`retraced`: ``cells`` (m, 2) is each sample's cell (key column +
-    row * ``stride``), ``keys`` the sorted keys and ``order`` the samples in that order."""
+    """The loop of :func:`retraced`: ``corner`` (m, 2) is the first cell of the 2 x 2 block
+    around each sample, a cell's key its column + row * ``stride``, ``keys`` the samples'
+    keys sorted and ``order`` the samples in that order."""
     n = points.shape[0]
     out = np.zeros(n, dtype=np.bool_)
     for i in range(gap, n):
-        for c in range(9):
-            key = (cells[i, 0] + c % 3 - 1) + (cells[i, 1] + c // 3 - 1) * stride
+        for c in range(4):
+            key = (corner[i, 0] + c % 2) + (corner[i, 1] + c // 2) * stride
             k = np.searchsorted(keys, key)
             while k < n and keys[k] == key and order[k] <= i - gap:
                 j = order[k]
@@ -129,15 +132,18 @@ def retraced(points: np.ndarray, eps: float, gap: int) -> np.ndarray:
     """Which of the samples ``points`` (m, 2) lie within ``eps`` of a sample at least
     ``gap`` places earlier.
 
-    Each sample looks at the earlier samples in the 3 x 3 cells of side ``eps`` around it,
-    oldest first, and stops at the first one near enough: about linear in m even when the
-    path runs many times over the same ground (where listing all neighbours is quadratic).
+    Each sample looks at the earlier samples in the 2 x 2 cells of side ``2 eps`` that hold
+    its disc of radius ``eps``, oldest first, and stops at the first one near enough: about
+    linear in m even when the path runs many times over the same ground (where listing all
+    pairs of neighbours is quadratic).
     """
-    cells = np.floor((points - points.min(axis=0)) / eps).astype(np.int64) + 1
+    q = (points - points.min(axis=0)) / (2 * eps)
+    cells = np.floor(q).astype(np.int64) + 1
+    corner = np.floor(q - 0.5).astype(np.int64) + 1
     stride = int(cells[:, 0].max()) + 2
     keys = cells[:, 0] + cells[:, 1] * stride
     order = np.argsort(keys, kind="stable")
-    return _retraced(points, cells, stride, keys[order], order, float(eps), int(gap))
+    return _retraced(points, corner, stride, keys[order], order, float(eps), int(gap))
 
 
 def retrace_share(trajectory: np.ndarray, radius: float) -> float:
@@ -150,12 +156,10 @@ def retrace_share(trajectory: np.ndarray, radius: float) -> float:
     earlier, which leaves out the samples just behind it, a curve and a loop around a point
     under the robot's disc.
     """
-    length = path_length(trajectory)
-    if not length > 0:
+    points, lengths = resample(trajectory[:, :2], RETRACE_STEP * radius)
+    if len(points) == 0:
         return math.nan
-    step = max(RETRACE_STEP * radius, length / MAX_SAMPLES)
-    points, lengths = resample(trajectory[:, :2], step)
-    gap = math.ceil(RETRACE_GAP * radius / step - 1e-9)
+    gap = math.ceil(RETRACE_GAP * radius / lengths[0] - 1e-9)
     return float(lengths[retraced(points, radius, gap)].sum() / lengths.sum())
 
 
