@@ -110,7 +110,8 @@ def _retraced(
 ) -> np.ndarray:
     """The loop of :func:`retraced`: ``corner`` (m, 2) is the first cell of the 2 x 2 block
     around each sample, a cell's key its column + row * ``stride``, ``keys`` the samples'
-    keys sorted and ``order`` the samples in that order."""
+    keys sorted and ``order`` the samples in that order, by index within a key (so the scan
+    of a cell stops at its first sample too recent)."""
     n = points.shape[0]
     out = np.zeros(n, dtype=np.bool_)
     for i in range(gap, n):
@@ -159,7 +160,7 @@ def retrace_share(trajectory: np.ndarray, radius: float) -> float:
     points, lengths = resample(trajectory[:, :2], RETRACE_STEP * radius)
     if len(points) == 0:
         return math.nan
-    gap = math.ceil(RETRACE_GAP * radius / lengths[0] - 1e-9)
+    gap = math.ceil(RETRACE_GAP * radius / lengths[0] - 1e-9)  # lengths[0]: the step taken
     return float(lengths[retraced(points, radius, gap)].sum() / lengths.sum())
 
 
