@@ -28,15 +28,13 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _generalisation_doc import Family, write_doc
 
-from _generalisation_doc import Family, write_doc  # noqa: E402
-
-from wolfnav import load_scenario  # noqa: E402
-from wolfnav.bench import scenario_hash, sweep  # noqa: E402
-from wolfnav.cli.main import main as wolfnav_main  # noqa: E402
-from wolfnav.errors import WolfnavError  # noqa: E402
-from wolfnav.world.generate import FAMILIES  # noqa: E402
+from wolfnav import load_scenario
+from wolfnav.bench import scenario_hash, sweep
+from wolfnav.cli.main import main as wolfnav_main
+from wolfnav.errors import WolfnavError
+from wolfnav.world.generate import FAMILIES
 
 PLANNERS = "mgwo,dstar-lite,tangent-bug"
 SEEDS = "0,1"
@@ -219,6 +217,10 @@ def main(argv: list[str] | None = None) -> int:
     except WolfnavError as exc:
         print(f"generalisation: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as exc:
+        notes = getattr(exc, "__notes__", None) or ["run the same command again to resume"]
+        print("; ".join(["generalisation: interrupted", *notes]), file=sys.stderr)
+        return 130
 
 
 def run(args: argparse.Namespace) -> int:
