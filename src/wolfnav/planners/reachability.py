@@ -319,8 +319,8 @@ class Unreachability:
         cost-to-go (in cells, as the planners' own); None when there is none (no try yet,
         a moving target, or the robot's cell cannot reach the target in it). The target's
         cells count as open: the robot only has to enter the target disc. A moving target
-        gets no route: it may leave the place the inflated memory closes (heading straight
-        at it kept the paper's chase 4-6 % shorter for the swarm planners)."""
+        gets no route (nothing is tried for it; it may leave the place the inflated memory
+        closes, and the planners then steer straight at it as before)."""
         free = self._free
         if free is None:
             return None
