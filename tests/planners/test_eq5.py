@@ -10,7 +10,7 @@ import pytest
 from wolfnav.planners import SwarmPlanner
 from wolfnav.planners.eq5 import eq5_costs, eq5_terms
 from wolfnav.planners.sensed import moves_clear_of, segment_min
-from wolfnav.planners.swarm_step import command, remainder
+from wolfnav.planners.swarm_step import command, finish, remainder
 
 
 def _point_segment(q, a, b) -> float:
@@ -155,6 +155,22 @@ def test_command_turns_within_the_limit_and_stops_before_a_wall(planner):
     assert command(pose, 0.0, 1.0, wall, p.settings)[0] == 0.0
     assert command(pose, math.pi, 1.0, wall, p.settings)[0] == 0.0  # turning first: no speed
     assert command(pose, 0.0, 1.0, wall + 1.0, p.settings)[0] == pytest.approx(s.max_speed)
+
+
+def test_the_chosen_step_is_checked_against_hits_taken_for_moving_ones_too(planner):
+    # The tracker takes some hits of static walls (seen edge-on, partly) for moving ones; a
+    # step checked against the static points alone drove into them (13 collisions of mgwo
+    # on 480 solvable generated worlds).
+    p = planner
+    pose = np.array([5.0, 5.0, 0.0])
+    none = np.empty((0, 2))
+    ahead = np.array([[5.6, 5.0]])
+    sensed = (pose, np.array([9.0, 5.0]), 0.0, none, ahead, np.zeros((1, 2)))
+    *_, speed, _ = finish(sensed, np.array([0.0]), 0.0, 1e3, p.settings)
+    assert speed == 0.0
+    sensed = (pose, np.array([9.0, 5.0]), 0.0, none, ahead + 1.0, np.zeros((1, 2)))
+    *_, speed, _ = finish(sensed, np.array([0.0]), 0.0, 1e3, p.settings)
+    assert speed > 0.0
 
 
 def test_segment_min_by_projection():

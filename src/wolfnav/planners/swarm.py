@@ -324,14 +324,14 @@ class SwarmPlanner(Planner):
             if res.fun < terms.penalty:
                 self._best = np.asarray(res.x, dtype=float)
                 factor = float(res.x[1]) if self.decide_speed else 1.0
-                return self._command(pose, float(res.x[0]), factor, static_pts)
+                return self._command(pose, float(res.x[0]), factor, self._near(sensed))
         self._best = None
         if terms is None:  # the compiled run found no feasible move: its terms, for the fallback
             terms = Eq5Terms(*eq5_fields(*sensed, self.settings))
         moving_pts, _ = moving_near(
             tracked.moving_points, tracked.moving_velocities, pose, self._reach, self._horizon
         )
-        return self._fallback(pose, self._cost_function(terms), static_pts, moving_pts)
+        return self._fallback(pose, self._cost_function(terms), self._near(sensed), moving_pts)
 
     @staticmethod
     def _cost_function(terms: Eq5Terms) -> Callable[[np.ndarray], np.ndarray]:
@@ -347,29 +347,35 @@ class SwarmPlanner(Planner):
 
         return cost
 
-    def _command(
-        self, pose: np.ndarray, phi: float, factor: float, static_pts: np.ndarray
-    ) -> Action:
-        """Turn towards ``phi`` and drive, slower when misaligned; stop if the step is unsafe."""
-        speed, turn_rate = command(pose, phi, factor, static_pts, self.settings)
+    @staticmethod
+    def _near(sensed: tuple) -> np.ndarray:
+        """Every point sensed now, static and moving (where it is): what a step is checked
+        against (:func:`~wolfnav.planners.swarm_step.finish`)."""
+        return np.concatenate([sensed[3], sensed[4]])
+
+    def _command(self, pose: np.ndarray, phi: float, factor: float, near: np.ndarray) -> Action:
+        """Turn towards ``phi`` and drive, slower when misaligned; stop if the step comes
+        too close to a point of ``near``."""
+        speed, turn_rate = command(pose, phi, factor, near, self.settings)
         return Action(speed=speed, turn_rate=turn_rate)
 
     def _fallback(
         self,
         pose: np.ndarray,
         f: Callable[[np.ndarray], np.ndarray],
-        static_pts: np.ndarray,
+        near: np.ndarray,
         moving_pts: np.ndarray,
     ) -> Action:
-        """No feasible candidate: shorter moves, then backing off, then stopping."""
+        """No feasible candidate: shorter moves, then backing off (checked against the
+        points sensed now, ``near``), then stopping."""
         headings = pose[2] + np.linspace(-math.pi, math.pi, 32, endpoint=False)
         for factor in (0.5, 0.25):
             x = np.column_stack([headings, np.full(headings.size, factor)])
             costs = f(x)
             best = int(np.argmin(costs))
             if costs[best] < self._infeasible:
-                return self._command(pose, float(headings[best]), factor, static_pts)
-        points = np.concatenate([static_pts, moving_pts]) if moving_pts.size else static_pts
+                return self._command(pose, float(headings[best]), factor, near)
+        points = np.concatenate([near, moving_pts]) if moving_pts.size else near
         if points.shape[0]:
             nearest = points[np.argmin(np.linalg.norm(points - pose[:2], axis=1))]
             away = nearest - pose[:2]
@@ -379,6 +385,6 @@ class SwarmPlanner(Planner):
                     [math.cos(pose[2]), math.sin(pose[2])]
                 )
                 limit = self.spec.radius + 0.5 * self._margin
-                if moves_clear_of(pose[:2], back.reshape(1, 2), static_pts, limit)[0]:
+                if moves_clear_of(pose[:2], back.reshape(1, 2), near, limit)[0]:
                     return Action(speed=-self.spec.max_speed, turn_rate=0.0)
         return Action(speed=0.0, turn_rate=0.0)

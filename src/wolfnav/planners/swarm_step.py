@@ -87,11 +87,15 @@ def finish(
 ) -> tuple[np.ndarray, float, float, float, float]:
     """The end of a path calculation: the best point ``x``, its cost, eq (5)'s penalty of
     an infeasible move, and the :func:`command` towards ``x`` (its speed factor ``x[1]``
-    when there is one). Plain numbers and arrays only: Numba builds a NamedTuple it returns
-    to Python by calling Python code, where a Ctrl-C can land and leave the result half
-    built (CPython then raises SystemError, or the process crashes)."""
+    when there is one), checked against the static points and the moving ones where they
+    are now (the tracker takes some hits of static walls for moving ones: a step checked
+    against the static points alone drove into them). Plain numbers and arrays only: Numba
+    builds a NamedTuple it returns to Python by calling Python code, where a Ctrl-C can land
+    and leave the result half built (CPython then raises SystemError, or the process
+    crashes)."""
     factor = x[1] if x.shape[0] == 2 else 1.0
-    speed, turn_rate = command(sensed[0], x[0], factor, sensed[3], settings)
+    near = np.concatenate((sensed[3], sensed[4]))  # every point sensed now, moving ones too
+    speed, turn_rate = command(sensed[0], x[0], factor, near, settings)
     return x, fun, penalty, speed, turn_rate
 
 
