@@ -370,4 +370,5 @@ class DStarLitePlanner(Planner):
             carrot, margin = route[0], passage_margin(self.spec, self.sensing.margin)
             self.last_carrot = carrot
         desired = math.atan2(carrot[1] - p[1], carrot[0] - p[0])
-        return self.sensing.steer(pose, desired, margin=margin)
+        reach = math.hypot(carrot[0] - p[0], carrot[1] - p[1])
+        return self.sensing.steer(pose, desired, margin=margin, reach=reach)

@@ -228,14 +228,20 @@ class SensedObstacles:
         return Action(speed=speed, turn_rate=turn_rate)
 
     def steer(
-        self, pose: np.ndarray, desired: float, factor: float = 1.0, margin: float | None = None
+        self,
+        pose: np.ndarray,
+        desired: float,
+        factor: float = 1.0,
+        margin: float | None = None,
+        reach: float | None = None,
     ) -> Action:
         """Head as close to ``desired`` as the sensed points allow, then :meth:`command`.
 
         Candidates are 72 headings around the circle starting at ``desired``, nearest first;
-        one is feasible when a straight move of the look-ahead length along it keeps
-        ``radius + margin`` clear (``margin`` by default the planner's; shorter moves are
-        tried when none is). Without any
+        one is feasible when a straight move of the look-ahead length (at most ``reach``,
+        the distance to the point steered at, but a step: a longer move past a carrot at a
+        corner runs into the wall beyond it) along it keeps ``radius + margin`` clear
+        (``margin`` by default the planner's; shorter moves are tried when none is). Without any
         feasible heading the robot backs off from a point in front of it, or else stops and
         turns towards ``desired``.
         """
@@ -246,7 +252,10 @@ class SensedObstacles:
         limit = self.limit if margin is None else self.spec.radius + margin
         headings = desired + self._offsets
         dirs = np.stack([np.cos(headings), np.sin(headings)], axis=1)
-        for length in (self.lookahead, 0.5 * self.lookahead, self.step_length):
+        ahead = (
+            self.lookahead if reach is None else max(min(self.lookahead, reach), self.step_length)
+        )
+        for length in (ahead, 0.5 * ahead, self.step_length):
             ok = self.moves_clear(p, p + length * dirs, points, limit)
             if ok.any():
                 return self.command(pose, float(headings[int(np.argmax(ok))]), factor, margin)

@@ -277,6 +277,11 @@ class SwarmPlanner(Planner):
             return Action(0.0, 0.0, unreachable=True)
         self.last_carrot = carrot
         carrot = np.asarray(carrot, dtype=float)
+        # A move longer than the way to the carrot runs, at a corner, into the wall beyond
+        # it: the look-ahead is at most that far (but a step).
+        to_carrot = math.hypot(carrot[0] - p[0], carrot[1] - p[1])
+        step = self.spec.max_speed * self.spec.dt
+        self.settings["lookahead"] = max(min(self._lookahead, to_carrot), step)
         # The memory keeps one point per cell; the current scan is denser near the robot
         # (where corners matter), so both are used for the clearance test.
         reach = self._reach
