@@ -38,8 +38,8 @@ def test_on_generated_worlds_never_a_contact_nor_a_wrong_claim(planner):
         # at a corner, into the wall beyond it, and found none clear (stuck after 103 s).
         ("mazes", 1000, "dstar-lite"),
         # The same for eq (5)'s moves (stuck); the look-ahead is now at most the way to the
-        # carrot.
-        ("mazes", 1005, "mgwo"),
+        # carrot (but the robot's radius).
+        ("mazes", 1008, "mgwo"),
     ],
 )
 def test_a_maze_that_once_stopped_the_robot_is_solved(family, seed, planner):

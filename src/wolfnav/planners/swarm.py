@@ -278,10 +278,12 @@ class SwarmPlanner(Planner):
         self.last_carrot = carrot
         carrot = np.asarray(carrot, dtype=float)
         # A move longer than the way to the carrot runs, at a corner, into the wall beyond
-        # it: the look-ahead is at most that far (but a step).
+        # it: the look-ahead is at most that far, but the robot's radius (shorter moves
+        # stalled apso and mgwo-w at the paper's narrow passage, 1 of 30 seeds each).
         to_carrot = math.hypot(carrot[0] - p[0], carrot[1] - p[1])
         step = self.spec.max_speed * self.spec.dt
-        self.settings["lookahead"] = max(min(self._lookahead, to_carrot), step)
+        floor = max(self.spec.radius, step)
+        self.settings["lookahead"] = max(min(self._lookahead, to_carrot), floor)
         # The memory keeps one point per cell; the current scan is denser near the robot
         # (where corners matter), so both are used for the clearance test.
         reach = self._reach
