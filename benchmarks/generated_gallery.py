@@ -16,8 +16,8 @@ import argparse
 import statistics
 import time
 
-from wolfnav.cli.generate import verify
-from wolfnav.viz.draw import agg_figure, draw_map, draw_start
+from wolfnav.cli.generate import draw_world, verify
+from wolfnav.viz.draw import agg_figure
 from wolfnav.world.generate import FAMILIES, generate
 
 
@@ -55,17 +55,7 @@ def main() -> None:
         for row in (0, 1):
             world, path = shown[row]
             ax = fig.add_subplot(2, len(FAMILIES), row * len(FAMILIES) + col + 1)
-            draw_map(ax, world.scenario)
-            draw_start(ax, world.scenario)
-            gx, gy = world.scenario.goal.position
-            ax.plot([gx], [gy], marker="*", markersize=11, color="#d62728", linestyle="none")
-            if path.shape[0]:
-                ax.plot(path[:, 0], path[:, 1], color="#1f77b4", linewidth=1.2)
-            what = world.blocker.split(" with ")[0] if world.blocker else "reachable"
-            extra = " (narrow gap)" if " gap " in world.blocker else ""
-            ax.set_title(f"{world.scenario.name}: {what}{extra}", fontsize=8)
-            ax.set_xlabel("")
-            ax.set_ylabel("")
+            draw_world(ax, world, path, " (narrow gap)" if " gap " in world.blocker else "")
     fig.savefig(args.out, dpi=100)
     print(f"gallery: {args.out}")
 

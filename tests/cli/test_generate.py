@@ -6,21 +6,13 @@ import csv
 import math
 
 import pytest
+from world.small_worlds import SMALL
 
 from wolfnav.bench.config import resolve_scenarios
 from wolfnav.cli.generate import unreachable_indices, verify
 from wolfnav.cli.main import main
 from wolfnav.world import load_scenario
 from wolfnav.world.generate import FAMILIES, generate
-
-SMALL = {
-    "clutter": {"size": 25, "count": 15},
-    "forest": {"size": 20},
-    "traps": {"size": 30},
-    "offices": {"size": 25},
-    "mazes": {"size": 18},
-    "barn": {"cells": 30, "margin": 3.0},
-}
 
 
 def _index(folder):

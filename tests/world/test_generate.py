@@ -9,23 +9,13 @@ import numpy as np
 import pytest
 import shapely
 import yaml
+from world.small_worlds import SMALL
 
 from wolfnav.errors import ParameterError
 from wolfnav.world import load_scenario
 from wolfnav.world.generate import FAMILIES, METRICS, generate
 from wolfnav.world.generate.barn import cellular_grid, grid_rectangles
 from wolfnav.world.generate.raster import rasterize
-
-# Small worlds keep the tests fast; the defaults' 50 m worlds are exercised by the CLI
-# and the gallery (docs/generated-worlds.md).
-SMALL = {
-    "clutter": {"size": 25, "count": 15},
-    "forest": {"size": 20},
-    "traps": {"size": 30},
-    "offices": {"size": 25},
-    "mazes": {"size": 18},
-    "barn": {"cells": 30, "margin": 3.0},
-}
 
 
 def test_every_family_has_small_options():

@@ -263,6 +263,7 @@ def sweep(
         )
 
     loop = _EpisodeLoop(backend, done, SeedPlan(done, every_seed))
+    figure_args = (folder / FIGURES_DIR, tasks, done, loop.kept, fig_seed, backend)
     speed_before = numpy_call_ns() if todo else math.nan
     loop_started = time.perf_counter()
     interrupted = True
@@ -285,13 +286,7 @@ def sweep(
                     and _drawn_now(tasks, done, loop.kept, fig_seed, backend)
                 ):
                     drawing = _Background(
-                        partial(path_figures, row_figures=row_figures),
-                        folder / FIGURES_DIR,
-                        tasks,
-                        done,
-                        loop.kept,
-                        fig_seed,
-                        backend,
+                        partial(path_figures, row_figures=row_figures), *figure_args
                     )
                 loop.run(loop.plan.rest, log, bar)
         if loop.ran or loop.repeated:
@@ -304,16 +299,7 @@ def sweep(
         written = list(summary.figures)
         paths = drawing.result() if drawing is not None else None
         if figures and paths is None:
-            paths = path_figures(
-                folder / FIGURES_DIR,
-                tasks,
-                done,
-                loop.kept,
-                fig_seed,
-                backend,
-                row_figures=row_figures,
-                progress=progress,
-            )
+            paths = path_figures(*figure_args, row_figures=row_figures, progress=progress)
         written += paths or []
         interrupted = False
     except KeyboardInterrupt as exc:

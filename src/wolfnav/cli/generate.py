@@ -17,7 +17,7 @@ import math
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
@@ -28,6 +28,9 @@ from wolfnav.viz._common import output_path
 from wolfnav.viz.draw import agg_figure, draw_map, draw_start
 from wolfnav.world.generate import COMMON as COMMON_OPTIONS
 from wolfnav.world.generate import FAMILIES, METRICS, OPTIONS, GeneratedWorld, generate
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 INDEX = "index.csv"
 MAX_COUNT = 100_000
@@ -132,18 +135,23 @@ def preview(worlds: list[tuple[GeneratedWorld, np.ndarray]], path: str, columns:
     cols = min(columns, len(worlds))
     fig = agg_figure(3.2 * cols, 3.4 * rows)
     for k, (world, points) in enumerate(worlds):
-        ax = fig.add_subplot(rows, cols, k + 1)
-        draw_map(ax, world.scenario)
-        draw_start(ax, world.scenario)
-        gx, gy = world.scenario.goal.position
-        ax.plot([gx], [gy], marker="*", markersize=11, color="#d62728", linestyle="none")
-        if points.shape[0]:
-            ax.plot(points[:, 0], points[:, 1], color="#1f77b4", linewidth=1.2)
-        what = world.blocker.split(" with ")[0] if world.blocker else "reachable"
-        ax.set_title(f"{world.scenario.name}: {what}", fontsize=8)
-        ax.set_xlabel("")
-        ax.set_ylabel("")
+        draw_world(fig.add_subplot(rows, cols, k + 1), world, points)
     fig.savefig(target, dpi=110)
+
+
+def draw_world(ax: Axes, world: GeneratedWorld, points: np.ndarray, note: str = "") -> None:
+    """One world's panel: its map, start, goal and oracle path ``points`` (k, 2), titled
+    with its name, how it was built and ``note``."""
+    draw_map(ax, world.scenario)
+    draw_start(ax, world.scenario)
+    gx, gy = world.scenario.goal.position
+    ax.plot([gx], [gy], marker="*", markersize=11, color="#d62728", linestyle="none")
+    if points.shape[0]:
+        ax.plot(points[:, 0], points[:, 1], color="#1f77b4", linewidth=1.2)
+    what = world.blocker.split(" with ")[0] if world.blocker else "reachable"
+    ax.set_title(f"{world.scenario.name}: {what}{note}", fontsize=8)
+    ax.set_xlabel("")
+    ax.set_ylabel("")
 
 
 def _header(world: GeneratedWorld, length: float, ok: bool) -> str:

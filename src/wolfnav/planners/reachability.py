@@ -229,11 +229,19 @@ def proves_unreachable(
     centre within ``tolerance`` of ``goal`` (module docstring; ``slack`` and ``whole_cells``
     as in :func:`relaxed_free`). False means "not proven", never "reachable"."""
     free = relaxed_free(memory, bounds, radius, slack, whole_cells)
-    if free is None:
-        return False
-    goals = target_cells(memory, goal, tolerance)
+    return free is not None and closes(
+        free, memory, position, target_cells(memory, goal, tolerance)
+    )
+
+
+def closes(
+    free: np.ndarray, memory: OccupancyMemory, position: np.ndarray, goals: np.ndarray
+) -> bool:
+    """Whether the open cells ``free`` of ``memory`` keep every target cell ``goals`` out of
+    the region of the robot's cell at ``position`` (none: the target lies off the grid,
+    nothing to prove)."""
     if goals.size == 0:
-        return False  # the target lies off the memory's grid: nothing to prove
+        return False
     row, col = memory.cell_of(position)
     return not reaches(free, row * memory.width + col, goals)
 
@@ -269,7 +277,9 @@ class Unreachability:
         self.last = -math.inf  # the last try
         self.whole_cells = spec.cells_only and spec.sensor_noise_std == 0
         self._free: np.ndarray | None = None  # the relaxed open cells of the last try
-        self._field: tuple[np.ndarray, np.ndarray, int] | None = None  # pred, dist, goal cell
+        self._goals = np.empty(0, dtype=np.intp)  # its target cells, and the target's own
+        self._goal_cell = -1
+        self._field: tuple[np.ndarray, np.ndarray] | None = None  # its route's pred, dist
         self._grid: np.ndarray | None = None  # the closed cells, padded by one, as counts
 
     def _try(self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray) -> bool:
@@ -286,11 +296,10 @@ class Unreachability:
         self._free, self._field = free, None
         if free is None:
             return False
-        goals = target_cells(memory, goal, spec.goal_tolerance)
-        if goals.size == 0:
-            return False  # the target lies off the memory's grid: nothing to prove
-        row, col = memory.cell_of(position)
-        return not reaches(free, row * memory.width + col, goals)
+        self._goals = target_cells(memory, goal, spec.goal_tolerance)
+        row, col = memory.cell_of(goal)
+        self._goal_cell = row * memory.width + col
+        return closes(free, memory, position, self._goals)
 
     def claim(
         self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray, time: float
@@ -315,26 +324,25 @@ class Unreachability:
         self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray
     ) -> tuple[np.ndarray, float] | None:
         """The point to steer at on the shortest 8-connected path (no corner cutting)
-        through the relaxed problem's open cells of the last :meth:`claim`, and its
-        cost-to-go (in cells, as the planners' own); None when there is none (no try yet,
-        a moving target, or the robot's cell cannot reach the target in it). The target's
-        cells count as open: the robot only has to enter the target disc. A moving target
-        gets no route (nothing is tried for it; it may leave the place the inflated memory
-        closes, and the planners then steer straight at it as before)."""
+        through the relaxed problem's open cells of the last :meth:`claim`, towards its
+        target, and the point's cost-to-go (in cells, as the planners' own); None when there
+        is none (no try yet, a moving target, or the robot's cell cannot reach the target in
+        it). The target's cells count as open: the robot only has to enter the target disc.
+        A moving target gets no route (nothing is tried for it; it may leave the place the
+        inflated memory closes, and the planners then steer straight at it as before)."""
         free = self._free
         if free is None:
             return None
         height, width = free.shape
-        goal_cell = memory.cell_of(goal)
-        goal_flat = goal_cell[0] * width + goal_cell[1]
-        if self._field is None or self._field[2] != goal_flat:
+        goal_flat = self._goal_cell
+        if self._field is None:
             closed = (~free).astype(np.int32)
-            closed.reshape(-1)[target_cells(memory, goal, self.spec.goal_tolerance)] = 0
+            closed.reshape(-1)[self._goals] = 0
             grid = np.pad(closed, 1, constant_values=1)
             dist, pred = whole_search(grid, 1, height, width, goal_flat)
             self._grid = grid
-            self._field = (pred, dist, goal_flat)
-        pred, dist, _ = self._field
+            self._field = (pred, dist)
+        pred, dist = self._field
         row, col = memory.cell_of(position)
         entry = row * width + col
         if not math.isfinite(dist[entry]):

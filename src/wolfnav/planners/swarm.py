@@ -219,6 +219,7 @@ class SwarmPlanner(Planner):
         self.rng = rng
         used = self._resolve(spec)
         self._lookahead = used["lookahead"]
+        self._shortest = max(spec.radius, spec.max_speed * spec.dt)  # the capped look-ahead's floor
         self._margin = used["safety_margin"]
         self.memory = memory_for(spec, used["cell_size"], spec.radius + self._margin)
         self.last_carrot = None
@@ -281,9 +282,7 @@ class SwarmPlanner(Planner):
         # it: the look-ahead is at most that far, but the robot's radius (shorter moves
         # stalled apso and mgwo-w at the paper's narrow passage, 1 of 30 seeds each).
         to_carrot = math.hypot(carrot[0] - p[0], carrot[1] - p[1])
-        step = self.spec.max_speed * self.spec.dt
-        floor = max(self.spec.radius, step)
-        self.settings["lookahead"] = max(min(self._lookahead, to_carrot), floor)
+        self.settings["lookahead"] = max(min(self._lookahead, to_carrot), self._shortest)
         # The memory keeps one point per cell; the current scan is denser near the robot
         # (where corners matter), so both are used for the clearance test.
         reach = self._reach
