@@ -72,6 +72,20 @@ def test_carrot_leads_around_a_sensed_wall():
     assert mem.segments_clear(start, carrot[None, :])[0]
 
 
+def test_a_robot_walled_in_beside_open_space_gets_no_way_through_the_wall():
+    # A closed room; the robot close to its south wall (its cell blocked by the inflation),
+    # open space connected to the goal just beyond the wall: the nearest reachable cell is
+    # there, 1.1 m away, but the way out of a blocked cell may not cross the wall.
+    mem = OccupancyMemory((0, 0, 20, 20), 0.25, 0.6)
+    lidar = Lidar(6.0, 2 * math.pi, 720)
+    room = np.array([[5, 5, 9, 5], [9, 5, 9, 9], [9, 9, 5, 9], [5, 9, 5, 5]], dtype=float)
+    robot = np.array([7.0, 5.45])
+    mem.update(lidar.scan(np.array([*robot, 0.0]), np.empty((0, 3)), room))
+    assert mem.cell_blocked(mem.cell_of(robot)[0] * mem.width + mem.cell_of(robot)[1])
+    _, cost = CostToGo(mem, lookahead=6.0).carrot(robot, np.array([15.0, 2.0]))
+    assert math.isinf(cost)
+
+
 def test_field_is_not_recomputed_when_nothing_changes():
     mem = memory_with_wall()
     field = CostToGo(mem, lookahead=6.0)

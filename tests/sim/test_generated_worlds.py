@@ -40,6 +40,11 @@ def test_on_generated_worlds_never_a_contact_nor_a_wrong_claim(planner):
         # The same for eq (5)'s moves (stuck); the look-ahead is now at most the way to the
         # carrot (but the robot's radius).
         ("mazes", 1008, "mgwo"),
+        # A pocket beside a room open to the target: the cost-to-go led out of the robot's
+        # blocked cell to the room's cell beyond the wall, and at the corridor's corner
+        # every look-ahead-long move collided or led back (stuck after 76 s). The way out
+        # of a blocked cell may not cross a wall, and the look-ahead is halved there.
+        ("mazes", 1001, "mgwo"),
     ],
 )
 def test_a_maze_that_once_stopped_the_robot_is_solved(family, seed, planner):

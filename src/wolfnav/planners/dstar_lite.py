@@ -40,7 +40,7 @@ import numpy as np
 from wolfnav.planners import dstar_kernel as dk
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.params import optional_non_negative, optional_positive
-from wolfnav.planners.sensed import SensedObstacles, passage_margin, sensing_params
+from wolfnav.planners.sensed import SensedObstacles, open_from, passage_margin, sensing_params
 
 __all__ = ["DStarLite", "DStarLitePlanner"]
 
@@ -295,7 +295,8 @@ class DStarLitePlanner(Planner):
         return row * self.memory.width + col
 
     def _entry(self, position: np.ndarray) -> int:
-        """The robot's cell, or the nearest unblocked cell around it (-1 if none)."""
+        """The robot's cell, or the nearest unblocked cell around it that the robot can drive
+        to straight (:func:`~wolfnav.planners.sensed.open_from`); -1 if none."""
         mem = self.memory
         cell = self._flat(position)
         if not mem.cell_blocked(cell):
@@ -309,7 +310,11 @@ class DStarLitePlanner(Planner):
         if rr.size == 0:
             return -1
         centres = mem.centers(rr + r0, cc + c0)
-        k = int(np.argmin(np.linalg.norm(centres - position, axis=1)))
+        gap = np.linalg.norm(centres - position, axis=1)
+        gap[~open_from(mem, position, centres)] = math.inf
+        k = int(np.argmin(gap))
+        if not math.isfinite(gap[k]):
+            return -1
         return int((rr[k] + r0) * mem.width + cc[k] + c0)
 
     def _carrot(self, p: np.ndarray, goal: np.ndarray) -> np.ndarray | None:

@@ -41,6 +41,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 from wolfnav.errors import ParameterError
 from wolfnav.planners.carrot_kernel import carrot_path, chain, chain_broken, mark_chain
 from wolfnav.planners.field_kernel import WEIGHTS, rewind, search, start_search
+from wolfnav.planners.sensed import open_from
 from wolfnav.sensing.memory import OccupancyMemory, cell_for
 
 # The eight moves (row and column steps) in the order of the search's (field_kernel.WEIGHTS).
@@ -311,7 +312,9 @@ class CostToGo:
         return chain_broken(path, blocked, pad, self._goal_cell, self.incremental)
 
     def _entry(self, position: np.ndarray) -> int:
-        """The robot's cell, or the nearest reachable cell around it when it is blocked."""
+        """The robot's cell, or, when it is blocked, the nearest reachable cell around it that
+        the robot can drive to straight (:func:`~wolfnav.planners.sensed.open_from`: not the
+        room beyond the wall it is close to); -1 when there is none."""
         cell = self._flat(position)
         self._settle(cell)  # a cell the search cannot reach runs it to the end
         if math.isfinite(self._dist[cell]):
@@ -326,7 +329,11 @@ class CostToGo:
         if rr.size == 0:
             return -1
         centres = mem.centers(rr + r0, cc + c0)
-        k = int(np.argmin(np.linalg.norm(centres - position, axis=1) + window[rr, cc]))
+        rank = np.linalg.norm(centres - position, axis=1) + window[rr, cc]
+        rank[~open_from(mem, position, centres)] = math.inf
+        k = int(np.argmin(rank))
+        if not math.isfinite(rank[k]):
+            return -1
         return int((rr[k] + r0) * mem.width + cc[k] + c0)
 
     def _refresh(self, goal_cell: int) -> None:

@@ -54,6 +54,10 @@ def memory_for(spec: PlannerSpec, cell: float | None, inflation: float) -> Occup
     return OccupancyMemory(spec.bounds, cell, inflation, aligned=aligned, map_cell=res)
 
 
+_NO_POINTS = np.empty((0, 2))  # no scan points to add to the memory's (open_from)
+_NO_TAKE = np.empty(0, dtype=bool)
+
+
 @jit
 def segment_min(a: np.ndarray, ends: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
     """Write to ``out[i]`` the distance from the segment ``a -> ends[i]`` to the nearest of
@@ -89,6 +93,15 @@ def moves_clear_of(
     for i in range(ends.shape[0]):
         ok[i] = gap[i] >= need
     return ok
+
+
+def open_from(memory: OccupancyMemory, position: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Whether the robot at ``position`` can drive straight to each of ``ends`` (k, 2)
+    without getting closer to a remembered obstacle point than it is now, nor than half a
+    cell: a way out of a blocked cell, not through the wall beside it."""
+    reach = float(np.max(np.linalg.norm(ends - position, axis=1), initial=0.0)) + memory.cell
+    points = memory.obstacles_near(position, reach, reach * reach, _NO_POINTS, _NO_TAKE)
+    return moves_clear_of(position, ends, points, 0.5 * memory.cell)
 
 
 def length_unit(spec: PlannerSpec) -> float:

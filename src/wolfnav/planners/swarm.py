@@ -97,6 +97,16 @@ _PLANS: dict[type, tuple[Callable[..., Any], Callable[[Any, int], Any]]] = {
 _NO_BEST = np.empty(0)
 
 
+def _advances(p: np.ndarray, carrot: np.ndarray, x: np.ndarray, lookahead: float) -> bool:
+    """Whether the move ``x`` (heading, optional speed factor) over ``lookahead`` from ``p``
+    ends closer to ``carrot`` than ``p`` is."""
+    reach = lookahead * (float(x[1]) if x.shape[0] > 1 else 1.0)
+    ex = p[0] + reach * math.cos(float(x[0]))
+    ey = p[1] + reach * math.sin(float(x[0]))
+    now = math.hypot(carrot[0] - p[0], carrot[1] - p[1])
+    return math.hypot(carrot[0] - ex, carrot[1] - ey) < now
+
+
 class SwarmPlanner(Planner):
     """Online planner that runs a population optimizer on eq (5) every control step.
 
@@ -220,6 +230,7 @@ class SwarmPlanner(Planner):
         used = self._resolve(spec)
         self._lookahead = used["lookahead"]
         self._shortest = max(spec.radius, spec.max_speed * spec.dt)  # the capped look-ahead's floor
+        self._least = 2 * spec.max_speed * spec.dt
         self._margin = used["safety_margin"]
         self.memory = memory_for(spec, used["cell_size"], spec.radius + self._margin)
         self.last_carrot = None
@@ -292,45 +303,27 @@ class SwarmPlanner(Planner):
         sensed = (pose, carrot, float(carrot_cost), static_pts)
         sensed += (tracked.moving_points, tracked.moving_velocities)
         best = self._best if self._best is not None else _NO_BEST
-        plan = _PLANS.get(type(self.optimizer))
-        # Anything the compiled run does not check (a non-finite heading, a pack set too
-        # small after reset, another kind of generator, a warm start of another size) goes
-        # to minimize, which says what is wrong; so does a run that minimize would draw in
-        # chunks (more than CHUNK_DOUBLES uniforms), so that both draw the same numbers.
-        usable = type(self.rng) is np.random.Generator and math.isfinite(pose[2])
-        usable = usable and best.shape[0] in (0, self._d)
-        if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
-            head, per_iter = self.optimizer.draws(self.n_agents, self._d)
-            usable = self.n_iter <= CHUNK_DOUBLES // max(per_iter, 1)
-        terms = None
-        if plan is not None and usable and self.n_agents >= self.optimizer.min_agents:
-            entry, params = plan
-            u = self.rng.random(head + per_iter * self.n_iter)
-            opt_params = params(self.optimizer, self.n_iter)
-            x, fun, penalty, speed, turn_rate = entry(
-                sensed, best, u, head, opt_params, self.settings
-            )
-            self._infeasible = penalty
-            if fun < penalty:
-                self._best = x
-                return Action(speed=speed, turn_rate=turn_rate)
-        else:
-            terms = Eq5Terms(*eq5_fields(*sensed, self.settings))
-            self._infeasible = terms.penalty
-            lo, hi, x0 = search_box(pose[2], best, self.settings)
-            res = self.optimizer.minimize(
-                self._cost_function(terms),
-                lo,
-                hi,
-                n_agents=self.n_agents,
-                n_iter=self.n_iter,
-                rng=self.rng,
-                x0=x0 if x0.shape[0] else None,
-            )
-            if res.fun < terms.penalty:
-                self._best = np.asarray(res.x, dtype=float)
-                factor = float(res.x[1]) if self.decide_speed else 1.0
-                return self._command(pose, float(res.x[0]), factor, self._near(sensed))
+        # In a tight spot every move of the whole look-ahead either collides or leads away
+        # from the carrot (at a corridor's corner): the look-ahead is halved, down to two
+        # steps, until the best move is feasible and gets closer to the carrot; when none
+        # does, the first feasible move is taken.
+        lookahead = float(self.settings["lookahead"][0])
+        first = None
+        while True:
+            x, action, terms = self._solve(pose, sensed, best)
+            if action is not None and _advances(p, carrot, x, lookahead):
+                break
+            if first is None and action is not None:
+                first = (x, action)
+            if lookahead * 0.5 < self._least:
+                if first is not None:
+                    x, action = first
+                break
+            lookahead *= 0.5
+            self.settings["lookahead"] = lookahead
+        if action is not None:
+            self._best = x
+            return action
         self._best = None
         if terms is None:  # the compiled run found no feasible move: its terms, for the fallback
             terms = Eq5Terms(*eq5_fields(*sensed, self.settings))
@@ -338,6 +331,49 @@ class SwarmPlanner(Planner):
             tracked.moving_points, tracked.moving_velocities, pose, self._reach, self._horizon
         )
         return self._fallback(pose, self._cost_function(terms), self._near(sensed), moving_pts)
+
+    def _solve(
+        self, pose: np.ndarray, sensed: tuple, best: np.ndarray
+    ) -> tuple[np.ndarray, Action | None, Eq5Terms | None]:
+        """One path calculation on eq (5) at the current look-ahead: the best move, the
+        command when it is feasible (else None) and, from ``minimize``, the terms. Sets
+        ``_infeasible`` to this step's penalty."""
+        plan = _PLANS.get(type(self.optimizer))
+        # Anything the compiled run does not check (a non-finite heading, a pack set too
+        # small after reset, another kind of generator, a warm start of another size) goes
+        # to minimize, which says what is wrong; so does a run that minimize would draw in
+        # chunks (more than CHUNK_DOUBLES uniforms), so that both draw the same numbers.
+        usable = type(self.rng) is np.random.Generator and math.isfinite(pose[2])
+        usable = usable and best.shape[0] in (0, self._d)
+        usable = usable and plan is not None and self.n_agents >= self.optimizer.min_agents
+        if usable:
+            head, per_iter = self.optimizer.draws(self.n_agents, self._d)
+            usable = self.n_iter <= CHUNK_DOUBLES // max(per_iter, 1)
+        if usable:
+            entry, params = plan
+            u = self.rng.random(head + per_iter * self.n_iter)
+            x, fun, penalty, speed, turn_rate = entry(
+                sensed, best, u, head, params(self.optimizer, self.n_iter), self.settings
+            )
+            self._infeasible = penalty
+            return x, Action(speed=speed, turn_rate=turn_rate) if fun < penalty else None, None
+        terms = Eq5Terms(*eq5_fields(*sensed, self.settings))
+        self._infeasible = terms.penalty
+        lo, hi, x0 = search_box(pose[2], best, self.settings)
+        res = self.optimizer.minimize(
+            self._cost_function(terms),
+            lo,
+            hi,
+            n_agents=self.n_agents,
+            n_iter=self.n_iter,
+            rng=self.rng,
+            x0=x0 if x0.shape[0] else None,
+        )
+        x = np.asarray(res.x, dtype=float)
+        if not res.fun < terms.penalty:
+            return x, None, terms
+        factor = float(x[1]) if self.decide_speed else 1.0
+        return x, self._command(pose, float(x[0]), factor, self._near(sensed)), terms
 
     @staticmethod
     def _cost_function(terms: Eq5Terms) -> Callable[[np.ndarray], np.ndarray]:
