@@ -27,7 +27,7 @@ unblocked cells (``memory.segments_clear``) and drives there with the baselines'
 layer (:meth:`~wolfnav.planners.sensed.SensedObstacles.steer`): turn first, speed scaled by
 alignment, never a step that brings the disc closer than ``radius + margin / 2`` to a
 sensed point. When the robot's cell itself is blocked (a wall seen late) the search starts
-from the nearest unblocked cell.
+from the nearest unblocked cell it can drive to straight, not one beyond the wall.
 """
 
 from __future__ import annotations
