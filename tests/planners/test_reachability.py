@@ -104,28 +104,41 @@ def covered(q, points, radius, bounds):
     return near | (wall <= radius + 1e-9)
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_every_closed_cell_is_wholly_blocked(seed):
-    """Soundness, against a brute-force reference: 9 x 9 samples of every closed cell all lie
-    in the configuration-space obstacle; and clusters of points close cells between them."""
+@pytest.mark.parametrize(("seed", "refine"), [(s, k) for s in range(4) for k in (1, 4)])
+def test_every_closed_cell_is_wholly_blocked(seed, refine):
+    """Soundness, against a brute-force reference: 9 x 9 samples of every closed cell (the
+    memory's cells split ``refine`` times each way) all lie in the configuration-space
+    obstacle."""
     rng = np.random.default_rng(seed)
     m = OccupancyMemory((0.0, 0.0, 5.0, 5.0), 0.25, 0.5)
     centres = rng.uniform(0, 5, (4, 2))
     remember(m, (centres[:, None, :] + rng.normal(0, 0.4, (4, 12, 2))).reshape(-1, 2))
     pts = m.points[m.evidence > 0]
-    free = open_cells(m.evidence, m.points, False, m.origin, m.cell, np.r_[0.0, 0, 5, 5], 0.5)
+    bounds = np.r_[0.0, 0, 5, 5]
+    none = np.empty((0, 2))
+    free = open_cells(m.evidence, m.points, False, m.origin, m.cell, bounds, 0.5, refine, none)
+    assert free.shape == (20 * refine, 20 * refine)
+    sub = 0.25 / refine
     u = np.linspace(0, 1, 9)
     for r, c in zip(*np.nonzero(~free), strict=True):
-        q = np.array([((c + a) * 0.25, (r + b) * 0.25) for a in u for b in u])
+        q = np.array([((c + a) * sub, (r + b) * sub) for a in u for b in u])
         assert covered(q, pts, 0.5, (0, 0, 5, 5)).all(), (r, c)
-    # More is closed than the single discs alone close (the segments between near points).
-    lone = np.ones_like(free)
-    for r, c in np.ndindex(free.shape):
-        q = np.array([((c + a) * 0.25, (r + b) * 0.25) for a in (0, 1) for b in (0, 1)])
-        d = np.hypot(q[:, None, 0] - pts[None, :, 0], q[:, None, 1] - pts[None, :, 1])
-        walls = covered(q, np.empty((0, 2)), 0.5, (0, 0, 5, 5)).all()
-        lone[r, c] = not ((d.max(axis=0) <= 0.5).any() or walls)
-    assert (~free).sum() > (~lone).sum()
+
+
+@pytest.mark.parametrize("gap", [0.7, 0.9, 0.97])
+def test_a_gap_just_narrower_than_the_robot_in_a_straight_wall_is_closed(gap):
+    # A wall across the world with one gap narrower than the robot's 1.0 m, both its ends
+    # remembered: the relaxed problem's cells of an eighth of the radius close it (the
+    # memory's own 0.25 m cells left every gap wider than about 0.7 m open; the discs of the
+    # ends alone close gaps up to about 0.82 m, the segment between them the rest).
+    m = OccupancyMemory((0.0, 0.0, 20.0, 20.0), 0.25, 0.6)
+    xs = np.r_[np.arange(0.05, 10.0, 0.2), 10.0, 10.0 + gap, np.arange(10.0 + gap, 20.0, 0.2)]
+    remember(m, np.column_stack([np.unique(xs), np.full(np.unique(xs).size, 10.02)]))
+    assert proves_unreachable(m, BOUNDS, 0.5, np.r_[10.0, 5.0], np.r_[10.0, 15.0], 0.5)
+    wide = OccupancyMemory((0.0, 0.0, 20.0, 20.0), 0.25, 0.6)
+    xs = np.r_[np.arange(0.05, 10.0, 0.2), 10.0, 11.05, np.arange(11.05, 20.0, 0.2)]
+    remember(wide, np.column_stack([np.unique(xs), np.full(np.unique(xs).size, 10.02)]))
+    assert not proves_unreachable(wide, BOUNDS, 0.5, np.r_[10.0, 5.0], np.r_[10.0, 15.0], 0.5)
 
 
 def test_reaches_is_a_four_connected_flood_fill():

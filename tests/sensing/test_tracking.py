@@ -58,3 +58,24 @@ def test_moving_hits_are_kept_out_of_the_static_memory():
     mem, _ = run(robots, circles)
     final = circles[-1]
     assert mem.points_near(final, 0.7).shape[0] == 0
+
+
+def test_the_arena_walls_are_never_tracked_as_moving():
+    # Driving along the walls of an empty 20 x 20 m arena: the stretch of wall in range
+    # slides along with the robot, its hits fall in cells that earlier beams crossed, and
+    # without the arena's bounds the tracker took the walls for an obstacle moving with it.
+    arena = np.array([[0, 0, 20, 0], [20, 0, 20, 20], [20, 20, 0, 20], [0, 20, 0, 0]], float)
+    poses = [(2.0 + 0.1 * k, 1.5, 0.0) for k in range(120)]
+
+    def moving_steps(tracker):
+        mem = OccupancyMemory((0, 0, 20, 20), 0.25, 0.6)
+        count = 0
+        for k, pose in enumerate(poses):
+            scan = LIDAR.scan(np.asarray(pose), np.empty((0, 3)), arena)
+            tracked = tracker.update(scan, mem, k * 0.1)
+            mem.update(scan, tracked.static)
+            count += tracked.moving_points.shape[0] > 0
+        return count
+
+    assert moving_steps(MotionTracker(bounds=(0.0, 0.0, 20.0, 20.0), wall_tolerance=1e-6)) == 0
+    assert moving_steps(MotionTracker()) > 0

@@ -39,6 +39,16 @@ from wolfnav.planners.carrot_kernel import chain, sighted_carrot
 from wolfnav.planners.field_kernel import whole_search
 from wolfnav.sensing.memory import OccupancyMemory
 
+# The relaxed problem splits a memory cell until its parts are at most radius / SUB_CELLS
+# across: two points closer than the robot's diameter close the cells within
+# sqrt(r² - L²/4) of the segment between them, a band that must hold a chain of cells
+# across the gap; with parts of r / 8 that holds for gaps up to 0.98 of the diameter
+# (with the memory's own cells of r / 2, up to 0.71 only).
+SUB_CELLS = 8
+# The most cells the relaxed problem may have (the memory's may have up to 2^25).
+MAX_RELAXED_CELLS = 1 << 22
+_NO_POINTS = np.empty((0, 2))
+
 
 @jit
 def _segment_gap2(qx: float, qy: float, ax: float, ay: float, bx: float, by: float) -> float:
@@ -84,6 +94,38 @@ def _close_near(
 
 
 @jit
+def _close_along(
+    free: np.ndarray,
+    x0: float,
+    y0: float,
+    cell: float,
+    seg: tuple[float, float, float, float],
+    rho: float,
+) -> None:
+    """Close the cells of ``free`` that the segment ``seg`` passes through (sampled every
+    half cell: a chain of side- or corner-adjacent cells) and that lie wholly within
+    ``rho`` of it: across a gap, that chain is what shuts it; the rest of the band is
+    cells beside it, which the discs of its ends mostly close anyway."""
+    ax, ay, bx, by = seg
+    height, width = free.shape
+    n = math.ceil(2.0 * math.hypot(bx - ax, by - ay) / cell) + 1
+    rho2 = rho * rho
+    for i in range(n + 1):
+        t = i / n
+        c = math.floor((ax + t * (bx - ax) - x0) / cell)
+        r = math.floor((ay + t * (by - ay) - y0) / cell)
+        if r < 0 or r >= height or c < 0 or c >= width or not free[r, c]:
+            continue
+        lo_x, lo_y = x0 + c * cell, y0 + r * cell
+        far = 0.0
+        for qx in (lo_x, lo_x + cell):
+            for qy in (lo_y, lo_y + cell):
+                far = max(far, _segment_gap2(qx, qy, ax, ay, bx, by))
+        if far <= rho2:
+            free[r, c] = False
+
+
+@jit
 def _obstacle_points(
     evidence: np.ndarray, points: np.ndarray, whole: bool, x0: float, y0: float, cell: float
 ) -> np.ndarray:
@@ -116,38 +158,46 @@ def open_cells(
     cell: float,
     bounds: np.ndarray,
     radius: float,
+    refine: int,
+    extra: np.ndarray,
 ) -> np.ndarray:
-    """The cells (height, width) of the memory grid that are not surely blocked for a disc of
-    ``radius`` among the remembered obstacles (``whole``: occupied cells are obstacles in
-    full, else their hit points) and the arena's ``bounds`` (xmin, ymin, xmax, ymax).
+    """The cells (height·refine, width·refine) of the memory grid, each memory cell split
+    ``refine`` times each way, that are not surely blocked for a disc of ``radius`` among
+    the remembered obstacles (``whole``: occupied memory cells are obstacles in full, else
+    their hit points), the static points ``extra`` (k, 2) and the arena's ``bounds`` (xmin,
+    ymin, xmax, ymax).
 
     A cell is closed when it lies wholly within ``radius`` of an obstacle point or of the
     bounds, or wholly within ``sqrt(radius² - L²/4)`` of a segment of length ``L < 2·radius``
-    between two obstacle points (or a point and its foot on the bounds): every point that
-    close to such a segment is within ``radius`` of one of its ends, so the robot cannot pass
-    between two obstacles closer than its diameter even where no single disc covers a cell."""
-    height, width = evidence.shape
+    between two obstacle points (or a point and its foot on the bounds) and on it: every
+    point that close to such a segment is within ``radius`` of one of its ends, so the robot
+    cannot pass between two obstacles closer than its diameter even where no single disc
+    covers a cell.
+    That band is thin for a gap just under the diameter: only cells smaller than it close
+    the gap (:data:`SUB_CELLS`)."""
     x0, y0 = origin[0], origin[1]
+    height, width = evidence.shape[0] * refine, evidence.shape[1] * refine
+    sub = cell / refine
     free = np.ones((height, width), dtype=np.bool_)
     for r in range(height):
         for c in range(width):
-            lo_x, lo_y = x0 + c * cell, y0 + r * cell
+            lo_x, lo_y = x0 + c * sub, y0 + r * sub
             if (
-                lo_x + cell <= bounds[0] + radius
+                lo_x + sub <= bounds[0] + radius
                 or lo_x >= bounds[2] - radius
-                or lo_y + cell <= bounds[1] + radius
+                or lo_y + sub <= bounds[1] + radius
                 or lo_y >= bounds[3] - radius
             ):
                 free[r, c] = False
-            elif whole and evidence[r, c] > 0:
+            elif whole and evidence[r // refine, c // refine] > 0:
                 free[r, c] = False
-    pts = _obstacle_points(evidence, points, whole, x0, y0, cell)
+    pts = np.concatenate((_obstacle_points(evidence, points, whole, x0, y0, cell), extra))
     order = np.argsort(pts[:, 0])  # pairs closer than 2 r are near in x: a sweep finds them
     span = 2.0 * radius
     r2 = radius * radius
     for i in range(order.shape[0]):
         ax, ay = pts[order[i], 0], pts[order[i], 1]
-        _close_near(free, x0, y0, cell, (ax, ay, ax, ay), radius)
+        _close_near(free, x0, y0, sub, (ax, ay, ax, ay), radius)
         feet = (
             (bounds[0], ay),
             (bounds[2], ay),
@@ -157,14 +207,14 @@ def open_cells(
         for fx, fy in feet:
             gap2 = (fx - ax) ** 2 + (fy - ay) ** 2
             if gap2 < span * span:
-                _close_near(free, x0, y0, cell, (ax, ay, fx, fy), math.sqrt(r2 - gap2 / 4))
+                _close_near(free, x0, y0, sub, (ax, ay, fx, fy), math.sqrt(r2 - gap2 / 4))
         for j in range(i + 1, order.shape[0]):
             bx, by = pts[order[j], 0], pts[order[j], 1]
             if bx - ax >= span:
                 break
             gap2 = (bx - ax) ** 2 + (by - ay) ** 2
             if gap2 < span * span:
-                _close_near(free, x0, y0, cell, (ax, ay, bx, by), math.sqrt(r2 - gap2 / 4))
+                _close_along(free, x0, y0, sub, (ax, ay, bx, by), math.sqrt(r2 - gap2 / 4))
     return free
 
 
@@ -184,13 +234,19 @@ def relaxed_free(
     radius: float,
     slack: float = 0.0,
     whole_cells: bool = False,
+    extra: np.ndarray | None = None,
 ) -> np.ndarray | None:
     """The relaxed problem's open cells (:func:`open_cells`) for a robot of ``radius`` in
-    ``memory``, ``slack`` taken off the radius for sensor noise; ``whole_cells`` says an
+    ``memory`` and the static points ``extra`` besides (the current scan's static hits: the
+    memory keeps one point per cell, and the scan's denser hits close a gap between two
+    corners that the memory's points leave open), ``slack`` taken off the radius for sensor
+    noise; ``whole_cells`` says an
     occupied cell of the memory is an occupied map cell in full: true only for a memory
     aligned cell for cell with a grid map whose obstacles are its cells alone, sensed
     without noise (a hit point moved by noise, or one on a small shape, does not fill its
-    cell). None when the slack leaves no radius (nothing can be proved)."""
+    cell). The cells are the memory's split :func:`refinement` times each way (not split
+    when occupied cells are whole obstacles: no gap between them is a fraction of a cell).
+    None when the slack leaves no radius (nothing can be proved)."""
     effective = radius - slack
     if effective <= 0:
         return None
@@ -203,14 +259,45 @@ def relaxed_free(
         memory.cell,
         np.asarray(bounds, dtype=float),
         effective,
+        1 if whole else refinement(memory, effective),
+        _NO_POINTS if extra is None else np.ascontiguousarray(extra, dtype=float).reshape(-1, 2),
     )
 
 
-def target_cells(memory: OccupancyMemory, goal: np.ndarray, tolerance: float) -> np.ndarray:
-    """The memory cells (row-major) that meet the target disc: those whose nearest point
-    is within ``tolerance`` of ``goal``."""
-    centres = memory.centers(*np.indices((memory.height, memory.width)))
-    half = memory.cell / 2
+def refinement(memory: OccupancyMemory, radius: float) -> int:
+    """How many times each way the relaxed problem splits a memory cell: into parts of at
+    most ``radius / SUB_CELLS``, at most 4 and within :data:`MAX_RELAXED_CELLS`."""
+    wanted = math.ceil(SUB_CELLS * memory.cell / radius - 1e-9)
+    room = math.isqrt(MAX_RELAXED_CELLS // max(memory.height * memory.width, 1))
+    return max(1, min(wanted, 4, room))
+
+
+def cell_index(free: np.ndarray, memory: OccupancyMemory, point: np.ndarray) -> int:
+    """The row-major index of the relaxed cell of ``free`` holding ``point`` (clipped to the
+    grid, as the memory's own cells are)."""
+    refine = free.shape[1] // memory.width
+    sub = memory.cell / refine
+    col = min(max(int((point[0] - memory.origin[0]) // sub), 0), free.shape[1] - 1)
+    row = min(max(int((point[1] - memory.origin[1]) // sub), 0), free.shape[0] - 1)
+    return row * free.shape[1] + col
+
+
+def cell_centres(free: np.ndarray, memory: OccupancyMemory, cells: np.ndarray) -> np.ndarray:
+    """The centres (k, 2) of the relaxed cells ``cells`` (row-major) of ``free``."""
+    sub = memory.cell / (free.shape[1] // memory.width)
+    rows, cols = np.divmod(np.asarray(cells), free.shape[1])
+    return np.column_stack(
+        [memory.origin[0] + (cols + 0.5) * sub, memory.origin[1] + (rows + 0.5) * sub]
+    )
+
+
+def target_cells(
+    free: np.ndarray, memory: OccupancyMemory, goal: np.ndarray, tolerance: float
+) -> np.ndarray:
+    """The relaxed cells of ``free`` (row-major) that meet the target disc: those whose
+    nearest point is within ``tolerance`` of ``goal``."""
+    half = 0.5 * memory.cell / (free.shape[1] // memory.width)
+    centres = cell_centres(free, memory, np.arange(free.size))
     gap = np.maximum(np.abs(centres - np.asarray(goal, dtype=float)) - half, 0.0)
     return np.flatnonzero((gap**2).sum(axis=-1) <= tolerance**2)
 
@@ -230,7 +317,7 @@ def proves_unreachable(
     as in :func:`relaxed_free`). False means "not proven", never "reachable"."""
     free = relaxed_free(memory, bounds, radius, slack, whole_cells)
     return free is not None and closes(
-        free, memory, position, target_cells(memory, goal, tolerance)
+        free, memory, position, target_cells(free, memory, goal, tolerance)
     )
 
 
@@ -242,8 +329,7 @@ def closes(
     nothing to prove)."""
     if goals.size == 0:
         return False
-    row, col = memory.cell_of(position)
-    return not reaches(free, row * memory.width + col, goals)
+    return not reaches(free, cell_index(free, memory, position), goals)
 
 
 # How often (s of simulated time) a planner tries the proof at most (a pass over the grid).
@@ -282,9 +368,11 @@ class Unreachability:
         self._field: tuple[np.ndarray, np.ndarray] | None = None  # its route's pred, dist
         self._grid: np.ndarray | None = None  # the closed cells, padded by one, as counts
 
-    def _try(self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray) -> bool:
-        """The relaxed problem now: refresh its open cells; whether they prove ``goal``
-        unreachable from ``position``."""
+    def _try(
+        self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray, seen: np.ndarray
+    ) -> bool:
+        """The relaxed problem now, with the static hits ``seen`` of the current scan:
+        refresh its open cells; whether they prove ``goal`` unreachable from ``position``."""
         spec = self.spec
         free = relaxed_free(
             memory,
@@ -292,27 +380,33 @@ class Unreachability:
             spec.radius,
             slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
             whole_cells=self.whole_cells,
+            extra=seen,
         )
         self._free, self._field = free, None
         if free is None:
             return False
-        self._goals = target_cells(memory, goal, spec.goal_tolerance)
-        row, col = memory.cell_of(goal)
-        self._goal_cell = row * memory.width + col
+        self._goals = target_cells(free, memory, goal, spec.goal_tolerance)
+        self._goal_cell = cell_index(free, memory, goal)
         return closes(free, memory, position, self._goals)
 
     def claim(
-        self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray, time: float
+        self,
+        memory: OccupancyMemory,
+        position: np.ndarray,
+        goal: np.ndarray,
+        time: float,
+        seen: np.ndarray = _NO_POINTS,
     ) -> bool:
-        """Whether ``memory`` has proved ``goal`` unreachable from where the robot was, at
-        every try since at least :data:`PROOF_HOLD` seconds before ``time``. A planner with
-        a path search of its own asks when that search finds no path, one without asks every
-        step; either way the proof runs at most once a period."""
+        """Whether ``memory`` (and the current scan's static hits ``seen``) has proved
+        ``goal`` unreachable from where the robot was, at every try since at least
+        :data:`PROOF_HOLD` seconds before ``time``. A planner with a path search of its own
+        asks when that search finds no path, one without asks every step; either way the
+        proof runs at most once a period."""
         spec = self.spec
         if spec.target_moves or time < self.next_time:
             return False
         self.next_time = time + PROOF_PERIOD
-        holds = self._try(memory, position, goal)
+        holds = self._try(memory, position, goal, seen)
         if not holds:
             self.since = math.nan
         elif math.isnan(self.since) or time - self.last > PROOF_PERIOD + spec.dt + 1e-9:
@@ -343,18 +437,19 @@ class Unreachability:
             self._grid = grid
             self._field = (pred, dist)
         pred, dist = self._field
-        row, col = memory.cell_of(position)
-        entry = row * width + col
+        entry = cell_index(free, memory, position)
         if not math.isfinite(dist[entry]):
             return None
+        refine = width // memory.width
+        sub = memory.cell / refine
         lookahead = max(2 * self.spec.radius, 5 * self.spec.max_speed * self.spec.dt)
-        cells = np.empty(max(2, math.ceil(2 * lookahead / memory.cell)) + 1, dtype=np.intp)
+        cells = np.empty(max(2, math.ceil(2 * lookahead / sub)) + 1, dtype=np.intp)
         path = cells[: chain(pred, entry, cells)]
         point = np.empty(2)
         k = sighted_carrot(
-            path, position, goal, goal_flat, memory.origin, memory.cell, self._grid, 1, point
+            path, position, goal, goal_flat, memory.origin, sub, self._grid, 1, point
         )
         if k < 0:
             k = min(1, path.shape[0] - 1)
-            point = memory.centers(*np.divmod(path[k : k + 1], width))[0]
-        return point, float(dist[path[k]])
+            point = cell_centres(free, memory, path[k : k + 1])[0]
+        return point, float(dist[path[k]]) / refine

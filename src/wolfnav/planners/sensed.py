@@ -111,10 +111,15 @@ def length_unit(spec: PlannerSpec) -> float:
 
 
 def make_tracker(spec: PlannerSpec) -> MotionTracker:
-    """The moving-obstacle tracker every planner uses, its lengths in :func:`length_unit`."""
+    """The moving-obstacle tracker every planner uses, its lengths in :func:`length_unit`;
+    hits on the arena's bounds (within the range noise's doubt) are its static walls."""
     unit = length_unit(spec)
     return MotionTracker(
-        gap=0.6 * unit, max_speed=4 * spec.max_speed + 1.0 * unit, min_speed=0.15 * unit
+        gap=0.6 * unit,
+        max_speed=4 * spec.max_speed + 1.0 * unit,
+        min_speed=0.15 * unit,
+        bounds=spec.bounds,
+        wall_tolerance=max(1e-6 * unit, NOISE_DEVIATIONS * spec.sensor_noise_std),
     )
 
 
@@ -172,6 +177,7 @@ class SensedObstacles:
         self.lookahead = max(2 * spec.radius, 5 * self.step_length)
         self.points = np.empty((0, 2))
         self.scan_points = np.empty((0, 2))
+        self.static_hits = np.empty((0, 2))
         offsets = np.linspace(-math.pi, math.pi, STEER_HEADINGS, endpoint=False)
         self._offsets = offsets[np.argsort(np.abs(offsets), kind="stable")]
 
@@ -180,13 +186,15 @@ class SensedObstacles:
 
         The memory keeps one point per cell; the scan's own hits (denser near the robot,
         where corners matter) are added within ``dense`` (default ``reach``). Also sets
-        ``scan_points``: every hit of this scan, (h, 2), in beam order.
+        ``scan_points``: every hit of this scan, (h, 2), in beam order, and ``static_hits``:
+        those the tracker takes for static.
         """
         scan = obs.scan
-        self.tracker.update_and_fold(scan, self.memory, obs.time)
+        tracked = self.tracker.update_and_fold(scan, self.memory, obs.time)
         self.memory.take_changes()
         hits = scan.points()
         self.scan_points = hits
+        self.static_hits = hits[tracked.static[scan.hits]]
         dense = reach if dense is None else min(dense, reach)
         self.points = self.memory.obstacles_near(
             obs.pose, reach, reach * reach, hits, np.ones(hits.shape[0], dtype=bool), dense * dense
@@ -197,7 +205,7 @@ class SensedObstacles:
         """Whether the memory proves the target unreachable (:meth:`Unreachability.claim`):
         asked when the planner's own path search found no path, or every step by a planner
         without one."""
-        return self.verdict.claim(self.memory, obs.pose[:2], obs.goal, obs.time)
+        return self.verdict.claim(self.memory, obs.pose[:2], obs.goal, obs.time, self.static_hits)
 
     def moves_clear(
         self, start: np.ndarray, ends: np.ndarray, points: np.ndarray, limit: float | None = None

@@ -56,6 +56,7 @@ from wolfnav.planners.sensed import (
     make_tracker,
     memory_for,
     moves_clear_of,
+    passage_margin,
     sensing_params,
 )
 from wolfnav.planners.swarm_step import (
@@ -232,6 +233,7 @@ class SwarmPlanner(Planner):
         self._shortest = max(spec.radius, spec.max_speed * spec.dt)  # the capped look-ahead's floor
         self._least = 2 * spec.max_speed * spec.dt
         self._margin = used["safety_margin"]
+        self._passage_margin = passage_margin(spec, self._margin)
         self.memory = memory_for(spec, used["cell_size"], spec.radius + self._margin)
         self.last_carrot = None
         self._horizon = used["horizon"]
@@ -278,14 +280,19 @@ class SwarmPlanner(Planner):
         goal = np.asarray(obs.goal, dtype=float)
         tracked = self.tracker.update_and_fold(obs.scan, self.memory, obs.time)
         carrot, carrot_cost = goal, 0.0
+        detour = False
         if self.goal_metric == "geodesic":
             carrot, carrot_cost = self.field.carrot(p, goal)
             if not math.isfinite(carrot_cost):  # the proof, or the relaxed route
-                if self.verdict.claim(self.memory, p, goal, obs.time):
+                seen = obs.scan.points()[tracked.static[obs.scan.hits]]
+                if self.verdict.claim(self.memory, p, goal, obs.time, seen):
                     return Action(0.0, 0.0, unreachable=True)
                 route = self.verdict.detour(self.memory, p, goal)
                 carrot, carrot_cost = (goal, 0.0) if route is None else route
-        elif self.verdict.claim(self.memory, p, goal, obs.time):
+                detour = route is not None
+        elif self.verdict.claim(
+            self.memory, p, goal, obs.time, obs.scan.points()[tracked.static[obs.scan.hits]]
+        ):
             return Action(0.0, 0.0, unreachable=True)
         self.last_carrot = carrot
         carrot = np.asarray(carrot, dtype=float)
@@ -294,6 +301,10 @@ class SwarmPlanner(Planner):
         # stalled apso and mgwo-w at the paper's narrow passage, 1 of 30 seeds each).
         to_carrot = math.hypot(carrot[0] - p[0], carrot[1] - p[1])
         self.settings["lookahead"] = max(min(self._lookahead, to_carrot), self._shortest)
+        # Through a passage that only the relaxed route opens, the margin is the passage's
+        # (as D* Lite's): with the whole margin a passage narrower than the diameter plus
+        # twice the margin could be neither passed nor proved closed.
+        self.settings["margin"] = self._passage_margin if detour else self._margin
         # The memory keeps one point per cell; the current scan is denser near the robot
         # (where corners matter), so both are used for the clearance test.
         reach = self._reach

@@ -66,6 +66,13 @@ def cluster_labels(
 
 
 @jit
+def _inside(x: float, y: float, walls: tuple[float, float, float, float, float]) -> bool:
+    """Whether the point (x, y) lies off the arena's walls (farther than their tolerance)."""
+    xmin, ymin, xmax, ymax, tol = walls
+    return x - xmin > tol and xmax - x > tol and y - ymin > tol and ymax - y > tol
+
+
+@jit
 def track(
     hits: np.ndarray,
     points: np.ndarray,
@@ -77,15 +84,21 @@ def track(
     previous: tuple[np.ndarray, np.ndarray, np.ndarray],
     dt: float,
     prm: tuple[float, float, float, float],
+    walls: tuple[float, float, float, float, float],
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Classify the hits ``points`` (h, 2) of one scan (beams ``hits``, directions ``dirs``).
 
     ``grids`` = the memory's (evidence, seen_free, appeared), ``hit_prm`` and ``aligned`` as
     :func:`~wolfnav.sensing.evidence.hit_cells` takes them; ``previous`` = the last scan's
     cluster centroids, velocities and moving flags; ``dt`` the time since it (≤ 0: nothing
-    to match); ``prm`` = (gap, max_speed, smoothing, min_speed). Returns the static flags
-    (b,), this scan's centroids, velocities and moving flags, and the moving hits' points
-    and their cluster's velocities.
+    to match); ``prm`` = (gap, max_speed, smoothing, min_speed); ``walls`` = the arena's
+    bounds (xmin, ymin, xmax, ymax) and a tolerance: a hit that close to them is on the
+    arena's wall, static and known, and neither makes its cluster suspicious nor moves its
+    centroid (the visible stretch of a boundary wall slides along it as the robot drives,
+    and its hits fall in cells beams had crossed: whole boundary walls were tracked as
+    moving at up to 1.8 m/s). Returns the static flags (b,), this scan's centroids,
+    velocities and moving flags, and the moving hits' points and their cluster's
+    velocities.
     """
     gap, max_speed, smoothing, min_speed = prm
     evidence, seen_free, appeared = grids
@@ -100,7 +113,11 @@ def track(
     count = np.zeros(k, dtype=np.intp)
     suspicious = np.zeros(k)
     centroids = np.zeros((k, 2))
+    xmin, ymin, xmax, ymax, tol = walls
     for i in range(h):
+        x, y = points[i, 0], points[i, 1]
+        if x - xmin <= tol or xmax - x <= tol or y - ymin <= tol or ymax - y <= tol:
+            continue
         c = labels[i]
         count[c] += 1
         r, q = rows[i], cols[i]
@@ -113,6 +130,9 @@ def track(
     moving = np.empty(k, dtype=np.bool_)
     m = prev_centroids.shape[0]
     for c in range(k):
+        if count[c] == 0:  # the arena's wall alone
+            moving[c] = False
+            continue
         centroids[c, 0] /= count[c]
         centroids[c, 1] /= count[c]
         was_moving = False
@@ -138,7 +158,7 @@ def track(
     static = hits.copy()
     n_moving = 0
     for i in range(h):
-        n_moving += moving[labels[i]]
+        n_moving += moving[labels[i]] and _inside(points[i, 0], points[i, 1], walls)
     moving_points = np.empty((n_moving, 2))
     moving_velocities = np.empty((n_moving, 2))
     i = 0
@@ -147,7 +167,7 @@ def track(
         if not hits[b]:
             continue
         c = labels[i]
-        if moving[c]:
+        if moving[c] and _inside(points[i, 0], points[i, 1], walls):
             static[b] = False
             moving_points[n, 0], moving_points[n, 1] = points[i, 0], points[i, 1]
             moving_velocities[n, 0], moving_velocities[n, 1] = velocities[c, 0], velocities[c, 1]
@@ -169,7 +189,9 @@ class MotionTracker:
 
     Parameters: ``gap`` (m) splits clusters; ``max_speed`` (m/s) gates matches between
     scans; ``min_speed`` (m/s) is the speed above which a suspicious cluster counts as
-    moving; ``smoothing`` in (0, 1] weighs the newest velocity in the running estimate.
+    moving; ``smoothing`` in (0, 1] weighs the newest velocity in the running estimate;
+    ``bounds`` (xmin, ymin, xmax, ymax) are the arena's walls, whose hits (within
+    ``wall_tolerance``) are static.
     """
 
     def __init__(
@@ -178,11 +200,16 @@ class MotionTracker:
         max_speed: float = 4.0,
         min_speed: float = 0.15,
         smoothing: float = 0.5,
+        bounds: tuple[float, float, float, float] | None = None,
+        wall_tolerance: float = 0.0,
     ) -> None:
         self.gap = float(gap)
         self.max_speed = float(max_speed)
         self.min_speed = float(min_speed)
         self.smoothing = float(smoothing)
+        inf = math.inf
+        xmin, ymin, xmax, ymax = (-inf, -inf, inf, inf) if bounds is None else bounds
+        self._walls = (float(xmin), float(ymin), float(xmax), float(ymax), float(wall_tolerance))
         self.reset()
 
     def reset(self) -> None:
@@ -206,6 +233,7 @@ class MotionTracker:
             (self._centroids, self._velocities, self._moving),
             dt,
             (self.gap, self.max_speed, self.smoothing, self.min_speed),
+            self._walls,
         )
         self._centroids, self._velocities, self._moving = tracks
         self._time = time
