@@ -184,7 +184,7 @@ def test_used_seed_says_whether_the_seed_reached_the_episode():
 def test_the_arrival_test_is_the_distance_within_the_tolerance():
     """``_arrived`` against ``math.dist`` off the boundary, and exact at extreme magnitudes
     (where squaring the differences would overflow or underflow)."""
-    from wolfnav.sim.episode import _arrived
+    from wolfnav.sim.step import _arrived
 
     rng = np.random.default_rng(3)
     for _ in range(2000):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from wolfnav.robot.kinematics import Unicycle
-from wolfnav.sim.episode import move_and_check, stayed
+from wolfnav.sim.step import move_and_check, stayed
 from wolfnav.world import load_scenario
 
 
