@@ -25,7 +25,7 @@ _LAZY = {
     "EpisodeResult": "wolfnav.sim",
 }
 # Subpackages reachable as attributes (``wn.planners.available()``), imported on first use.
-_SUBPACKAGES = ("bench", "optim", "planners", "robot", "sensing", "sim", "viz", "world")
+_SUBPACKAGES = ("bench", "envs", "optim", "planners", "robot", "sensing", "sim", "viz", "world")
 
 __all__ = [
     "EpisodeResult",

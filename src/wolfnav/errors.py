@@ -22,3 +22,7 @@ class ScenarioError(WolfnavError, ValueError):
 
 class MapError(ScenarioError):
     """A map file (ROS map_server, MovingAI) cannot be read."""
+
+
+class DependencyError(WolfnavError, ImportError):
+    """An optional dependency is missing; the message says which extra installs it."""

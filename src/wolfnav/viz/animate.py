@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 
     from wolfnav.sim import EpisodeResult
 
-__all__ = ["animate_episode", "frame_indices", "scan_hits"]
+__all__ = ["animate_episode", "frame_indices", "render_frame", "scan_hits"]
 
 _MAX_FPS = 50.0
 _PALETTE_COLORS = 96
@@ -285,6 +285,27 @@ def _figure(result: EpisodeResult, dpi: float) -> tuple[Figure, Axes]:
     return fig, ax
 
 
+def _scene(result: EpisodeResult, dpi: float) -> tuple[Figure, _Scene]:
+    """The figure of an episode's frames: the map, the start, the changing artists, the legend."""
+    fig, ax = _figure(result, dpi)
+    scene = _Scene(fig, ax, result)
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=4, frameon=False, fontsize=7)
+    return fig, scene
+
+
+def render_frame(result: EpisodeResult, *, dpi: float = 80) -> np.ndarray:
+    """The last frame of ``result``'s animation as an RGB array (height, width, 3) of uint8:
+    the robot where the record ends, its path, its last scan (when recorded), the target
+    and the moving obstacles then."""
+    c.check_dpi(dpi, high=300.0)
+    fig, scene = _scene(result, dpi)
+    scene.update(result.trajectory.shape[0] - 1)
+    fig.canvas.draw()
+    rgba = np.asarray(fig.canvas.buffer_rgba())
+    return np.ascontiguousarray(rgba[..., :3])
+
+
 def animate_episode(
     result: EpisodeResult,
     path: str | os.PathLike[str],
@@ -303,10 +324,7 @@ def animate_episode(
     out = c.output_path(path, {".gif"})
     frame_ms = _check_args(fps, max_frames, dpi)
 
-    fig, ax = _figure(result, dpi)
-    scene = _Scene(fig, ax, result)
-    handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=4, frameon=False, fontsize=7)
+    fig, scene = _scene(result, dpi)
     indices = frame_indices(result.trajectory.shape[0], max_frames)
     # lay the figure out once, with the longest title (the last frame's), then freeze it
     scene.update(int(indices[-1]))
