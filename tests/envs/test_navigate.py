@@ -62,6 +62,14 @@ def test_spaces_follow_the_scenario():
     bearing = math.atan2(goal[1] - start[1], goal[0] - start[0]) - robot.heading
     assert obs[beams + 1] == pytest.approx(math.remainder(bearing, 2 * math.pi), abs=1e-6)
     assert obs[beams + 2 :].tolist() == [0.0, 0.0]
+    angles = env.unwrapped.beam_angles
+    assert angles.shape == (beams,) and np.all(np.diff(angles) > 0)
+    scan = env.unwrapped.episode.observation.scan
+    assert np.array_equal(obs[:beams], scan.ranges.astype(np.float32))
+    turned = scan.angles - robot.heading
+    assert np.allclose(np.cos(turned), np.cos(angles)) and np.allclose(
+        np.sin(turned), np.sin(angles)
+    )
     assert info["status"] == "running"
 
 
@@ -82,6 +90,7 @@ def test_reset_with_a_seed_is_deterministic_and_the_seed_matters():
     a_obs, a_rew = rollout(env, 5, actions)
     b_obs, b_rew = rollout(NavigateEnv(noisy()), 5, actions)
     assert np.array_equal(a_obs, b_obs) and np.array_equal(a_rew, b_rew)
+    assert all(env.observation_space.contains(obs) for obs in a_obs)
     c_obs, _ = rollout(env, 6, actions)
     assert not np.array_equal(a_obs[0], c_obs[0])  # the sensor noise comes from the seed
 
@@ -128,7 +137,7 @@ def test_the_step_limit_truncates():
     ends = [env.step(np.zeros(2))[2:4] for _ in range(5)]
     assert ends == [(False, False)] * 4 + [(False, True)]
     _, _, _, _, info = env.step(np.zeros(2))  # stepping past the end changes nothing
-    assert info["status"] == "timeout" and info["steps"] == 5
+    assert info["status"] == "timeout" and info["metrics"]["steps"] == 5
 
 
 def test_bad_arguments_raise_our_errors():
@@ -136,6 +145,10 @@ def test_bad_arguments_raise_our_errors():
         gym.make(ENV_ID, scenario="no-such-map")
     with pytest.raises(ParameterError, match="unknown world family 'forrest'"):
         gym.make(ENV_ID, family="forrest")
+    with pytest.raises(ParameterError, match="unknown option 'bogus'"):
+        NavigateEnv(family="forest", family_options={"bogus": 1})
+    with pytest.raises(ParameterError, match="take no seed"):
+        NavigateEnv(family="forest", family_options={"seed": 1})
     with pytest.raises(ParameterError, match="not both"):
         NavigateEnv(SCENARIO, family="forest")
     with pytest.raises(ParameterError, match="render_mode"):

@@ -77,7 +77,7 @@ def test_the_planners_unreachable_claim_terminates_the_episode():
     info, _, last, terminated = drive(env, PlannerPolicy(ClaimsAfter()), 0)
     expected = simulate("paper-map3-local-minima", ClaimsAfter(), 0, oracle=False)
     assert terminated and info["status"] == expected.status == "unreachable"
-    assert info["steps"] == expected.metrics.steps == 5 and last == 0.0
+    assert info["metrics"]["steps"] == expected.metrics.steps == 5 and last == 0.0
     assert np.array_equal(env.unwrapped.episode.trajectory, expected.trajectory)
 
 

@@ -19,7 +19,7 @@ from gymnasium import spaces
 
 from wolfnav.errors import ParameterError, ScenarioError
 from wolfnav.planners import Action
-from wolfnav.sensing.lidar import Scan
+from wolfnav.sensing.lidar import Lidar, Scan
 from wolfnav.sim import Episode, episode_result
 from wolfnav.sim.step import check_seed
 from wolfnav.viz.animate import render_frame
@@ -107,6 +107,8 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
             )
         if family_options and family is None:
             raise ParameterError("family_options need a family")
+        if family_options and "seed" in family_options:
+            raise ParameterError("family_options take no seed: reset(seed=...) draws the world")
         self.family = family
         self.family_options = dict(family_options or {})
         if family is not None:
@@ -132,7 +134,9 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
         self.action_space = spaces.Box(
             np.array([-speed, -turn]), np.array([speed, turn]), dtype=np.float64
         )
+        self._bounds = ((-speed, -turn), (speed, turn))
         self._episode: Episode | None = None
+        self._distance = math.nan
         self._claim = False
         self._command = (0.0, 0.0)
         self._window: Any = None
@@ -142,6 +146,13 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
         """The running :class:`~wolfnav.sim.step.Episode` (None before the first reset):
         its ``observation`` is what a wolfnav planner acts on (:class:`PlannerPolicy`)."""
         return self._episode
+
+    @property
+    def beam_angles(self) -> np.ndarray:
+        """The lidar's beam angles relative to the heading (rad, ascending): the order of the
+        ranges in the observation."""
+        sensor = self.scenario.sensor
+        return Lidar(sensor.range, sensor.fov, sensor.beams).relative_angles
 
     def claim_unreachable(self) -> None:
         """Claim that the target cannot be reached: the next :meth:`step` ends the episode
@@ -179,9 +190,10 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
         )
         self._claim = False
         self._command = (0.0, 0.0)
+        self._distance = self._target_distance()
         if self.render_mode == "human":
             self.render()
-        return self._vector(), self._info()
+        return self._vector(), {**self._info(), "seed": episode_seed}
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         """Apply ``action`` (clipped to the action space) for one control step."""
@@ -192,12 +204,15 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
         if command.shape != (2,):
             raise ParameterError(f"action must be (speed, turn rate), got shape {command.shape}")
         if episode.status is None:
-            speed, turn = np.clip(command, self.action_space.low, self.action_space.high)
-            before = self._distance()
-            status = episode.step(Action(float(speed), float(turn), self._claim))
+            (low_v, low_w), (high_v, high_w) = self._bounds
+            speed = min(max(float(command[0]), low_v), high_v)
+            turn = min(max(float(command[1]), low_w), high_w)
+            before = self._distance
+            status = episode.step(Action(speed, turn, self._claim))
             if status != "unreachable":
-                self._command = (float(speed), float(turn))
-            reward = self.reward(before, self._distance(), status)
+                self._command = (speed, turn)
+            self._distance = self._target_distance()
+            reward = self.reward(before, self._distance, status)
         else:  # ended at reset (the start within the tolerance) or stepped past the end
             status, reward = episode.status, 0.0
         self._claim = False
@@ -211,36 +226,34 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
             self._info(),
         )
 
-    def _distance(self) -> float:
+    def _target_distance(self) -> float:
         episode = self._episode
         assert episode is not None
         return math.dist(episode.pose[:2].tolist(), episode.goal.tolist())
 
     def _vector(self) -> np.ndarray:
-        """The observation vector now; after the end, of a scan read at the final pose."""
+        """The observation vector now; after the end, of a scan read at the final pose.
+        (Every part lies in the space already: the lidar reports ranges in [0, range], a
+        miss as the range; the command was clipped; the bearing is wrapped.)"""
         episode = self._episode
         assert episode is not None
         scan: Scan = episode.sense() if episode.observation is None else episode.observation.scan
-        beams, reach = self._limits[:2]
+        beams = self._limits[0]
         x, y, heading = episode.pose.tolist()
         gx, gy = episode.goal.tolist()
         out = np.empty(beams + 4, dtype=np.float32)
-        out[:beams] = np.clip(scan.ranges, 0.0, reach)
-        out[beams] = math.hypot(gx - x, gy - y)
+        out[:beams] = scan.ranges
+        out[beams] = self._distance
         out[beams + 1] = math.remainder(math.atan2(gy - y, gx - x) - heading, 2 * math.pi)
         out[beams + 2 :] = self._command
-        return np.clip(out, self.observation_space.low, self.observation_space.high)
+        return out
 
     def _info(self) -> dict[str, Any]:
-        """Status, steps and distance every step; the episode's metrics once it ended."""
+        """The status every step (few keys: vector envs merge every key every step); the
+        episode's metrics once it ended."""
         episode = self._episode
         assert episode is not None
-        info: dict[str, Any] = {
-            "status": episode.status or "running",
-            "steps": episode.steps,
-            "seed": episode.seed,
-            "distance": self._distance(),
-        }
+        info: dict[str, Any] = {"status": episode.status or "running"}
         if episode.status is not None:
             info["metrics"] = episode.metrics(None, np.empty(0)).to_dict()
         return info
