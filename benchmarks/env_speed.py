@@ -6,8 +6,8 @@ one run so that their ratios compare like with like: the simulator's episode ste
 environment made with ``gymnasium.make`` (its checker and order wrappers included), and
 ``--envs`` environments in ``gymnasium.vector.SyncVectorEnv`` and ``AsyncVectorEnv`` (one
 process each). Episodes that end are reset (the vector envs' autoreset), so resets are part
-of the cost. Every figure is the best of ``--repeat`` runs of ``--steps`` env steps; the
-load average is printed since the machine may be shared. Run::
+of the cost. Every figure is the best of ``--repeat`` runs of ``--steps`` env steps, the
+four taken in turns; the load average is printed since the machine may be shared. Run::
 
     .venv/bin/python benchmarks/env_speed.py [--scenario NAME] [--steps N] [--envs K]
 """
@@ -31,14 +31,16 @@ from wolfnav.sim import Episode
 from wolfnav.world import load_scenario
 
 
-def best_rate(run: Callable[[], int], repeat: int) -> float:
-    """The highest steps per second of ``repeat`` calls of ``run`` (it returns its steps)."""
-    rates = []
+def best_rates(runs: dict[str, Callable[[], int]], repeat: int) -> dict[str, float]:
+    """The highest steps per second of ``repeat`` calls of each run (it returns its steps),
+    taken in turns so that a change of the machine's load hits every run alike."""
+    rates: dict[str, list[float]] = {name: [] for name in runs}
     for _ in range(repeat):
-        started = time.perf_counter()
-        steps = run()
-        rates.append(steps / (time.perf_counter() - started))
-    return max(rates)
+        for name, run in runs.items():
+            started = time.perf_counter()
+            steps = run()
+            rates[name].append(steps / (time.perf_counter() - started))
+    return {name: max(values) for name, values in rates.items()}
 
 
 def episode_steps(scenario_name: str, actions: np.ndarray) -> Callable[[], int]:
@@ -107,7 +109,7 @@ def main() -> None:
     parser.add_argument("--scenario", default="paper-dynamic-obstacles")
     parser.add_argument("--steps", type=int, default=20000, help="env steps per measurement")
     parser.add_argument("--envs", type=int, default=2, help="environments in the vector envs")
-    parser.add_argument("--repeat", type=int, default=3, help="runs per figure (best taken)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per figure (best taken)")
     args = parser.parse_args()
     probe = gym.make(ENV_ID, scenario=args.scenario)
     space = probe.action_space
@@ -119,14 +121,18 @@ def main() -> None:
         f"best of {args.repeat}; load average before {os.getloadavg()[0]:.2f}"
     )
     episode_steps(args.scenario, actions[:500])()  # compile the kernels before timing
-    rates = {"sim.Episode alone": best_rate(episode_steps(args.scenario, actions), args.repeat)}
-    rates["single env (gymnasium.make)"] = best_rate(
-        single_steps(args.scenario, actions), args.repeat
-    )
+    runs = {
+        "sim.Episode alone": episode_steps(args.scenario, actions),
+        "single env (gymnasium.make)": single_steps(args.scenario, actions),
+    }
+    vectors = []
     for kind in (gym.vector.SyncVectorEnv, gym.vector.AsyncVectorEnv):
         run, envs = vector_steps(kind, args.scenario, actions, args.envs)
         run()  # start the workers
-        rates[f"{kind.__name__}, {args.envs} envs"] = best_rate(run, args.repeat)
+        runs[f"{kind.__name__}, {args.envs} envs"] = run
+        vectors.append(envs)
+    rates = best_rates(runs, args.repeat)
+    for envs in vectors:
         envs.close()
     single = rates["single env (gymnasium.make)"]
     for name, rate in rates.items():
