@@ -18,8 +18,9 @@ import numpy as np
 
 from wolfnav.envs.navigate import NavigateEnv
 from wolfnav.errors import ParameterError
-from wolfnav.planners import Planner, make
+from wolfnav.planners import Planner
 from wolfnav.sim import Episode
+from wolfnav.sim.episode import resolve_planner
 
 
 class PlannerPolicy:
@@ -31,17 +32,7 @@ class PlannerPolicy:
     """
 
     def __init__(self, planner: str | Planner = "mgwo", **params: Any) -> None:
-        if isinstance(planner, str):
-            self.planner: Any = make(planner, **params)
-        elif callable(getattr(planner, "reset", None)) and callable(getattr(planner, "act", None)):
-            if params:
-                raise ParameterError("planner parameters go to make(); pass a name to use them")
-            self.planner = planner
-        else:
-            raise ParameterError(
-                f"planner must be a name from wolfnav.planners.available() or a Planner, "
-                f"got {type(planner).__name__}"
-            )
+        self.name, self.planner = resolve_planner(planner, params)
         self._episode: Episode | None = None
 
     def __call__(self, env: gym.Env) -> np.ndarray:

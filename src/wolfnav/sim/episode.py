@@ -118,6 +118,21 @@ def _params_of(agent: Any, spec: PlannerSpec) -> dict[str, Any] | None:
     return agent.params(spec) if isinstance(agent, Planner) else None
 
 
+def resolve_planner(planner: str | Planner, params: dict[str, Any]) -> tuple[str, Any]:
+    """(name, planner object) of ``planner``: a name from :func:`wolfnav.planners.available`
+    made with ``params``, or any object with ``reset`` and ``act`` (then without params)."""
+    if isinstance(planner, str):
+        return planner, make(planner, **params)
+    if not (callable(getattr(planner, "reset", None)) and callable(getattr(planner, "act", None))):
+        raise ParameterError(
+            f"planner must be a name from wolfnav.planners.available() or a Planner, "
+            f"got {type(planner).__name__}"
+        )
+    if params:
+        raise ParameterError("planner parameters go to make(); pass a name to use them")
+    return getattr(planner, "name", type(planner).__name__), planner
+
+
 def simulate(
     scenario: Scenario | str,
     planner: str | Planner = "mgwo",
@@ -138,21 +153,7 @@ def simulate(
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     check_seed(seed)
-    if isinstance(planner, str):
-        name = planner
-        agent = make(planner, **params)
-    elif not (
-        callable(getattr(planner, "reset", None)) and callable(getattr(planner, "act", None))
-    ):
-        raise ParameterError(
-            f"planner must be a name from wolfnav.planners.available() or a Planner, "
-            f"got {type(planner).__name__}"
-        )
-    else:
-        if params:
-            raise ParameterError("planner parameters go to make(); pass a name to use them")
-        agent = planner
-        name = getattr(planner, "name", type(planner).__name__)
+    name, agent = resolve_planner(planner, params)
     episode = Episode(
         scenario, seed, max_steps=max_steps, record_scans=record_scans, driver=f"planner {name!r}"
     )
