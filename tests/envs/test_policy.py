@@ -9,11 +9,14 @@ import pytest
 
 gym = pytest.importorskip("gymnasium")
 
+from world.small_worlds import SMALL  # noqa: E402
+
 from wolfnav.cli.main import main  # noqa: E402
 from wolfnav.envs import ENV_ID, PlannerPolicy  # noqa: E402
 from wolfnav.errors import ParameterError  # noqa: E402
 from wolfnav.planners import Action, Planner  # noqa: E402
 from wolfnav.sim import simulate  # noqa: E402
+from wolfnav.world.generate import generate  # noqa: E402
 
 
 def drive(env, policy, seed):
@@ -38,6 +41,15 @@ def test_planner_policy_gives_the_episode_of_simulate(scenario, planner, seed, m
     assert info["status"] == expected.status
     assert np.array_equal(episode.trajectory, expected.trajectory)
     assert np.array_equal(episode.goal_trajectory, expected.goal_trajectory)
+
+
+def test_a_family_reset_with_a_seed_runs_the_episode_of_that_generated_world():
+    env = gym.make(ENV_ID, family="forest", family_options=SMALL["forest"], max_steps=300)
+    info, *_ = drive(env, PlannerPolicy("apf"), 4)
+    world = generate("forest", 4, **SMALL["forest"]).scenario
+    expected = simulate(world, "apf", 4, max_steps=300, oracle=False)
+    assert info["status"] == expected.status
+    assert np.array_equal(env.unwrapped.episode.trajectory, expected.trajectory)
 
 
 def test_planner_policy_gives_the_episode_of_wolfnav_run(capsys):
