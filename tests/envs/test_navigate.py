@@ -18,6 +18,8 @@ from world.small_worlds import SMALL  # noqa: E402
 
 from wolfnav.envs import ENV_ID, NavigateEnv, Reward  # noqa: E402
 from wolfnav.errors import ParameterError, ScenarioError, WolfnavError  # noqa: E402
+from wolfnav.sim import episode_result  # noqa: E402
+from wolfnav.viz import render_frame  # noqa: E402
 from wolfnav.world import load_scenario  # noqa: E402
 
 SCENARIO = "paper-map3-local-minima"
@@ -176,6 +178,9 @@ def test_rgb_array_frames_show_the_robot_moving():
     later = env.render()
     assert first.ndim == 3 and first.shape[2] == 3 and first.dtype == np.uint8
     assert first.shape == later.shape and not np.array_equal(first, later)
+    # drawn on the episode's one figure, the frame is the one a fresh figure draws
+    fresh = render_frame(episode_result(env.unwrapped.episode, "Navigate-v0"))
+    assert np.array_equal(later, fresh)
 
 
 def test_human_rendering_under_agg_does_not_fail():

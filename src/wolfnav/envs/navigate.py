@@ -22,7 +22,7 @@ from wolfnav.planners import Action
 from wolfnav.sensing.lidar import Lidar, Scan
 from wolfnav.sim import Episode, episode_result
 from wolfnav.sim.step import check_seed
-from wolfnav.viz.animate import render_frame
+from wolfnav.viz.animate import Frames
 from wolfnav.world import Scenario, load_scenario
 from wolfnav.world.generate import generate
 
@@ -140,6 +140,7 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
         self._claim = False
         self._command = (0.0, 0.0)
         self._window: Any = None
+        self._frames: tuple[Episode, Frames] | None = None
 
     @property
     def episode(self) -> Episode | None:
@@ -266,7 +267,12 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
             return None
         if self._episode is None:
             raise ParameterError("call reset() before render()")
-        frame = render_frame(episode_result(self._episode, "Navigate-v0"), dpi=self.dpi)
+        record = episode_result(self._episode, "Navigate-v0")
+        if self._frames is None or self._frames[0] is not self._episode:
+            self._frames = (self._episode, Frames(record, self.dpi))  # the map drawn once
+        else:
+            self._frames[1].follow(record)
+        frame = self._frames[1].frame()
         if self.render_mode == "rgb_array":
             return frame
         self._show(frame)
@@ -289,7 +295,8 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
             fig.canvas.draw()
 
     def close(self) -> None:
-        """Close the window of ``human`` rendering."""
+        """Close the window of ``human`` rendering and drop the figure of the frames."""
+        self._frames = None
         if self._window is not None:
             import matplotlib.pyplot as plt
 

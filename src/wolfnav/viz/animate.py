@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 
     from wolfnav.sim import EpisodeResult
 
-__all__ = ["animate_episode", "frame_indices", "render_frame", "scan_hits"]
+__all__ = ["Frames", "animate_episode", "frame_indices", "render_frame", "scan_hits"]
 
 _MAX_FPS = 50.0
 _PALETTE_COLORS = 96
@@ -96,11 +96,9 @@ class _Scene:
         from matplotlib import patches
         from matplotlib.collections import LineCollection
 
-        self.fig, self.ax, self.result = fig, ax, result
+        self.fig, self.ax = fig, ax
+        self.follow(result)
         scenario = result.scenario
-        self.trajectory = np.asarray(result.trajectory, dtype=float)
-        self.goals = np.asarray(result.goal_trajectory, dtype=float)
-        self.times = np.asarray(result.times, dtype=float)
         self.radius = scenario.robot.radius
         self.moving = list(scenario.world.moving_obstacles)
         self.moving_patches = []
@@ -115,11 +113,9 @@ class _Scene:
             )
             ax.add_patch(patch)
             self.moving_patches.append(patch)
-        self.scans = None if result.scans is None else np.asarray(result.scans, dtype=float)
         self.has_scans = self.scans is not None and self.scans.shape[0] > 0
         if self.has_scans:
             self.relative = _relative_angles(result)
-            self.memory, self.memory_steps = scan_hits(result)
             self.rays = LineCollection(
                 [], colors=c.RAY_COLOR, linewidths=0.5, alpha=0.25, zorder=3, label="lidar rays"
             )
@@ -174,6 +170,17 @@ class _Scene:
         (self.heading,) = ax.plot([], [], color=c.PATH_COLOR, linewidth=1.4, zorder=9)
         self.header = f"{scenario.name} — {result.planner}, seed {result.seed}"
         self.title = ax.set_title(self.header, fontsize=9)
+
+    def follow(self, result: EpisodeResult) -> None:
+        """Take the record to draw from ``result``: the same episode, possibly further on
+        (the artists stay; a scan-less start keeps drawing no scans)."""
+        self.result = result
+        self.trajectory = np.asarray(result.trajectory, dtype=float)
+        self.goals = np.asarray(result.goal_trajectory, dtype=float)
+        self.times = np.asarray(result.times, dtype=float)
+        self.scans = None if result.scans is None else np.asarray(result.scans, dtype=float)
+        if self.scans is not None and self.scans.shape[0] > 0:
+            self.memory, self.memory_steps = scan_hits(result)
 
     def dynamic(self) -> list[Any]:
         """The changing artists, in drawing order."""
@@ -235,15 +242,14 @@ class _Blitter:
         fig.canvas.draw()
         self.background = fig.canvas.copy_from_bbox(fig.bbox)
 
-    def render(self) -> Image.Image:
-        """The current frame as an RGB image."""
-
+    def render(self) -> np.ndarray:
+        """The current frame as an RGB array (height, width, 3) of uint8."""
         canvas = self.fig.canvas
         canvas.restore_region(self.background)
         for artist in self.artists:
             self.fig.draw_artist(artist)
         rgba = np.asarray(canvas.buffer_rgba())
-        return Image.fromarray(np.ascontiguousarray(rgba[..., :3]))
+        return np.ascontiguousarray(rgba[..., :3])
 
 
 def _palette(images: list[Image.Image]) -> Image.Image:
@@ -285,25 +291,40 @@ def _figure(result: EpisodeResult, dpi: float) -> tuple[Figure, Axes]:
     return fig, ax
 
 
-def _scene(result: EpisodeResult, dpi: float) -> tuple[Figure, _Scene]:
-    """The figure of an episode's frames: the map, the start, the changing artists, the legend."""
-    fig, ax = _figure(result, dpi)
-    scene = _Scene(fig, ax, result)
-    handles, labels = ax.get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncols=4, frameon=False, fontsize=7)
-    return fig, scene
+class Frames:
+    """The frames of one episode's record on one figure: the map, the legend and the layout
+    drawn once (laid out with the last frame's title), then per frame only what changes.
+
+    :meth:`frame` draws pose index ``i`` of the record; :meth:`follow` takes a newer record
+    of the same episode (one being run, as the Gymnasium environment renders it).
+    """
+
+    def __init__(self, result: EpisodeResult, dpi: float = 80) -> None:
+        c.check_dpi(dpi, high=300.0)
+        fig, ax = _figure(result, dpi)
+        self.scene = _Scene(fig, ax, result)
+        handles, labels = ax.get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncols=4, frameon=False, fontsize=7)
+        self.scene.update(self.scene.trajectory.shape[0] - 1)
+        fig.canvas.draw()
+        fig.set_layout_engine("none")
+        self.blitter = _Blitter(fig, self.scene.dynamic())
+
+    def follow(self, result: EpisodeResult) -> None:
+        """Draw from ``result`` from now on: a newer record of the same episode."""
+        self.scene.follow(result)
+
+    def frame(self, i: int | None = None) -> np.ndarray:
+        """Pose index ``i`` (default the last) as an RGB array (height, width, 3) of uint8:
+        the robot, its path so far, its scan (when recorded), the target and the moving
+        obstacles at that time."""
+        self.scene.update(self.scene.trajectory.shape[0] - 1 if i is None else int(i))
+        return self.blitter.render()
 
 
 def render_frame(result: EpisodeResult, *, dpi: float = 80) -> np.ndarray:
-    """The last frame of ``result``'s animation as an RGB array (height, width, 3) of uint8:
-    the robot where the record ends, its path, its last scan (when recorded), the target
-    and the moving obstacles then."""
-    c.check_dpi(dpi, high=300.0)
-    fig, scene = _scene(result, dpi)
-    scene.update(result.trajectory.shape[0] - 1)
-    fig.canvas.draw()
-    rgba = np.asarray(fig.canvas.buffer_rgba())
-    return np.ascontiguousarray(rgba[..., :3])
+    """The last frame of ``result``'s animation as an RGB array (height, width, 3) of uint8."""
+    return Frames(result, dpi).frame()
 
 
 def animate_episode(
@@ -324,21 +345,15 @@ def animate_episode(
     out = c.output_path(path, {".gif"})
     frame_ms = _check_args(fps, max_frames, dpi)
 
-    fig, scene = _scene(result, dpi)
+    drawn = Frames(result, dpi)
     indices = frame_indices(result.trajectory.shape[0], max_frames)
-    # lay the figure out once, with the longest title (the last frame's), then freeze it
-    scene.update(int(indices[-1]))
-    fig.canvas.draw()
-    fig.set_layout_engine("none")
-    blitter = _Blitter(fig, scene.dynamic())
-    last = blitter.render()
-    scene.update(int(indices[0]))
-    palette = _palette([blitter.render(), last])
+    last = Image.fromarray(drawn.frame(indices[-1]))
+    palette = _palette([Image.fromarray(drawn.frame(indices[0])), last])
 
     frames: list[Any] = []
     for i in indices:
-        scene.update(int(i))
-        frames.append(blitter.render().quantize(palette=palette, dither=Image.Dither.NONE))
+        image = Image.fromarray(drawn.frame(i))
+        frames.append(image.quantize(palette=palette, dither=Image.Dither.NONE))
     durations = [max(20, round(frame_ms / 10) * 10)] * len(frames)
     durations[-1] = max(durations[-1], _HOLD_LAST_MS)
     try:
