@@ -283,7 +283,10 @@ class NavigateEnv(gym.Env[np.ndarray, np.ndarray]):
         import matplotlib.pyplot as plt
 
         if self._window is None:
-            fig = plt.figure("wolfnav/Navigate-v0")
+            height, width = frame.shape[:2]  # a window of its own, the frame's size
+            fig = plt.figure(figsize=(width / self.dpi, height / self.dpi), dpi=self.dpi)
+            if fig.canvas.manager is not None:
+                fig.canvas.manager.set_window_title("wolfnav/Navigate-v0")
             ax = fig.add_axes((0, 0, 1, 1))
             ax.set_axis_off()
             self._window = (fig, ax.imshow(frame))
