@@ -1,4 +1,5 @@
-"""The progress bar of a sweep's episodes (and of the reruns for its path figures)."""
+"""The progress bar of a sweep's episodes (and of the reruns for its path figures, and of
+a COCO experiment's problems)."""
 
 from __future__ import annotations
 
@@ -8,12 +9,12 @@ from typing import Any
 from tqdm.auto import tqdm
 
 
-def progress_bar(total: int, enabled: bool, desc: str) -> Any:
+def progress_bar(total: int, enabled: bool, desc: str, unit: str = "ep") -> Any:
     """A tqdm bar with ETA on stderr (disabled when not ``enabled`` or nothing to do)."""
     return tqdm(
         total=total,
         desc=desc,
-        unit="ep",
+        unit=unit,
         file=sys.stderr,
         disable=not enabled or total == 0,
         dynamic_ncols=True,

@@ -9,6 +9,9 @@ Seed ``s`` gives every algorithm the generator ``numpy.random.default_rng(s)``, 
 them start from the same initial pack at that seed. Prints a table of the final costs
 (best, mean, std, median, worst over the seeds) and the mean wall time per run, or one
 JSON object with ``--json``.
+
+``--suite bbob`` runs them on COCO's 24 noiseless BBOB functions instead
+(:mod:`wolfnav.cli.bbob`).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from wolfnav.cli import bbob
 from wolfnav.errors import ParameterError
 from wolfnav.optim import available, make
 from wolfnav.optim.functions import BenchmarkFunction, get_function
@@ -30,6 +34,13 @@ from wolfnav.viz._common import output_path
 __all__ = ["add_parser", "run", "run_benchmark"]
 
 DEFAULT_ALGORITHMS = ",".join(available())
+# The built-in functions' options (not used with --suite bbob).
+FUNCTION_DEFAULTS: dict[str, Any] = {
+    "function": "rastrigin",
+    "dim": 30,
+    "iterations": 500,
+    "seeds": 10,
+}
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -42,22 +53,28 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     p.add_argument(
         "--algorithms",
+        "--optimizers",
         default=DEFAULT_ALGORITHMS,
         help=f"comma-separated optimizer names (default: all: {DEFAULT_ALGORITHMS})",
     )
     p.add_argument(
-        "--function", default="rastrigin", help="benchmark name or F1..F13 (default: rastrigin)"
+        "--function", help=f"benchmark name or F1..F13 (default: {FUNCTION_DEFAULTS['function']})"
     )
-    p.add_argument("--dim", type=int, default=30, help="dimension (default: 30)")
+    p.add_argument("--dim", type=int, help=f"dimension (default: {FUNCTION_DEFAULTS['dim']})")
     p.add_argument("--agents", type=int, default=30, help="population size (default: 30)")
-    p.add_argument("--iterations", type=int, default=500, help="iterations (default: 500)")
-    p.add_argument("--seeds", type=int, default=10, help="runs, seeds 0..N-1 (default: 10)")
+    p.add_argument(
+        "--iterations", type=int, help=f"iterations (default: {FUNCTION_DEFAULTS['iterations']})"
+    )
+    p.add_argument(
+        "--seeds", type=int, help=f"runs, seeds 0..N-1 (default: {FUNCTION_DEFAULTS['seeds']})"
+    )
     p.add_argument(
         "--shifted", action="store_true", help="move the optimum away from the box centre"
     )
     p.add_argument("--shift-seed", type=int, default=0, help="seed of the shift (default: 0)")
     p.add_argument("--plot", metavar="PNG", help="write mean convergence curves to this file")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    bbob.add_arguments(p)
     p.set_defaults(handler=run)
     return p
 
@@ -156,6 +173,12 @@ def _fmt(x: float | None) -> str:
 def run(args: argparse.Namespace) -> int:
     """Handler of ``wolfnav optimize``; returns the exit status."""
     algorithms = _algorithms(args.algorithms)
+    if args.suite is not None:
+        return bbob.run(args, algorithms)
+    bbob.refuse_suite_options(args)
+    for key, value in FUNCTION_DEFAULTS.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
     dim = _positive("dim", args.dim, 2)
     agents = _positive("agents", args.agents, 1)
     iterations = _positive("iterations", args.iterations, 1)
