@@ -257,8 +257,9 @@ def run_experiment(exp: Experiment, progress: bool = True) -> dict[str, Path]:
                 folders[name] = folder
     except KeyboardInterrupt as exc:
         exc.add_note(
-            f"{done} of {len(exp.optimizers) * exp.problems()} problems finished, their "
-            f"COCO data are in {exp.out / 'data'}; a rerun needs a fresh --out"
+            f"{done} of {len(exp.optimizers) * exp.problems()} problems finished, in "
+            f"{exp.out / 'data'} (the one under way as a shorter run); a rerun needs a "
+            f"fresh --out"
         )
         raise
     return folders

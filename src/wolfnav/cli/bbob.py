@@ -108,9 +108,9 @@ def _experiment(args: argparse.Namespace, optimizers: list[str]) -> coco.Experim
 def run(args: argparse.Namespace, optimizers: list[str]) -> int:
     """Run the experiment, write the summary (and the ECDFs); returns the exit status."""
     exp = _experiment(args, optimizers)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     folders = coco.run_experiment(exp, progress=sys.stderr.isatty())
-    seconds = time.perf_counter() - t0
+    seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
     hits = {name: coco.run_hits(exp, name) for name in exp.optimizers}
     fractions = coco.solved_fractions(hits, exp)
     paired = coco.paired_comparison(hits, exp)
@@ -127,14 +127,15 @@ def run(args: argparse.Namespace, optimizers: list[str]) -> int:
         "seed": exp.seed,
         "iterations": {d: exp.iterations(d) for d in exp.dims},
         "seconds": round(seconds, 1),
+        "cpu_seconds": round(cpu, 1),
         "solved_fraction": fractions,
         "paired": paired,
     }
     (exp.out / "summary.json").write_text(json.dumps(doc, indent=1) + "\n")
     (exp.out / "summary.md").write_text(table)
     print(
-        f"{len(exp.optimizers)} optimizers x {exp.problems()} problems in {seconds:.0f} s; "
-        f"COCO data in {exp.out / 'data'}"
+        f"{len(exp.optimizers)} optimizers x {exp.problems()} problems in {seconds:.0f} s "
+        f"({cpu:.0f} s of CPU); COCO data in {exp.out / 'data'}"
     )
     print(table, end="")
     if args.postprocess:
