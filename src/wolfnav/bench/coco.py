@@ -354,7 +354,11 @@ def paired_comparison(hits: dict[str, Hits], exp: Experiment) -> dict[str, dict[
 def postprocess(exp: Experiment, folders: Sequence[Path]) -> list[Path]:
     """cocopp's ECDFs (``--rld-only``, PNG, cut at the budget) of ``folders`` into
     ``OUT/ppdata``; copies the ECDF over all functions and per group of each dimension to
-    ``OUT/ecdf/ecdf_<d>D_<group>.png`` and returns those copies."""
+    ``OUT/ecdf/ecdf_<d>D_<group>.png`` and returns those copies.
+
+    cocopp estimates each ECDF by a bootstrap over the instances from numpy's unseeded
+    global generator, so two post-processings of the same data differ by a few pixels;
+    the exact fractions are :func:`solved_fractions`'."""
     cocopp = cocopp_module()
     pp = exp.out / "ppdata"
     settings = cocopp.genericsettings
