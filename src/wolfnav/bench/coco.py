@@ -21,7 +21,8 @@ them start from the same initial pack (paired, as elsewhere in wolfnav); the run
 first continue drawing from that generator. Same command, same data.
 
 COCO evaluates one point per call (``cocoex`` has no batch call): the cost function given to
-the optimizers loops over the pack in Python, ~5-9 µs per evaluation with the observer.
+the optimizers loops over the pack in Python; with the observer and the optimizer an
+evaluation cost 3.9 µs of CPU in the committed run (``docs/optimizers.md``).
 """
 
 from __future__ import annotations
