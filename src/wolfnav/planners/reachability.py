@@ -63,6 +63,20 @@ def _segment_gap2(qx: float, qy: float, ax: float, ay: float, bx: float, by: flo
 
 
 @jit
+def _wholly_within(
+    lo_x: float, lo_y: float, cell: float, seg: tuple[float, float, float, float], rho2: float
+) -> bool:
+    """Whether the cell with lower-left corner (lo_x, lo_y) lies wholly within sqrt(rho2) of
+    the segment ``seg``: its farthest corner does, the distance to a segment being convex."""
+    ax, ay, bx, by = seg
+    far = 0.0
+    for qx in (lo_x, lo_x + cell):
+        for qy in (lo_y, lo_y + cell):
+            far = max(far, _segment_gap2(qx, qy, ax, ay, bx, by))
+    return far <= rho2
+
+
+@jit
 def _close_near(
     free: np.ndarray,
     x0: float,
@@ -72,7 +86,7 @@ def _close_near(
     rho: float,
 ) -> None:
     """Close every cell of ``free`` that lies wholly within ``rho`` of the segment ``seg`` =
-    (ax, ay, bx, by): its farthest corner does, the distance to a segment being convex."""
+    (ax, ay, bx, by)."""
     ax, ay, bx, by = seg
     height, width = free.shape
     c0 = max(math.floor((min(ax, bx) - rho - x0) / cell), 0)
@@ -82,14 +96,7 @@ def _close_near(
     rho2 = rho * rho
     for r in range(r0, r1 + 1):
         for c in range(c0, c1 + 1):
-            if not free[r, c]:
-                continue
-            lo_x, lo_y = x0 + c * cell, y0 + r * cell
-            far = 0.0
-            for qx in (lo_x, lo_x + cell):
-                for qy in (lo_y, lo_y + cell):
-                    far = max(far, _segment_gap2(qx, qy, ax, ay, bx, by))
-            if far <= rho2:
+            if free[r, c] and _wholly_within(x0 + c * cell, y0 + r * cell, cell, seg, rho2):
                 free[r, c] = False
 
 
@@ -114,15 +121,9 @@ def _close_along(
         t = i / n
         c = math.floor((ax + t * (bx - ax) - x0) / cell)
         r = math.floor((ay + t * (by - ay) - y0) / cell)
-        if r < 0 or r >= height or c < 0 or c >= width or not free[r, c]:
-            continue
-        lo_x, lo_y = x0 + c * cell, y0 + r * cell
-        far = 0.0
-        for qx in (lo_x, lo_x + cell):
-            for qy in (lo_y, lo_y + cell):
-                far = max(far, _segment_gap2(qx, qy, ax, ay, bx, by))
-        if far <= rho2:
-            free[r, c] = False
+        if 0 <= r < height and 0 <= c < width and free[r, c]:
+            if _wholly_within(x0 + c * cell, y0 + r * cell, cell, seg, rho2):
+                free[r, c] = False
 
 
 @jit
