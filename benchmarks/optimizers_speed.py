@@ -7,10 +7,11 @@ drifts hit every library alike:
     median time per solve (at least 200 solves each), including the 110 evaluations;
 (b) 30-D sphere and Rastrigin, 30 agents x 500 iterations, median of a few solves.
 
-Each library gets the cost function in its native form: ours one vectorised call per
-population, mealpy and niapy one Python call per agent (that is their interface). Logging
-is off (mealpy ``log_to=None``; niapy logs nothing by default). Every library runs the
-same number of evaluations: n x (T + 1).
+mealpy and niapy run through wolfnav's adapters (``optim.make("mealpy:OriginalGWO")``,
+``"niapy:GreyWolfOptimizer"``: docs/metaheuristics.md), as the planner calls them: ours
+make one vectorised call of the cost per population, the adapters one call per agent
+(that is those libraries' interface) with the adapter's evaluation counting. Logging is
+off. Every optimizer runs the same number of evaluations: n x (T + 1).
 
 Writes its section of docs/optimizers.md (between the ``speed`` markers, leaving the
 quality section alone) and prints the same table.
@@ -34,53 +35,19 @@ from _doc_sections import write_section
 from wolfnav.optim import available, make
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "optimizers.md"
+MEALPY = "mealpy:OriginalGWO"
+NIAPY = "niapy:GreyWolfOptimizer"
+NEVERGRAD = "nevergrad:CMA"  # asked in batches of the pack: 11 vectorised calls
 
 
-def ours_solver(name: str, f, lo, hi, n: int, T: int, x0=None) -> Callable[[int], float]:
+def solver(name: str, f, lo, hi, n: int, T: int, x0=None) -> Callable[[int], float]:
+    """One seeded solve of ``f`` by the optimizer ``name`` (ours or an adapter's)."""
     opt = make(name)
 
     def solve(seed: int) -> float:
         return opt.minimize(
             f, lo, hi, n_agents=n, n_iter=T, rng=np.random.default_rng(seed), x0=x0
         ).fun
-
-    return solve
-
-
-def mealpy_solver(f1, lo, hi, n: int, T: int) -> Callable[[int], float]:
-    from mealpy import GWO, FloatVar
-
-    problem = {
-        "bounds": FloatVar(lb=tuple(lo), ub=tuple(hi)),
-        "minmax": "min",
-        "obj_func": f1,
-        "log_to": None,
-    }
-
-    def solve(seed: int) -> float:
-        model = GWO.OriginalGWO(epoch=T, pop_size=n)
-        return float(model.solve(problem, seed=seed).target.fitness)
-
-    return solve
-
-
-def niapy_solver(f1, lo, hi, n: int, T: int) -> Callable[[int], float]:
-    from niapy.algorithms.basic import GreyWolfOptimizer
-    from niapy.problems import Problem
-    from niapy.task import Task
-
-    class P(Problem):
-        def __init__(self) -> None:
-            super().__init__(dimension=len(lo), lower=np.asarray(lo), upper=np.asarray(hi))
-
-        def _evaluate(self, x):
-            return f1(x)
-
-    def solve(seed: int) -> float:
-        # max_evals drives niapy's linear a (a = 2 - 2*evals/max_evals); n*(T+1) evaluations.
-        task = Task(problem=P(), max_evals=n * (T + 1), max_iters=T)
-        algo = GreyWolfOptimizer(population_size=n, seed=seed)
-        return float(algo.run(task)[1])
 
     return solve
 
@@ -104,16 +71,15 @@ def measure(solvers: dict[str, Callable[[int], float]], counts: dict[str, int], 
 def tiny_case(solves: int) -> tuple[dict, float]:
     n, T = 10, 10
     fvec = lambda X: (X[:, 0] - 1.3) ** 2  # noqa: E731
-    f1 = lambda x: float((x[0] - 1.3) ** 2)  # noqa: E731
     lo, hi = [-5.0], [5.0]
     solvers: dict[str, Callable[[int], float]] = {}
     for name in available():
-        solvers[f"wolfnav {name}"] = ours_solver(name, fvec, -5.0, 5.0, n, T)
-    solvers["wolfnav mgwo (array bounds + x0, as the planner calls it)"] = ours_solver(
+        solvers[f"wolfnav {name}"] = solver(name, fvec, -5.0, 5.0, n, T)
+    solvers["wolfnav mgwo (array bounds + x0, as the planner calls it)"] = solver(
         "mgwo", fvec, np.array(lo), np.array(hi), n, T, x0=np.array([1.0])
     )
-    solvers["mealpy OriginalGWO"] = mealpy_solver(f1, lo, hi, n, T)
-    solvers["niapy GreyWolfOptimizer"] = niapy_solver(f1, lo, hi, n, T)
+    for name in (MEALPY, NIAPY, NEVERGRAD):
+        solvers[name] = solver(name, fvec, np.array(lo), np.array(hi), n, T)
     counts = {k: (solves if k.startswith("wolfnav") else max(200, solves // 2)) for k in solvers}
     counts["wolfnav gwo"] = counts["wolfnav mgwo"] = 5 * solves
     fcall = np.zeros((n, 1))
@@ -128,24 +94,19 @@ def big_case(reps: int) -> dict:
     n, T, d = 30, 500, 30
     out = {}
     funcs = {
-        "sphere": (
-            lambda X: (X * X).sum(axis=1),
-            lambda x: float((x * x).sum()),
-            100.0,
-        ),
+        "sphere": (lambda X: (X * X).sum(axis=1), 100.0),
         "rastrigin": (
             lambda X: (X * X - 10 * np.cos(2 * np.pi * X)).sum(axis=1) + 10 * X.shape[1],
-            lambda x: float((x * x - 10 * np.cos(2 * np.pi * x)).sum() + 10 * x.size),
             5.12,
         ),
     }
-    for fname, (fvec, f1, b) in funcs.items():
+    for fname, (fvec, b) in funcs.items():
         lo, hi = [-b] * d, [b] * d
         solvers = {
-            "wolfnav gwo": ours_solver("gwo", fvec, np.array(lo), np.array(hi), n, T),
-            "wolfnav mgwo": ours_solver("mgwo", fvec, np.array(lo), np.array(hi), n, T),
-            "mealpy OriginalGWO": mealpy_solver(f1, lo, hi, n, T),
-            "niapy GreyWolfOptimizer": niapy_solver(f1, lo, hi, n, T),
+            "wolfnav gwo": solver("gwo", fvec, np.array(lo), np.array(hi), n, T),
+            "wolfnav mgwo": solver("mgwo", fvec, np.array(lo), np.array(hi), n, T),
+            MEALPY: solver(MEALPY, fvec, np.array(lo), np.array(hi), n, T),
+            NIAPY: solver(NIAPY, fvec, np.array(lo), np.array(hi), n, T),
         }
         counts = {k: reps for k in solvers}
         for k, v in measure(solvers, counts, rounds=reps).items():
@@ -167,8 +128,8 @@ def main() -> int:
     import niapy
 
     tiny, f_us = tiny_case(args.solves)
-    ref_m = tiny["mealpy OriginalGWO"][0]
-    ref_n = tiny["niapy GreyWolfOptimizer"][0]
+    ref_m = tiny[MEALPY][0]
+    ref_n = tiny[NIAPY][0]
     lines = [
         f"Measured by `benchmarks/optimizers_speed.py` on {platform.processor() or 'this CPU'} "
         f"({os.cpu_count()} cores, shared), Python {platform.python_version()}, numpy "
@@ -196,8 +157,8 @@ def main() -> int:
         "|---|---|---|---|---|---|",
     ]
     for fname in ("sphere", "rastrigin"):
-        m = big[(fname, "mealpy OriginalGWO")][0]
-        nn = big[(fname, "niapy GreyWolfOptimizer")][0]
+        m = big[(fname, MEALPY)][0]
+        nn = big[(fname, NIAPY)][0]
         for (fn2, k), (t, cnt) in big.items():
             if fn2 == fname:
                 lines.append(
@@ -209,8 +170,8 @@ def main() -> int:
         "",
         f"Headline: 1-D 10 × 10, gwo {fmt_t(g)} = {ref_m / g:.0f}× faster than mealpy, "
         f"mgwo {fmt_t(mg)} = {ref_m / mg:.0f}×; 30-D 30 × 500 Rastrigin gwo "
-        f"{big[('rastrigin', 'mealpy OriginalGWO')][0] / big[('rastrigin', 'wolfnav gwo')][0]:.0f}×, "  # noqa: E501
-        f"sphere {big[('sphere', 'mealpy OriginalGWO')][0] / big[('sphere', 'wolfnav gwo')][0]:.0f}×.",  # noqa: E501
+        f"{big[('rastrigin', MEALPY)][0] / big[('rastrigin', 'wolfnav gwo')][0]:.0f}×, "
+        f"sphere {big[('sphere', MEALPY)][0] / big[('sphere', 'wolfnav gwo')][0]:.0f}×.",
     ]
     text = "\n".join(lines)
     print(text)

@@ -4,14 +4,14 @@ A control step is what the robot does between two motion commands: the lidar sca
 (sensing), the tracker and memory update, the geodesic field, and the optimisation of
 eq (5). For each built-in scenario this runs one ``mgwo`` episode and reports the median
 and 99th percentile of (scan + planner) per step. Every ``--every``-th step, mealpy's
-``OriginalGWO`` (through a small adapter) solves the same cost function with the same
-budget (10 agents x 10 iterations) right before ours, and the mealpy-driven step time is
-the step with mealpy's solve in place of ours.
+``OriginalGWO`` (through wolfnav's adapter, ``optim.make("mealpy:OriginalGWO")``) solves
+the same cost function with the same budget (10 agents x 10 iterations) right before
+ours, and the mealpy-driven step time is the step with mealpy's solve in place of ours.
 
     python benchmarks/optimizers_speed.py    # the optimizers alone
     python benchmarks/planner_step.py [--every N] [--out docs/planner-speed.md]
 
-Needs the ``bench`` extra (mealpy).
+Needs mealpy (the ``bench`` or ``metaheuristics`` extra).
 """
 
 from __future__ import annotations
@@ -21,7 +21,6 @@ import platform
 import sys
 import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -31,36 +30,9 @@ from wolfnav.sim import simulate
 from wolfnav.world import list_scenarios, load_scenario
 
 
-class MealpyGWO:
-    """mealpy's OriginalGWO behind wolfnav's ``minimize`` interface.
-
-    mealpy evaluates one agent per call, so the pack cost function is called with a
-    single row. The warm start ``x0`` is passed as mealpy's ``starting_solutions`` (x0
-    first, the rest uniform from the same rng), as wolfnav's optimizers do.
-    """
-
-    def minimize(self, f, lower, upper, *, n_agents, n_iter, rng, x0=None):
-        from mealpy import GWO, FloatVar
-
-        lower = np.asarray(lower, dtype=float)
-        upper = np.asarray(upper, dtype=float)
-        start = rng.uniform(lower, upper, size=(n_agents, lower.size))
-        if x0 is not None:
-            start[0] = np.clip(x0, lower, upper)
-        problem = {
-            "bounds": FloatVar(lb=tuple(lower), ub=tuple(upper)),
-            "minmax": "min",
-            "obj_func": lambda x: float(f(np.asarray(x, dtype=float)[None, :])[0]),
-            "log_to": None,
-        }
-        model = GWO.OriginalGWO(epoch=n_iter, pop_size=n_agents)
-        best = model.solve(problem, seed=int(rng.integers(2**31)), starting_solutions=start)
-        return SimpleNamespace(x=np.asarray(best.solution), fun=float(best.target.fitness))
-
-
 class Timed:
     """Runs wolfnav's optimizer for the planner and, on the same cost function at the same
-    step, mealpy's (through :class:`MealpyGWO`), timing both: load on the shared machine
+    step, mealpy's (through the adapter), timing both: load on the shared machine
     then hits both sides alike. The robot follows wolfnav's answer."""
 
     def __init__(self, ours, theirs, compare_every: int) -> None:
@@ -93,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for name, _ in list_scenarios():
         scenario = load_scenario(name)
-        timed = Timed(optim.make("mgwo"), MealpyGWO(), args.every)
+        timed = Timed(optim.make("mgwo"), optim.make("mealpy:OriginalGWO"), args.every)
         result = simulate(scenario, SwarmPlanner(timed), seed=args.seed, oracle=False)
         ours = np.asarray(timed.ours_s) * 1e3
         theirs = np.asarray(timed.theirs_s) * 1e3

@@ -7,7 +7,6 @@ produce the same result, which is what lets a sweep resume.
 
 from __future__ import annotations
 
-import difflib
 import hashlib
 import json
 import numbers
@@ -18,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from wolfnav.errors import ParameterError, ScenarioError
-from wolfnav.planners import available
+from wolfnav.planners import EXTERNAL, available, check_name
 from wolfnav.world import Scenario, list_scenarios, load_scenario
 from wolfnav.world._util import as_count
 from wolfnav.world.specs import MAX_STEPS
@@ -120,19 +119,15 @@ def resolve_planners(spec: str | Sequence[str]) -> list[str]:
     valid = available()
     tokens = _split(spec) if isinstance(spec, str) else [t for s in spec for t in _split(str(s))]
     if not tokens:
-        raise ParameterError(f"no planners given; valid planners: all, {', '.join(valid)}")
+        raise ParameterError(
+            f"no planners given; valid planners: all, {', '.join(valid)}, or {EXTERNAL}"
+        )
     names: list[str] = []
     for token in tokens:
         if token == "all":
             names.extend(valid)
             continue
-        if token not in valid:
-            hint = difflib.get_close_matches(token, valid, n=1)
-            suggestion = f"; did you mean {hint[0]!r}?" if hint else ""
-            raise ParameterError(
-                f"unknown planner {token!r}{suggestion}; valid planners: all, {', '.join(valid)}"
-            )
-        names.append(token)
+        names.append(check_name(token))
     return list(dict.fromkeys(names))
 
 

@@ -65,7 +65,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         nargs="+",
         default=["all"],
         metavar="NAMES",
-        help="'all' or planner names, comma-separated (default: all)",
+        help="'all' or planner names, comma-separated; mealpy:CLASS, niapy:CLASS and "
+        "nevergrad:NAME run the swarm planner with that library's optimizer (default: all)",
     )
     p.add_argument(
         "--seeds",

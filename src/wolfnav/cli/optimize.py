@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from wolfnav.errors import ParameterError
-from wolfnav.optim import available, make
+from wolfnav.optim import PATTERN, available, make
 from wolfnav.optim.functions import BenchmarkFunction, get_function
 from wolfnav.viz._common import output_path
 
@@ -43,7 +43,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument(
         "--algorithms",
         default=DEFAULT_ALGORITHMS,
-        help=f"comma-separated optimizer names (default: all: {DEFAULT_ALGORITHMS})",
+        help=f"comma-separated optimizer names, or {PATTERN} (default: all: {DEFAULT_ALGORITHMS})",
     )
     p.add_argument(
         "--function", default="rastrigin", help="benchmark name or F1..F13 (default: rastrigin)"
@@ -68,8 +68,14 @@ def _positive(name: str, value: int, minimum: int = 1) -> int:
     return value
 
 
+def _key(text: str) -> str:
+    """A native name in lower case; a ``library:CLASS`` name keeps its class's case."""
+    library, colon, algorithm = text.strip().partition(":")
+    return f"{library.lower()}:{algorithm}" if colon else text.strip().lower()
+
+
 def _algorithms(spec: str) -> list[str]:
-    names = [s.strip().lower() for s in spec.split(",") if s.strip()]
+    names = [_key(s) for s in spec.split(",") if s.strip()]
     if not names:
         raise ParameterError(f"--algorithms is empty; pass some of {', '.join(available())}")
     for name in names:

@@ -18,7 +18,7 @@ import yaml
 
 from wolfnav.cli.arguments import step_limit
 from wolfnav.errors import ParameterError
-from wolfnav.planners import available
+from wolfnav.planners import EXTERNAL, available
 from wolfnav.sim import simulate
 from wolfnav.viz import animate_episode, plot_episode
 from wolfnav.viz._common import output_path
@@ -37,14 +37,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "map.yaml (with --start/--goal in metres) or a MovingAI .map (with --start/--goal in "
         "MovingAI cells x,y, or --scen FILE.scen --row K); without it the "
         f"built-in {DEFAULT_SCENARIO!r} runs.",
-        epilog="Planners: " + ", ".join(available()) + ". Exit status: 0 when the target was "
-        "reached without touching anything, 1 when the episode ended otherwise (collision: "
-        "the first contact with a static or moving obstacle ends it; timeout; stuck), 2 on "
-        "bad input, 3 when the planner proved from what it had sensed that the target cannot "
-        "be reached (unreachable).",
+        epilog="Planners: " + ", ".join(available()) + f"; or {EXTERNAL}. Exit status: 0 "
+        "when the target was reached without touching anything, 1 when the episode ended "
+        "otherwise (collision: the first contact with a static or moving obstacle ends it; "
+        "timeout; stuck), 2 on bad input, 3 when the planner proved from what it had sensed "
+        "that the target cannot be reached (unreachable).",
     )
     p.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO, metavar="SCENARIO")
-    p.add_argument("--planner", default="mgwo", help="planner name (default: mgwo)")
+    p.add_argument(
+        "--planner",
+        default="mgwo",
+        help="planner name, or mealpy:CLASS, niapy:CLASS, nevergrad:NAME (default: mgwo)",
+    )
     p.add_argument("--seed", type=int, default=0, help="random seed (default: 0)")
     p.add_argument(
         "--param",

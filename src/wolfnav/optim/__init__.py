@@ -9,7 +9,9 @@
 (True, 110)
 
 Names: ``gwo`` (classic), ``mgwo-a`` (eq 15 control parameter only), ``mgwo-w`` (eq 16
-variable weights only), ``mgwo`` (both: the paper's method), ``pso``, ``apso``, ``wdo``.
+variable weights only), ``mgwo`` (both: the paper's method), ``pso``, ``apso``, ``wdo``; and
+another library's optimizer as ``mealpy:CLASS``, ``niapy:CLASS`` or ``nevergrad:NAME``
+(:mod:`wolfnav.optim.external`, with the ``metaheuristics`` extra).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ import inspect
 from wolfnav.errors import ParameterError
 from wolfnav.optim.apso import APSO
 from wolfnav.optim.base import Optimizer, OptimizeResult, check_bounds
+from wolfnav.optim.external import PATTERN, is_external
+from wolfnav.optim.external import make as make_external
 from wolfnav.optim.gwo import (
     GWO,
     MGWO,
@@ -38,6 +42,7 @@ __all__ = [
     "MGWO",
     "MGWOA",
     "MGWOW",
+    "PATTERN",
     "PSO",
     "WDO",
     "OptimizeResult",
@@ -46,6 +51,7 @@ __all__ = [
     "check_bounds",
     "control_parameter_cosine",
     "control_parameter_linear",
+    "is_external",
     "leader_weights",
     "make",
 ]
@@ -61,20 +67,23 @@ def available() -> tuple[str, ...]:
 
 
 def make(name: str, **params: object) -> Optimizer:
-    """The optimizer called ``name`` (see ``available()``) with hyper-parameters ``params``.
+    """The optimizer called ``name`` (see ``available()``, or ``library:CLASS``: see
+    :data:`PATTERN`) with hyper-parameters ``params``.
 
     Unknown names and unknown or out-of-range parameters raise ``ParameterError`` with
     the valid choices.
     """
     if not isinstance(name, str):
         raise ParameterError(f"optimizer name must be a string, one of {', '.join(_REGISTRY)}")
+    if is_external(name):
+        return make_external(name, **params)
     key = name.strip().lower()
     cls = _REGISTRY.get(key)
     if cls is None:
         close = difflib.get_close_matches(key, _REGISTRY, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise ParameterError(
-            f"unknown optimizer {name!r}{hint} Valid names: {', '.join(_REGISTRY)}"
+            f"unknown optimizer {name!r}{hint} Valid names: {', '.join(_REGISTRY)}, or {PATTERN}"
         )
     allowed = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
     unknown = sorted(set(params) - set(allowed))

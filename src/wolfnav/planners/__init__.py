@@ -6,12 +6,13 @@ from wolfnav.planners.apf import APFPlanner
 from wolfnav.planners.base import Action, Observation, Planner, PlannerSpec
 from wolfnav.planners.dstar_lite import DStarLite, DStarLitePlanner
 from wolfnav.planners.dwa import DWAPlanner
-from wolfnav.planners.registry import DESCRIPTIONS, available, make
+from wolfnav.planners.registry import DESCRIPTIONS, EXTERNAL, available, check_name, make
 from wolfnav.planners.swarm import SwarmPlanner
 from wolfnav.planners.tangent_bug import TangentBugPlanner
 
 __all__ = [
     "DESCRIPTIONS",
+    "EXTERNAL",
     "APFPlanner",
     "Action",
     "DStarLite",
@@ -23,5 +24,6 @@ __all__ = [
     "SwarmPlanner",
     "TangentBugPlanner",
     "available",
+    "check_name",
     "make",
 ]

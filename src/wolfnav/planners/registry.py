@@ -1,4 +1,9 @@
-"""Planner names: ``wolfnav.planners.make(name, **params)`` and ``available()``."""
+"""Planner names: ``wolfnav.planners.make(name, **params)`` and ``available()``.
+
+Besides the names of ``available()``, ``library:CLASS`` (``mealpy:OriginalWOA``,
+``niapy:GreyWolfOptimizer``, ``nevergrad:CMA``) is the swarm planner driven by that
+library's optimizer (:mod:`wolfnav.optim.external`), resolved when it is made.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,7 @@ import inspect
 from collections.abc import Callable
 from typing import Any
 
+from wolfnav import optim
 from wolfnav.errors import ParameterError
 from wolfnav.planners.apf import APFPlanner
 from wolfnav.planners.base import Planner
@@ -66,20 +72,40 @@ def _parameters(factory: Any) -> set[str] | None:
     return {n for n, p in sig.parameters.items() if p.kind in kinds}
 
 
+EXTERNAL = f"the swarm planner with {optim.PATTERN}"
+
+
 def available() -> tuple[str, ...]:
-    """Names accepted by :func:`make`."""
+    """Names accepted by :func:`make` (and any ``library:CLASS``, see :data:`EXTERNAL`)."""
     return tuple(_FACTORIES)
+
+
+def check_name(name: str) -> str:
+    """``name`` if :func:`make` accepts it; a ``library:CLASS`` name is looked up in its
+    library (which must be installed). Otherwise a ``ParameterError`` with close matches."""
+    if optim.is_external(name):
+        optim.make(name)
+    elif name not in _FACTORIES:
+        _unknown(name)
+    return name
+
+
+def _unknown(name: str) -> None:
+    hint = difflib.get_close_matches(str(name).lower(), _FACTORIES, n=1)
+    suggestion = f" (did you mean {hint[0]!r}?)" if hint else ""
+    raise ParameterError(
+        f"unknown planner {name!r}{suggestion}; valid planners: {', '.join(_FACTORIES)}, or "
+        f"{optim.PATTERN}"
+    )
 
 
 def make(name: str, **params: Any) -> Planner:
     """A new planner by name; keyword ``params`` go to its constructor."""
     factory = _FACTORIES.get(name)
+    if factory is None and optim.is_external(name):
+        factory = _swarm(name)
     if factory is None:
-        hint = difflib.get_close_matches(str(name).lower(), _FACTORIES, n=1)
-        suggestion = f" (did you mean {hint[0]!r}?)" if hint else ""
-        raise ParameterError(
-            f"unknown planner {name!r}{suggestion}; valid planners: {', '.join(_FACTORIES)}"
-        )
+        _unknown(name)
     accepted = _parameters(factory)
     unknown = [key for key in params if accepted is not None and key not in accepted]
     if unknown:
