@@ -29,14 +29,24 @@ def _p(value: float | None, note: str) -> str:
     return f"{value:.2g}" if value >= 1e-3 else f"{value:.0e}"
 
 
-def _complete_seeds(records: Sequence[Record], scenarios: set[str]) -> set[int]:
-    """Seeds with a record of every planner on every scenario."""
-    cells: dict[int, set[tuple[str, str]]] = defaultdict(set)
-    planners = {r["planner"] for r in records}
+def _complete(records: Sequence[Record], planners: Sequence[str]) -> set[tuple[str, int]]:
+    """The (scenario, seed) episodes every one of ``planners`` has a record of."""
+    have: dict[tuple[str, int], set[str]] = defaultdict(set)
     for r in records:
-        cells[int(r["seed"])].add((r["scenario"], r["planner"]))
-    want = len(scenarios) * len(planners)
-    return {s for s, done in cells.items() if len(done) == want}
+        have[(r["scenario"], int(r["seed"]))].add(r["planner"])
+    return {key for key, names in have.items() if names >= set(planners)}
+
+
+def _ranges(values: Sequence[int]) -> str:
+    """``0-4, 7`` for [0, 1, 2, 3, 4, 7]; ``none`` when empty."""
+    if not values:
+        return "none"
+    parts, start = [], values[0]
+    for prev, cur in zip(values, [*values[1:], None], strict=True):
+        if cur != prev + 1:
+            parts.append(str(start) if start == prev else f"{start}-{prev}")
+            start = cur
+    return ", ".join(parts)
 
 
 def _label(name: str) -> str:
@@ -59,8 +69,7 @@ def overall_table(
     rows.sort(key=lambda row: (-row[0], row[1]))
     lines = [
         f"| planner | episodes | reached | collisions | SPL | length / {reference}'s "
-        "(pairs) | shorter than "
-        f"{reference} | Wilcoxon p | ms per step |",
+        f"(pairs) | {reference} shorter | Wilcoxon p | ms per step |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, name, stats, vs, ratio in rows:
@@ -69,7 +78,7 @@ def overall_table(
             paired, shorter, p = "1 (reference)", "", ""
         else:
             paired = f"{fmt(ratio)} ({vs['pairs']})"
-            shorter = f"{vs['pairs'] - vs['mgwo_shorter']} of {vs['pairs']}"
+            shorter = f"{vs['mgwo_shorter']} of {vs['pairs']}"
             p = _p(vs["wilcoxon_p"], vs["p_note"])
         lines.append(
             f"| {_label(name)} | {n} | {stats['reached']} ({100 * stats['reached'] / n:.0f} %) | "
@@ -112,47 +121,60 @@ def time_table(by_planner: dict[str, list[Record]], reference: str) -> list[str]
     return lines
 
 
-def write_doc(doc: Path, results: Path, *, planned_seeds: int, reference: str) -> None:
-    """Write the sweep's section of ``doc`` from ``results``/results.jsonl."""
-    records = [r for r in load_results(results) if r.get("status") != "error"]
-    errors = len(load_results(results)) - len(records)
-    maps = sorted({r["scenario"] for r in records})
-    complete = _complete_seeds(records, set(maps))
-    # Only whole seeds count, so that every planner is measured on the same episodes.
-    used = [r for r in records if int(r["seed"]) in complete]
-    by_planner: dict[str, list[Record]] = defaultdict(list)
+def write_doc(
+    doc: Path,
+    results: Path,
+    *,
+    scenarios: Sequence[str],
+    planners: Sequence[str],
+    seeds: int,
+    reference: str,
+) -> None:
+    """Write the sweep's section of ``doc`` from ``results``/results.jsonl: the planned
+    ``scenarios`` x ``planners`` x seeds ``0..seeds-1``, as far as they are recorded."""
+    every = load_results(results)
+    records = [r for r in every if r.get("status") != "error" and r["planner"] in planners]
+    errors = sum(1 for r in every if r.get("status") == "error")
+    # Only the episodes (map, seed) that every planner has count, so that all are measured
+    # on the same ones; an interrupted sweep leaves the others out until it is completed.
+    complete = _complete(records, planners)
+    used = [r for r in records if (r["scenario"], int(r["seed"])) in complete]
+    by_planner: dict[str, list[Record]] = {name: [] for name in planners}
     for r in used:
         by_planner[r["planner"]].append(r)
-    planners = list(by_planner)
+    maps = list(scenarios)
     ours = [p for p in planners if ":" not in p]
     theirs = [p for p in planners if ":" in p]
-    seeds = sorted(complete)
-    extra = sorted({int(r["seed"]) for r in records} - complete)
-    status = (
-        f"**{len(seeds)} of the {planned_seeds} planned seeds are in** (seeds "
-        f"{', '.join(map(str, seeds)) or 'none'}): the sweep did not finish in the time it had "
-        "on the shared machine. Running `python benchmarks/metaheuristics.py` again runs "
-        "the missing episodes only and rewrites this page."
-        if len(seeds) < planned_seeds
-        else f"All {planned_seeds} planned seeds are in."
-    )
-    if extra:
-        status += (
-            f" The records of seed(s) {', '.join(map(str, extra))}, which not every planner "
-            "has yet, are left out of the tables."
+    planned = len(maps) * seeds
+    per_map = {m: sorted(s for mm, s in complete if mm == m) for m in maps}
+    status = f"All {planned} planned episodes per planner are in ({seeds} seeds on each map)."
+    if len(complete) < planned:
+        have = "; ".join(
+            f"{m.removeprefix('paper-')}: {len(v)} ({_ranges(v)})" for m, v in per_map.items()
+        )
+        status = (
+            f"**{len(complete)} of the {planned} planned episodes per planner ({len(maps)} "
+            f"maps x {seeds} seeds) are in**; seeds per map: {have}. The sweep did not finish "
+            "in the time it had on the shared machine; running `python "
+            "benchmarks/metaheuristics.py` again runs the missing episodes only and rewrites "
+            "this section."
         )
     if errors:
         status += f" {errors} episode(s) raised an error and are left out."
+    if not used:
+        text = f"No episode has a record of every planner yet. {status}"
+        write_section(doc, "sweep", text, "Bring your own optimizer")
+        return
     overall, order = overall_table(by_planner, reference)
     lines = [
         f"{len(maps)} scenarios x {len(planners)} planners ({len(ours)} of ours, "
-        f"{len(theirs)} of mealpy) x {len(seeds)} seeds = {len(used)} episodes. {status}",
+        f"{len(theirs)} of mealpy): {len(used)} episodes. {status}",
         "",
         "Pooled over the maps. *reached*: episodes that reached the target without a "
         f"contact; *SPL*: success weighted by path length (docs/bench.md); *length / "
         f"{reference}'s*: the mean path length over {reference}'s on the episodes (map and "
-        f"seed) both reached, with the number of those pairs; *shorter than {reference}*: "
-        f"in how many of those pairs the planner's path was the shorter; *Wilcoxon p*: "
+        f"seed) both reached, with the number of those pairs; *{reference} shorter*: in how "
+        f"many of those pairs {reference}'s path was the shorter; *Wilcoxon p*: "
         "two-sided signed-rank test of the paired lengths; *ms per step*: the median over "
         "the episodes of the median planning time per control step (sensing excluded).",
         "",

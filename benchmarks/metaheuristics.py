@@ -20,6 +20,7 @@ from pathlib import Path
 from _metaheuristics_doc import write_doc
 
 from wolfnav.bench import sweep
+from wolfnav.bench.config import resolve_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "results" / "metaheuristics"
@@ -80,7 +81,14 @@ def main(argv: list[str] | None = None) -> int:
             flush=True,
         )
     if not args.no_doc:
-        write_doc(args.doc, args.out, planned_seeds=args.seeds, reference="mgwo")
+        write_doc(
+            args.doc,
+            args.out,
+            scenarios=[s.name for s in resolve_scenarios("paper")],
+            planners=PLANNERS,
+            seeds=args.seeds,
+            reference="mgwo",
+        )
         print(f"wrote {args.doc}")
     return 0
 
