@@ -29,9 +29,10 @@ DOC = ROOT / "docs" / "metaheuristics.md"
 NATIVE = ("mgwo", "gwo", "mgwo-a", "mgwo-w", "pso", "apso", "wdo")
 # The classics, then recent popular ones (mealpy 3 class names). FA is left out: one of its
 # epochs compares every pair of fireflies (about n^2 = 100 evaluations at 10 agents), so
-# within 110 evaluations it never finishes its first epoch.
+# within 110 evaluations it never finishes its first epoch. The GA is BaseGA: mealpy
+# 3.0.3's OriginalGA has no evolve step (it evaluates its initial pack and stops).
 MEALPY = (
-    "OriginalGA",
+    "BaseGA",
     "OriginalDE",
     "OriginalPSO",
     "OriginalGWO",

@@ -154,3 +154,23 @@ def test_bad_external_names() -> None:
             optim.make(name)
     with pytest.raises(ParameterError, match="mealpy:CLASS"):
         optim.make("scipy:minimize")  # not an adapter's library: an unknown native name
+
+
+def test_a_library_failure_is_one_line_and_the_cost_s_own_error_passes() -> None:
+    library("mealpy:OriginalBSO")
+    with pytest.raises(optim.external.LibraryFailure) as err:  # it wants at least 10 agents
+        optim.make("mealpy:OriginalBSO").minimize(
+            shifted_sphere, [-5, -5], [5, 5], n_agents=4, n_iter=3, rng=np.random.default_rng(0)
+        )
+    assert str(err.value).startswith("mealpy:OriginalBSO failed on this problem: ")
+    assert "\n" not in str(err.value)
+
+    def broken(X: np.ndarray) -> np.ndarray:
+        raise ZeroDivisionError("the cost's own bug")
+
+    for name in CONVERGING:
+        library(name)
+        with pytest.raises(ZeroDivisionError, match="own bug"):
+            optim.make(name).minimize(
+                broken, [-5, -5], [5, 5], n_agents=10, n_iter=3, rng=np.random.default_rng(0)
+            )

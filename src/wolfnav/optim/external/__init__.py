@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from wolfnav.errors import ParameterError
 from wolfnav.optim.external.adapter import ExternalOptimizer
-from wolfnav.optim.external.budget import EXTRA, MissingLibrary
+from wolfnav.optim.external.budget import EXTRA, LibraryFailure, MissingLibrary
 from wolfnav.optim.external.mealpy import MealpyOptimizer
 from wolfnav.optim.external.nevergrad import NevergradOptimizer
 from wolfnav.optim.external.niapy import NiapyOptimizer
@@ -25,6 +25,7 @@ __all__ = [
     "EXTRA",
     "PATTERN",
     "ExternalOptimizer",
+    "LibraryFailure",
     "MealpyOptimizer",
     "MissingLibrary",
     "NevergradOptimizer",

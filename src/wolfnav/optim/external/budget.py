@@ -31,6 +31,11 @@ class MissingLibrary(ParameterError):
     """An external optimizer was asked for and its library is not installed."""
 
 
+class LibraryFailure(ParameterError):
+    """A library's optimizer raised on a problem (its own checks of the pack size or the
+    dimension, or a bug of the library): the cost function was not at fault."""
+
+
 def need(library: str, name: str) -> ModuleType:
     """Import ``library`` for the optimizer ``name``, or say which extra installs it."""
     try:
@@ -53,6 +58,7 @@ class Budget:
         self.x = np.full(d, np.nan)
         self.fun = math.inf
         self._after: list[float] = []  # best cost after n*(t+2) evaluations, t = 0..T-1
+        self.cost_raised = False
 
     @property
     def left(self) -> int:
@@ -65,7 +71,11 @@ class Budget:
         k = X.shape[0]
         if k > self.left:
             raise Exhausted
-        costs = evaluate(self.f, X, k)
+        try:
+            costs = evaluate(self.f, X, k)
+        except BaseException:
+            self.cost_raised = True
+            raise
         for i in range(k):
             self._seen(X[i], float(costs[i]))
         return costs
@@ -81,6 +91,13 @@ class Budget:
             self.x = x.copy()
         if self.used > self.n and (self.used - self.n) % self.n == 0:
             self._after.append(self.fun)
+
+    def failure(self, name: str, exc: BaseException) -> BaseException:
+        """What to raise for ``exc`` from the library's run: the cost's own exception as it
+        is, the library's as a one-line :class:`LibraryFailure`."""
+        if self.cost_raised or isinstance(exc, KeyboardInterrupt | SystemExit):
+            return exc
+        return LibraryFailure(f"{name} failed on this problem: {type(exc).__name__}: {exc}")
 
     def result(self, algorithm: str) -> OptimizeResult:
         """The best point seen, ``n_evals`` the calls made and the history per ``n`` calls.

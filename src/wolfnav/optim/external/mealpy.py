@@ -8,8 +8,9 @@ optimizers at the same seed, the warm-start rows first), given as mealpy's
 Budget: mealpy counts the initial pack as ``n`` evaluations, then spends a class-dependent
 number per epoch (``n`` for GWO, about ``2n`` for ABC or TLO, one for SA). The number of
 epochs is the budget's: ``ceil((n*T) / e)`` with ``e`` the evaluations one epoch of that
-class spends at that pack size and dimension (measured once per process on a dummy
-problem), so the algorithm's own schedule spans its budget. mealpy's ``max_fe``
+class spends at that pack size and dimension, raised while a dry run spends less than the
+budget (both measured once per process on a dummy problem), so the algorithm's own
+schedule spans its budget. mealpy's ``max_fe``
 termination is set to ``n * (T + 1)`` and :class:`~wolfnav.optim.external.budget.Budget`
 stops an epoch that would go over it.
 """
@@ -25,12 +26,12 @@ from typing import Any
 
 import numpy as np
 
-from wolfnav.errors import ParameterError
 from wolfnav.optim.base import CostFunction, OptimizeResult, initial_pack
 from wolfnav.optim.external.adapter import ExternalOptimizer, quiet
 from wolfnav.optim.external.budget import Budget, Exhausted, library_seed, need
 
 LIBRARY = "mealpy"
+_MAX_EPOCHS = 100_000  # mealpy's own upper bound of epoch
 
 
 @functools.cache
@@ -56,20 +57,34 @@ def _problem(lo: np.ndarray, hi: np.ndarray, cost: Any) -> Any:
     return problem
 
 
-@functools.cache
-def _per_epoch(algorithm: str, params: tuple, n: int, d: int) -> float:
-    """Evaluations one epoch of ``algorithm`` spends with ``n`` agents in ``d`` dimensions:
-    the mean over two epochs on the sphere in [-1, 1]^d (seed 0)."""
+def _spent(algorithm: str, params: tuple, n: int, d: int, epochs: int) -> int:
+    """Evaluations ``epochs`` epochs of ``algorithm`` spend with ``n`` agents in ``d``
+    dimensions, on the sphere in [-1, 1]^d (seed 0)."""
     calls = [0]
 
     def sphere(x: np.ndarray) -> float:
         calls[0] += 1
         return float(np.dot(x, x))
 
-    model = _classes()[algorithm](epoch=2, pop_size=n, **dict(params))
+    model = _classes()[algorithm](epoch=epochs, pop_size=n, **dict(params))
     with quiet():
         model.solve(_problem(-np.ones(d), np.ones(d), sphere), seed=0)
-    return max(1.0, (calls[0] - n) / 2)
+    return calls[0]
+
+
+@functools.cache
+def _epochs(algorithm: str, params: tuple, n: int, T: int, d: int) -> int:
+    """The epochs that spend the budget ``n * (T + 1)``: ``ceil(n T / e)`` with ``e`` the
+    mean evaluations of two epochs, raised (at most three times) while a dry run of that
+    many epochs spends less than the budget (a class whose first epochs spend more)."""
+    per_epoch = max(1.0, (_spent(algorithm, params, n, d, 2) - n) / 2)
+    epochs = max(1, math.ceil(n * T / per_epoch))
+    for _ in range(3):
+        used = _spent(algorithm, params, n, d, epochs) - n
+        if used >= n * T or epochs >= _MAX_EPOCHS:
+            break
+        epochs = min(_MAX_EPOCHS, math.ceil(epochs * n * T / max(used, 1)))
+    return epochs
 
 
 class MealpyOptimizer(ExternalOptimizer):
@@ -100,10 +115,8 @@ class MealpyOptimizer(ExternalOptimizer):
         budget = Budget(f, n, T, d)
         try:
             with quiet():
-                per_epoch = _per_epoch(self.algorithm, tuple(sorted(self.hyper.items())), n, d)
-                model = self.target()(
-                    epoch=max(1, math.ceil(n * T / per_epoch)), pop_size=n, **self.hyper
-                )
+                epochs = _epochs(self.algorithm, tuple(sorted(self.hyper.items())), n, T, d)
+                model = self.target()(epoch=epochs, pop_size=n, **self.hyper)
                 model.solve(
                     _problem(lo, hi, budget.one),
                     termination={"max_fe": budget.limit},
@@ -112,6 +125,6 @@ class MealpyOptimizer(ExternalOptimizer):
                 )
         except Exhausted:
             pass
-        except ValueError as exc:  # mealpy's check of a hyper-parameter or the pack size
-            raise ParameterError(f"{self.name}: {exc}") from None
+        except Exception as exc:  # mealpy's checks of its parameters, or its failures
+            raise budget.failure(self.name, exc) from None
         return budget.result(self.name)

@@ -56,15 +56,18 @@ class NevergradOptimizer(ExternalOptimizer):
         budget = Budget(f, n, T, lo.shape[0])
         param = p.Array(init=0.5 * (lo + hi), lower=lo, upper=hi)
         param.random_state = np.random.RandomState(library_seed(rng))
-        with quiet():
-            opt = self.target()(
-                parametrization=param, budget=budget.limit, num_workers=n, **self.hyper
-            )
-            for row in x0:
-                opt.suggest(row)
-            while budget.left:
-                asked = [opt.ask() for _ in range(min(n, budget.left))]
-                costs = budget.rows(np.array([c.value for c in asked]))
-                for cand, cost in zip(asked, costs, strict=True):
-                    opt.tell(cand, float(cost))
+        try:
+            with quiet():
+                opt = self.target()(
+                    parametrization=param, budget=budget.limit, num_workers=n, **self.hyper
+                )
+                for row in x0:
+                    opt.suggest(row)
+                while budget.left:
+                    asked = [opt.ask() for _ in range(min(n, budget.left))]
+                    costs = budget.rows(np.array([c.value for c in asked]))
+                    for cand, cost in zip(asked, costs, strict=True):
+                        opt.tell(cand, float(cost))
+        except Exception as exc:
+            raise budget.failure(self.name, exc) from None
         return budget.result(self.name)

@@ -112,10 +112,12 @@ class NiapyOptimizer(ExternalOptimizer):
         try:
             with quiet():
                 algo.run(task)
+            # Outside the main process NiaPy keeps an exception instead of raising it.
+            kept = getattr(algo, "exception", None)
+            if kept is not None:
+                raise kept
         except Exhausted:
             pass
-        # Outside the main process NiaPy keeps an exception instead of raising it.
-        failure = getattr(algo, "exception", None)
-        if failure is not None and not isinstance(failure, Exhausted):
-            raise failure
+        except Exception as exc:
+            raise budget.failure(self.name, exc) from None
         return budget.result(self.name)
