@@ -2,6 +2,7 @@
 
     python benchmarks/metaheuristics.py [--seeds 10] [--workers 2]      # run, then write
     python benchmarks/metaheuristics.py --doc-only                       # write only
+    python benchmarks/metaheuristics.py --adapters      # time one optimizer per adapter
 
 Runs ``wolfnav bench`` (its library API) over ``--scenarios paper`` x the planners below x
 the seeds into ``results/metaheuristics/`` (resumable: a repeated run does only the
@@ -17,6 +18,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from _doc_sections import write_section
 from _metaheuristics_doc import write_doc
 
 from wolfnav.bench import sweep
@@ -56,6 +58,55 @@ MEALPY = (
     "OriginalGTO",
 )
 PLANNERS = NATIVE + tuple(f"mealpy:{name}" for name in MEALPY)
+# One optimizer per adapter beside ours, for the time per control step of each adapter.
+ADAPTERS = (
+    "mgwo",
+    "gwo",
+    "pso",
+    "mealpy:OriginalGWO",
+    "niapy:GreyWolfOptimizer",
+    "nevergrad:CMA",
+    "nevergrad:PSO",
+)
+
+
+def adapter_times(scenario: str, steps: int, rounds: int) -> str:
+    """The planning time per control step of each of :data:`ADAPTERS` over the first
+    ``steps`` steps of ``scenario`` (seed 0), the planners taking turns for ``rounds``
+    rounds so that the load of the shared machine hits all alike; a Markdown table."""
+    import os
+
+    import numpy as np
+
+    from wolfnav.sim import simulate
+
+    load = os.getloadavg()[0]
+
+    times: dict[str, list[np.ndarray]] = {name: [] for name in ADAPTERS}
+    for _ in range(rounds):
+        for name in ADAPTERS:
+            result = simulate(scenario, name, seed=0, max_steps=steps, oracle=False)
+            times[name].append(result.plan_seconds * 1e3)
+    base = float(np.median(np.concatenate(times["mgwo"])))
+    lines = [
+        f"First {steps} control steps of `{scenario}` (seed 0), {rounds} rounds taking "
+        "turns; the planning time per step (sensing excluded), measured by "
+        f"`python benchmarks/metaheuristics.py --adapters` on {os.cpu_count()} cores shared "
+        f"with other jobs (load average {load:.1f} at the start, {os.getloadavg()[0]:.1f} at "
+        "the end): the absolute times are slower than on a quiet machine, the ratios are "
+        "measured side by side.",
+        "",
+        "| planner | median ms per step | p99 ms per step | / mgwo's |",
+        "|---|---|---|---|",
+    ]
+    for name, runs in times.items():
+        ms = np.concatenate(runs)
+        med = float(np.median(ms))
+        label = f"`{name}`" if ":" in name else f"**{name}** (ours)"
+        lines.append(
+            f"| {label} | {med:.3f} | {float(np.percentile(ms, 99)):.3f} | {med / base:.0f}x |"
+        )
+    return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -66,7 +117,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--doc", type=Path, default=DOC, help="the document to write")
     parser.add_argument("--doc-only", action="store_true", help="only write the document")
     parser.add_argument("--no-doc", action="store_true", help="only run the sweep")
+    parser.add_argument(
+        "--adapters",
+        action="store_true",
+        help="only time one optimizer of each adapter against ours (its own section)",
+    )
     args = parser.parse_args(argv)
+    if args.adapters:
+        text = adapter_times("paper-dynamic-obstacles", steps=100, rounds=2)
+        print(text)
+        write_section(args.doc, "adapters", text, "Bring your own optimizer")
+        return 0
     if not args.doc_only:
         outcome = sweep(
             "paper",
