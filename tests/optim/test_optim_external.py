@@ -136,6 +136,8 @@ def test_parameters_are_checked_against_the_library_class() -> None:
         optim.make("mealpy:OriginalWOA", wf=0.5)
     with pytest.raises(ParameterError, match="set by wolfnav"):
         optim.make("mealpy:OriginalWOA", pop_size=50)
+    with pytest.raises(ParameterError, match="leave out algorithm"):
+        optim.make("mealpy:OriginalWOA", algorithm="OriginalGWO")
 
 
 @pytest.mark.parametrize("name", ["mealpy:OriginalWOA", "niapy:GreyWolfOptimizer", "nevergrad:CMA"])

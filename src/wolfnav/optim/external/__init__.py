@@ -51,4 +51,6 @@ def make(name: str, **params: object) -> ExternalOptimizer:
     cls = ADAPTERS.get(library.strip().lower())
     if cls is None or not algorithm.strip():
         raise ParameterError(f"expected {PATTERN}, got {name!r}")
+    if "algorithm" in params:
+        raise ParameterError(f"{name}: the class is named in the name; leave out algorithm=")
     return cls(algorithm.strip(), **params)
