@@ -138,7 +138,9 @@ def test_ctrl_c_stops_wolfnav_optimize_in_one_line():
     assert seconds < STOP_S
 
 
-BIG_PACK = ("run", "paper-map5-maze", "--param", "n_agents=100", "--param", "n_iter=100")
+# About 6 s of episode on a quiet 2-core machine, so that the interrupts below land in it
+# (with 100 iterations the episode ended before the later one on a quiet machine).
+BIG_PACK = ("run", "paper-map5-maze", "--param", "n_agents=100", "--param", "n_iter=400")
 
 
 @pytest.fixture(scope="module")
