@@ -266,7 +266,9 @@ class DStarLitePlanner(Planner):
         self.spec = spec
         self.rng = rng
         used = self._resolve(spec)
-        self.sensing = SensedObstacles(spec, used["safety_margin"], used["cell_size"])
+        self.sensing = SensedObstacles(
+            spec, used["safety_margin"], used["cell_size"], fine_proof=True
+        )
         self.memory = self.sensing.memory
         mem = self.memory
         self._known = np.zeros(mem.height * mem.width, dtype=bool)

@@ -236,6 +236,7 @@ def relaxed_free(
     slack: float = 0.0,
     whole_cells: bool = False,
     extra: np.ndarray | None = None,
+    refine: bool = True,
 ) -> np.ndarray | None:
     """The relaxed problem's open cells (:func:`open_cells`) for a robot of ``radius`` in
     ``memory`` and the static points ``extra`` besides (the current scan's static hits: the
@@ -245,8 +246,9 @@ def relaxed_free(
     occupied cell of the memory is an occupied map cell in full: true only for a memory
     aligned cell for cell with a grid map whose obstacles are its cells alone, sensed
     without noise (a hit point moved by noise, or one on a small shape, does not fill its
-    cell). The cells are the memory's split :func:`refinement` times each way (not split
-    when occupied cells are whole obstacles: no gap between them is a fraction of a cell).
+    cell). The cells are the memory's split :func:`refinement` times each way with
+    ``refine`` (not when occupied cells are whole obstacles: no gap between them is a
+    fraction of a cell).
     None when the slack leaves no radius (nothing can be proved)."""
     effective = radius - slack
     if effective <= 0:
@@ -260,7 +262,7 @@ def relaxed_free(
         memory.cell,
         np.asarray(bounds, dtype=float),
         effective,
-        1 if whole else refinement(memory, effective),
+        refinement(memory, effective) if refine and not whole else 1,
         _NO_POINTS if extra is None else np.ascontiguousarray(extra, dtype=float).reshape(-1, 2),
     )
 
@@ -357,8 +359,9 @@ class Unreachability:
     may fit through nor wanders: it ends at the target or with the proof.
     """
 
-    def __init__(self, spec: PlannerSpec) -> None:
+    def __init__(self, spec: PlannerSpec, refine: bool = True) -> None:
         self.spec = spec
+        self.refine = refine  # the finer cells (relaxed_free); off for a planner asking each period
         self.next_time = 0.0
         self.since = math.nan  # when the proof started holding
         self.last = -math.inf  # the last try
@@ -382,6 +385,7 @@ class Unreachability:
             slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
             whole_cells=self.whole_cells,
             extra=seen,
+            refine=self.refine,
         )
         self._free, self._field = free, None
         if free is None:

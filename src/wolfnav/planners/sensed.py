@@ -166,13 +166,16 @@ class SensedObstacles:
         margin: float,
         cell_size: float | None = None,
         inflation: float | None = None,
+        fine_proof: bool = False,
     ) -> None:
         self.spec = spec
         self.margin = float(margin)
         self.limit = spec.radius + self.margin
         self.memory = memory_for(spec, cell_size, self.limit if inflation is None else inflation)
         self.tracker = make_tracker(spec)
-        self.verdict = Unreachability(spec)
+        # A planner that asks for the proof each period (no search of its own) gets it on the
+        # memory's cells: the finer ones cost a pass over 16 times the cells each time.
+        self.verdict = Unreachability(spec, refine=fine_proof)
         self.step_length = spec.max_speed * spec.dt
         self.lookahead = max(2 * spec.radius, 5 * self.step_length)
         self.points = np.empty((0, 2))

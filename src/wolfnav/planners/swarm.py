@@ -238,7 +238,9 @@ class SwarmPlanner(Planner):
         self.last_carrot = None
         self._horizon = used["horizon"]
         self.tracker = make_tracker(spec)
-        self.verdict = Unreachability(spec)
+        # The euclidean goal term has no search of its own: it asks for the proof each
+        # period, on the memory's cells (the finer ones cost 16 times the pass).
+        self.verdict = Unreachability(spec, refine=self.goal_metric == "geodesic")
         self._alpha_obstacle = used["alpha_obstacle"]
         self._alpha_turn = used["alpha_turn"]
         # The cost-to-go is the geodesic goal term's; the Euclidean one needs none.
