@@ -13,6 +13,7 @@ import difflib
 import inspect
 import logging
 import warnings
+from abc import abstractmethod
 from collections.abc import Iterator, Mapping
 from typing import Any, ClassVar
 
@@ -79,9 +80,9 @@ class ExternalOptimizer(Optimizer):
             )
 
     @classmethod
+    @abstractmethod
     def classes(cls) -> Mapping[str, Any]:
         """The library's optimizers by name (imports the library)."""
-        raise NotImplementedError
 
     def target(self) -> Any:
         """The library's class (or factory) of this optimizer."""
