@@ -18,7 +18,7 @@ from types import ModuleType
 import numpy as np
 
 from wolfnav.errors import ParameterError
-from wolfnav.optim.base import CostFunction, OptimizeResult, evaluate
+from wolfnav.optim.base import CostFunction, OptimizeResult, evaluate, initial_pack
 
 EXTRA = "metaheuristics"
 
@@ -116,3 +116,12 @@ class Budget:
 def library_seed(rng: np.random.Generator) -> int:
     """An integer seed for a library, drawn from the run's generator."""
     return int(rng.integers(2**31 - 1))
+
+
+def start_and_seed(
+    rng: np.random.Generator, lo: np.ndarray, hi: np.ndarray, n: int, x0: np.ndarray
+) -> tuple[np.ndarray, int]:
+    """Our initial pack of ``n`` (the warm start ``x0`` first), the pack our optimizers
+    start from at this seed, and then the library's seed, drawn in that order."""
+    start = initial_pack(rng.random(n * lo.shape[0]), lo, hi, x0)
+    return start, library_seed(rng)

@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from wolfnav.optim.base import CostFunction, OptimizeResult, initial_pack
+from wolfnav.optim.base import CostFunction, OptimizeResult
 from wolfnav.optim.external.adapter import ExternalOptimizer, quiet
-from wolfnav.optim.external.budget import Budget, Exhausted, library_seed, need
+from wolfnav.optim.external.budget import Budget, Exhausted, need, start_and_seed
 
 LIBRARY = "mealpy"
 _MAX_EPOCHS = 100_000  # mealpy's own upper bound of epoch
@@ -110,8 +110,7 @@ class MealpyOptimizer(ExternalOptimizer):
         x0: np.ndarray,
     ) -> OptimizeResult:
         d = lo.shape[0]
-        start = initial_pack(rng.random(n * d), lo, hi, x0)
-        seed = library_seed(rng)
+        start, seed = start_and_seed(rng, lo, hi, n, x0)
         budget = Budget(f, n, T, d)
         try:
             with quiet():

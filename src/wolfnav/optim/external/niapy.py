@@ -18,9 +18,9 @@ from typing import Any
 import numpy as np
 
 from wolfnav.errors import ParameterError
-from wolfnav.optim.base import CostFunction, OptimizeResult, initial_pack
+from wolfnav.optim.base import CostFunction, OptimizeResult
 from wolfnav.optim.external.adapter import ExternalOptimizer, quiet
-from wolfnav.optim.external.budget import Budget, Exhausted, library_seed, need
+from wolfnav.optim.external.budget import Budget, Exhausted, need, start_and_seed
 
 LIBRARY = "niapy"
 _GROUPS = ("basic", "modified", "other")
@@ -96,8 +96,7 @@ class NiapyOptimizer(ExternalOptimizer):
         x0: np.ndarray,
     ) -> OptimizeResult:
         d = lo.shape[0]
-        start = initial_pack(rng.random(n * d), lo, hi, x0)
-        seed = library_seed(rng)
+        start, seed = start_and_seed(rng, lo, hi, n, x0)
         budget = Budget(f, n, T, d)
         task_cls = importlib.import_module("niapy.task").Task
         standard = importlib.import_module("niapy.algorithms.algorithm")
