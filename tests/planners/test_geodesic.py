@@ -86,6 +86,31 @@ def test_a_robot_walled_in_beside_open_space_gets_no_way_through_the_wall():
     assert math.isinf(cost)
 
 
+def test_a_robot_beside_a_door_narrower_than_it_gets_no_way_through_the_door():
+    # A closed room with a 0.8 m door in its south wall; the robot (radius 0.5, its cell
+    # blocked) stands inside by the door, open space joined to the goal beyond it. Driving
+    # straight through the door keeps more than half a cell from its jambs (the old rule),
+    # but not the robot's clearance: there is no way out of the room.
+    mem = OccupancyMemory((0, 0, 20, 20), 0.25, 0.6)
+    lidar = Lidar(6.0, 2 * math.pi, 720)
+    room = np.array(
+        [[5, 5, 6.6, 5], [7.4, 5, 9, 5], [9, 5, 9, 9], [9, 9, 5, 9], [5, 9, 5, 5]], dtype=float
+    )
+    robot = np.array([6.9, 5.45])
+    mem.update(lidar.scan(np.array([*robot, 0.0]), np.empty((0, 3)), room))
+    assert mem.cell_blocked(mem.cell_of(robot)[0] * mem.width + mem.cell_of(robot)[1])
+    goal = np.array([15.0, 2.0])
+    _, cost = CostToGo(mem, lookahead=6.0, clearance=0.55).carrot(robot, goal)
+    assert math.isinf(cost)
+    # A door wider than the robot's clearance is a way out.
+    wide = room.copy()
+    wide[0, 2], wide[1, 0] = 6.2, 7.5
+    mem = OccupancyMemory((0, 0, 20, 20), 0.25, 0.6)
+    mem.update(lidar.scan(np.array([*robot, 0.0]), np.empty((0, 3)), wide))
+    _, cost = CostToGo(mem, lookahead=6.0, clearance=0.55).carrot(robot, goal)
+    assert math.isfinite(cost)
+
+
 def test_field_is_not_recomputed_when_nothing_changes():
     mem = memory_with_wall()
     field = CostToGo(mem, lookahead=6.0)

@@ -184,3 +184,28 @@ def test_the_claim_waits_until_the_proof_has_held_for_the_hold_time():
         PlannerSpec(BOUNDS, 0.5, 1.0, 3.0, 0.1, 6.0, 6.28, 120, 0.5, target_moves=True)
     )
     assert not any(moving.claim(closed, start, goal, t) for t in np.arange(0, 5, 0.1))
+
+
+def test_the_scans_hits_stay_in_the_proof_while_their_cells_are_remembered():
+    # A wall across the arena with a door; the memory keeps one point per cell, and the
+    # points it kept in the two jambs' cells are 1.23 m apart (open for a 1 m robot). One
+    # scan saw the jambs 0.77 m apart in those same cells: the proof keeps them for later
+    # tries (later scans may not see them), and drops them once the memory forgets a cell.
+    from wolfnav.planners.base import PlannerSpec
+    from wolfnav.planners.reachability import PROOF_HOLD, PROOF_PERIOD, Unreachability
+
+    spec = PlannerSpec(BOUNDS, 0.5, 1.0, 3.0, 0.1, 6.0, 6.28, 120, 0.5)
+    m = OccupancyMemory(BOUNDS, 0.25, 0.6)
+    xs = np.r_[np.arange(0.01, 10.0, 0.2), 10.01, 11.24, np.arange(11.24, 20.0, 0.2)]
+    remember(m, np.column_stack([np.unique(xs), np.full(np.unique(xs).size, 10.02)]))
+    start, goal = np.r_[10.0, 5.0], np.r_[10.0, 15.0]
+    assert not proves_unreachable(m, BOUNDS, 0.5, start, goal, 0.5)
+    jambs = np.array([[10.24, 10.02], [11.01, 10.02]])
+    verdict = Unreachability(spec)
+    times = np.arange(1.0, 1.0 + PROOF_HOLD + 0.05, PROOF_PERIOD)
+    none = np.empty((0, 2))
+    said = [verdict.claim(m, start, goal, t, jambs if t == times[0] else none) for t in times]
+    assert said[-1]
+    r, c = m.cell_of(jambs[1])
+    m.evidence[r, c] = 0
+    assert not verdict.claim(m, start, goal, times[-1] + PROOF_PERIOD)

@@ -298,7 +298,8 @@ class DStarLitePlanner(Planner):
 
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest unblocked cell around it that the robot can drive
-        to straight (:func:`~wolfnav.planners.sensed.open_from`); -1 if none."""
+        to straight keeping its radius and passage margin clear
+        (:func:`~wolfnav.planners.sensed.open_from`); -1 if none."""
         mem = self.memory
         cell = self._flat(position)
         if not mem.cell_blocked(cell):
@@ -313,7 +314,8 @@ class DStarLitePlanner(Planner):
             return -1
         centres = mem.centers(rr + r0, cc + c0)
         gap = np.linalg.norm(centres - position, axis=1)
-        gap[~open_from(mem, position, centres)] = math.inf
+        clearance = self.spec.radius + passage_margin(self.spec, self.sensing.margin)
+        gap[~open_from(mem, position, centres, clearance)] = math.inf
         k = int(np.argmin(gap))
         if not math.isfinite(gap[k]):
             return -1
@@ -367,14 +369,17 @@ class DStarLitePlanner(Planner):
         else:
             carrot = self._carrot(p, goal)
         self.last_carrot = carrot
-        margin = None
+        # Inside the inflated obstacles (its way out of a blocked cell, or the relaxed route)
+        # the robot keeps the passage's margin: it is closer than the whole margin already.
+        passage = passage_margin(self.spec, self.sensing.margin)
+        margin = passage if self.memory.cell_blocked(self._flat(p)) else None
         if carrot is None:  # no path in the inflated memory: the proof, or the relaxed route
             if self.sensing.unreachable(obs):
                 return Action(0.0, 0.0, unreachable=True)
             route = self.sensing.verdict.detour(self.memory, p, goal)
             if route is None:
                 return Action(0.0, 0.0)
-            carrot, margin = route[0], passage_margin(self.spec, self.sensing.margin)
+            carrot, margin = route[0], passage
             self.last_carrot = carrot
         desired = math.atan2(carrot[1] - p[1], carrot[0] - p[0])
         reach = math.hypot(carrot[0] - p[0], carrot[1] - p[1])

@@ -140,14 +140,21 @@ class CostToGo:
 
     ``lookahead`` (m) bounds how far along the path the carrot is searched;
     ``repair_after_freed`` is how many freed cells trigger a recompute (freed space can
-    only shorten paths, so it is safe to wait). The field is repaired incrementally and
-    kept exact when the memory is aligned with a map, lazily recomputed otherwise.
+    only shorten paths, so it is safe to wait); ``clearance`` (m, default the memory's
+    inflation) is what the robot's moves keep from obstacles, for the way out of a blocked
+    cell. The field is repaired incrementally and kept exact when the memory is aligned
+    with a map, lazily recomputed otherwise.
     """
 
     def __init__(
-        self, memory: OccupancyMemory, lookahead: float, repair_after_freed: int = 50
+        self,
+        memory: OccupancyMemory,
+        lookahead: float,
+        repair_after_freed: int = 50,
+        clearance: float | None = None,
     ) -> None:
         self.memory = memory
+        self.clearance = memory.inflation if clearance is None else float(clearance)
         _check_field_size(memory)
         self.lookahead_cells = max(2, math.ceil(lookahead / memory.cell))
         self.repair_after_freed = repair_after_freed
@@ -313,8 +320,9 @@ class CostToGo:
 
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or, when it is blocked, the nearest reachable cell around it that
-        the robot can drive to straight (:func:`~wolfnav.planners.sensed.open_from`: not the
-        room beyond the wall it is close to); -1 when there is none."""
+        the robot can drive to straight keeping :attr:`clearance`
+        (:func:`~wolfnav.planners.sensed.open_from`: not the room beyond the wall it is close
+        to, nor through a gap too narrow for it); -1 when there is none."""
         cell = self._flat(position)
         self._settle(cell)  # a cell the search cannot reach runs it to the end
         if math.isfinite(self._dist[cell]):
@@ -330,7 +338,7 @@ class CostToGo:
             return -1
         centres = mem.centers(rr + r0, cc + c0)
         rank = np.linalg.norm(centres - position, axis=1) + window[rr, cc]
-        rank[~open_from(mem, position, centres)] = math.inf
+        rank[~open_from(mem, position, centres, self.clearance)] = math.inf
         k = int(np.argmin(rank))
         if not math.isfinite(rank[k]):
             return -1

@@ -371,12 +371,35 @@ class Unreachability:
         self._goal_cell = -1
         self._field: tuple[np.ndarray, np.ndarray] | None = None  # its route's pred, dist
         self._grid: np.ndarray | None = None  # the closed cells, padded by one, as counts
+        self._kept = _NO_POINTS  # the static hits of earlier tries (_remember), and their keys
+        self._kept_keys = np.empty(0, dtype=np.int64)
+
+    def _remember(self, memory: OccupancyMemory, seen: np.ndarray) -> np.ndarray:
+        """Add the current scan's static hits ``seen`` to the ones kept from earlier tries,
+        one per relaxed cell (the latest); drop those whose memory cell is no longer occupied;
+        return them all, (k, 2).
+
+        The memory keeps one point per cell, and which corner of a gap it keeps changes from
+        scan to scan: with the current scan's hits alone a gap just under the robot's width
+        opened and closed as the robot moved, and its route turned back and forth."""
+        seen = np.ascontiguousarray(seen, dtype=float).reshape(-1, 2)
+        part = memory.cell / (refinement(memory, self.spec.radius) if self.refine else 1)
+        ij = np.floor((seen - memory.origin) / part).astype(np.int64)
+        keys = np.concatenate((ij[:, 1] * (1 << 31) + ij[:, 0], self._kept_keys))
+        points = np.concatenate((seen, self._kept))
+        keys, first = np.unique(keys, return_index=True)  # this scan's hit first, so kept
+        points = points[first]
+        row, col = memory.cells(points)
+        occupied = memory.evidence[row, col] > 0
+        self._kept_keys, self._kept = keys[occupied], points[occupied]
+        return self._kept
 
     def _try(
         self, memory: OccupancyMemory, position: np.ndarray, goal: np.ndarray, seen: np.ndarray
     ) -> bool:
-        """The relaxed problem now, with the static hits ``seen`` of the current scan:
-        refresh its open cells; whether they prove ``goal`` unreachable from ``position``."""
+        """The relaxed problem now, with the static hits ``seen`` of the current scan and
+        those kept from earlier tries (:meth:`_remember`): refresh its open cells; whether
+        they prove ``goal`` unreachable from ``position``."""
         spec = self.spec
         free = relaxed_free(
             memory,
@@ -384,7 +407,7 @@ class Unreachability:
             spec.radius,
             slack=NOISE_DEVIATIONS * spec.sensor_noise_std,
             whole_cells=self.whole_cells,
-            extra=seen,
+            extra=self._remember(memory, seen),
             refine=self.refine,
         )
         self._free, self._field = free, None

@@ -95,13 +95,16 @@ def moves_clear_of(
     return ok
 
 
-def open_from(memory: OccupancyMemory, position: np.ndarray, ends: np.ndarray) -> np.ndarray:
+def open_from(
+    memory: OccupancyMemory, position: np.ndarray, ends: np.ndarray, clearance: float
+) -> np.ndarray:
     """Whether the robot at ``position`` can drive straight to each of ``ends`` (k, 2)
-    without getting closer to a remembered obstacle point than it is now, nor than half a
-    cell: a way out of a blocked cell, not through the wall beside it."""
-    reach = float(np.max(np.linalg.norm(ends - position, axis=1), initial=0.0)) + memory.cell
+    keeping ``clearance`` (the clearance its moves keep) from every remembered obstacle
+    point, or, when it is closer already, getting no closer: a way out of a blocked cell
+    that the robot can drive, not through the wall beside it nor a gap narrower than it."""
+    reach = float(np.max(np.linalg.norm(ends - position, axis=1), initial=0.0)) + clearance
     points = memory.obstacles_near(position, reach, reach * reach, _NO_POINTS, _NO_TAKE)
-    return moves_clear_of(position, ends, points, 0.5 * memory.cell)
+    return moves_clear_of(position, ends, points, clearance)
 
 
 def length_unit(spec: PlannerSpec) -> float:

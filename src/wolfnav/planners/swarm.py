@@ -245,7 +245,11 @@ class SwarmPlanner(Planner):
         self._alpha_turn = used["alpha_turn"]
         # The cost-to-go is the geodesic goal term's; the Euclidean one needs none.
         self.field = (
-            CostToGo(self.memory, lookahead=spec.sensor_range)
+            CostToGo(
+                self.memory,
+                lookahead=spec.sensor_range,
+                clearance=spec.radius + self._passage_margin,
+            )
             if self.goal_metric == "geodesic"
             else None
         )
