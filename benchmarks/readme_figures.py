@@ -5,7 +5,8 @@
 
 Every number the README states comes from here, and this script only reads what the
 scripts that measure write: ``docs/start-time.md`` (``start_time.py``), the paper sweep's
-``results/paper/runs.jsonl`` (``reproduction.py``) and the MovingAI records under
+``results/paper/runs.jsonl`` (``reproduction.py``), the generated worlds' records under
+``results/generated/`` (``generalisation.py``) and the MovingAI records under
 ``results/real-maps/`` (``real_maps.py``). Rerun it after any of those; a test checks that
 the README matches the committed outputs.
 """
@@ -13,6 +14,7 @@ the README matches the committed outputs.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import re
 import statistics
@@ -40,6 +42,35 @@ def _records(path: Path) -> list[dict]:
         return [json.loads(line) for line in lines if line.strip()]
 
 
+def _generated(folder: Path, planners: tuple[str, ...]) -> str:
+    """The generated worlds and, per planner, reached solvable / proved unsolvable /
+    collisions: the records of ``folder`` whose scenario is a world of its families' indexes."""
+    built = {}
+    indexes = sorted(folder.glob("worlds/*/index.csv"))
+    for index in indexes:
+        with index.open(encoding="utf-8") as rows:
+            built.update({row["name"]: row["construction"] for row in csv.DictReader(rows)})
+    records = [r for r in _records(folder / "results.jsonl") if r["scenario"] in built]
+    seeds = sorted({r["seed"] for r in records})
+    blocked = sum(kind == "unreachable" for kind in built.values())
+    parts = []
+    for planner in planners:
+        mine = [r for r in records if r["planner"] == planner]
+        solvable = [r for r in mine if built[r["scenario"]] == "reachable"]
+        unsolvable = [r for r in mine if built[r["scenario"]] == "unreachable"]
+        reached = sum(r["status"] == "reached" for r in solvable)
+        proved = sum(r["status"] == "unreachable" for r in unsolvable)
+        hits = sum(r["status"] == "collision" for r in mine)
+        parts.append(
+            f"`{planner}` reaches {reached}/{len(solvable)} solvable episodes, proves "
+            f"{proved}/{len(unsolvable)} unsolvable ones `unreachable`, {hits} collisions"
+        )
+    return (
+        f"{len(built)} generated worlds of {len(indexes)} families, {blocked} of them without a "
+        f"path, planner seeds {', '.join(map(str, seeds))}: " + "; ".join(parts)
+    )
+
+
 def section() -> str:
     """The README's measured section, as Markdown."""
     cold, warm = _start_times(ROOT / "docs" / "start-time.md")
@@ -57,6 +88,9 @@ def section() -> str:
             f"{warm:.1f} s afterwards (`docs/start-time.md`, `benchmarks/start_time.py`);",
             f"- the paper sweep: {episodes} episodes in {wall / 60:.1f} min of wall time with "
             "`--workers 2` (`docs/reproduction.md`);",
+            "- "
+            + _generated(ROOT / "results" / "generated", ("mgwo", "dstar-lite"))
+            + " (`docs/generalisation.md`);",
             f"- MovingAI problems: {statistics.mean(small):.1f} CPU-s an episode on the 32 x 32 "
             f"maps (at most {max(small):.0f} s); on the 256 x 256 and 512 x 512 maps a median "
             f"of {statistics.median(large) / 60:.1f} and at most {max(large) / 60:.0f} "
