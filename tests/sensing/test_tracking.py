@@ -79,3 +79,25 @@ def test_the_arena_walls_are_never_tracked_as_moving():
 
     assert moving_steps(MotionTracker(bounds=(0.0, 0.0, 20.0, 20.0), wall_tolerance=1e-6)) == 0
     assert moving_steps(MotionTracker()) > 0
+
+
+def test_walls_driven_along_or_at_and_back_are_not_tracked_as_moving():
+    # A corridor of interior walls (not the arena's): beams grazing a wall cross the cells
+    # of its surface before a hit marks them, so its hits land in cells seen free, and the
+    # visible stretch slides as the robot drives: walls were tracked as moving at up to
+    # 7 m/s, and a robot that backed off from such a "mover" and came back stayed stuck.
+    # Their hits lie on the surface traced one scan before: still. What stays ambiguous is
+    # a lone far hit at grazing incidence (its neighbours beyond the cluster gap, or out of
+    # range): at a fixed bearing it slides along the wall with the robot.
+    walls = np.array([[2, 8, 18, 8], [2, 9.5, 18, 9.5], [10, 9.5, 10, 14]], dtype=float)
+    along = [(3.0 + 0.1 * k, 8.75, 0.0) for k in range(100)]
+    back_and_forth = [(9.0 + 0.07 * (k % 2), 8.75, 0.0) for k in range(60)]
+    for poses in (along, back_and_forth):
+        mem = OccupancyMemory((0, 0, 20, 20), 0.25, 0.6)
+        tracker = MotionTracker(bounds=(0.0, 0.0, 20.0, 20.0), wall_tolerance=1e-6)
+        for k, pose in enumerate(poses):
+            scan = LIDAR.scan(np.asarray(pose), np.empty((0, 3)), walls)
+            tracked = tracker.update(scan, mem, k * 0.1)
+            mem.update(scan, tracked.static)
+            moving = tracked.moving_points
+            assert np.all(np.linalg.norm(moving - pose[:2], axis=1) > 4.0), k

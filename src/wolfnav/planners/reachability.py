@@ -38,6 +38,7 @@ from wolfnav.planners.base import PlannerSpec
 from wolfnav.planners.carrot_kernel import chain, sighted_carrot
 from wolfnav.planners.field_kernel import whole_search
 from wolfnav.sensing.memory import OccupancyMemory
+from wolfnav.world.geometry import segment_gap2
 
 # The relaxed problem splits a memory cell until its parts are at most radius / SUB_CELLS
 # across: two points closer than the robot's diameter close the cells within
@@ -51,18 +52,6 @@ _NO_POINTS = np.empty((0, 2))
 
 
 @jit
-def _segment_gap2(qx: float, qy: float, ax: float, ay: float, bx: float, by: float) -> float:
-    """Squared distance from the point (qx, qy) to the segment from (ax, ay) to (bx, by)."""
-    dx, dy = bx - ax, by - ay
-    length2 = dx * dx + dy * dy
-    t = 0.0
-    if length2 > 0:
-        t = min(max(((qx - ax) * dx + (qy - ay) * dy) / length2, 0.0), 1.0)
-    ex, ey = qx - ax - t * dx, qy - ay - t * dy
-    return ex * ex + ey * ey
-
-
-@jit
 def _wholly_within(
     lo_x: float, lo_y: float, cell: float, seg: tuple[float, float, float, float], rho2: float
 ) -> bool:
@@ -72,7 +61,7 @@ def _wholly_within(
     far = 0.0
     for qx in (lo_x, lo_x + cell):
         for qy in (lo_y, lo_y + cell):
-            far = max(far, _segment_gap2(qx, qy, ax, ay, bx, by))
+            far = max(far, segment_gap2(qx, qy, ax, ay, bx, by))
     return far <= rho2
 
 

@@ -20,6 +20,7 @@ from wolfnav.planners.base import Action, Observation, PlannerSpec
 from wolfnav.planners.reachability import NOISE_DEVIATIONS, Unreachability
 from wolfnav.sensing.memory import OccupancyMemory
 from wolfnav.sensing.tracking import MotionTracker
+from wolfnav.world.geometry import segment_gap2
 
 MAX_MEMORY_CELLS = 40_000
 STEER_HEADINGS = 72
@@ -63,15 +64,10 @@ def segment_min(a: np.ndarray, ends: np.ndarray, q: np.ndarray, out: np.ndarray)
     """Write to ``out[i]`` the distance from the segment ``a -> ends[i]`` to the nearest of
     the points ``q`` (m, 2), m >= 1."""
     for i in range(ends.shape[0]):
-        d0 = ends[i, 0] - a[0]
-        d1 = ends[i, 1] - a[1]
-        length2 = max(d0 * d0 + d1 * d1, 1e-12)
         best = math.inf
         for j in range(q.shape[0]):
-            rx = q[j, 0] - a[0]
-            ry = q[j, 1] - a[1]
-            t = min(max((rx * d0 + ry * d1) / length2, 0.0), 1.0)
-            best = min(best, (rx - t * d0) ** 2 + (ry - t * d1) ** 2)
+            gap2 = segment_gap2(q[j, 0], q[j, 1], a[0], a[1], ends[i, 0], ends[i, 1])
+            best = min(best, gap2)
         out[i] = math.sqrt(best)
 
 

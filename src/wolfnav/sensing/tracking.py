@@ -22,6 +22,7 @@ from wolfnav._jit import jit
 from wolfnav.sensing.evidence import hit_cells
 from wolfnav.sensing.lidar import Scan
 from wolfnav.sensing.memory import OccupancyMemory
+from wolfnav.world.geometry import segment_gap2
 
 __all__ = ["MotionTracker", "TrackedScan", "cluster_hits"]
 
@@ -73,6 +74,26 @@ def _inside(x: float, y: float, walls: tuple[float, float, float, float, float])
 
 
 @jit
+def _on_surface(
+    x: float, y: float, points: np.ndarray, labels: np.ndarray, cluster: int, tol: float
+) -> bool:
+    """Whether the point (x, y) lies within ``tol`` of the surface that ``cluster`` of a scan
+    traced: the polyline through its hits ``points`` (``labels`` their clusters, in beam
+    order)."""
+    tol2 = tol * tol
+    last = -1
+    for j in range(points.shape[0]):
+        if labels[j] != cluster:
+            continue
+        bx, by = points[j, 0], points[j, 1]
+        ax, ay = (bx, by) if last < 0 else (points[last, 0], points[last, 1])
+        if segment_gap2(x, y, ax, ay, bx, by) <= tol2:
+            return True
+        last = j
+    return False
+
+
+@jit
 def track(
     hits: np.ndarray,
     points: np.ndarray,
@@ -82,27 +103,31 @@ def track(
     hit_prm: tuple[float, float, float, float, float, float],
     aligned: bool,
     previous: tuple[np.ndarray, np.ndarray, np.ndarray],
+    previous_hits: tuple[np.ndarray, np.ndarray],
     dt: float,
     prm: tuple[float, float, float, float],
     walls: tuple[float, float, float, float, float],
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Classify the hits ``points`` (h, 2) of one scan (beams ``hits``, directions ``dirs``).
 
     ``grids`` = the memory's (evidence, seen_free, appeared), ``hit_prm`` and ``aligned`` as
     :func:`~wolfnav.sensing.evidence.hit_cells` takes them; ``previous`` = the last scan's
-    cluster centroids, velocities and moving flags; ``dt`` the time since it (≤ 0: nothing
-    to match); ``prm`` = (gap, max_speed, smoothing, min_speed); ``walls`` = the arena's
-    bounds (xmin, ymin, xmax, ymax) and a tolerance: a hit that close to them is on the
+    cluster centroids, velocities and moving flags, ``previous_hits`` its hit points and their
+    cluster labels; ``dt`` the time since it (≤ 0: nothing to match); ``prm`` = (gap,
+    max_speed, smoothing, min_speed); ``walls`` = the arena's bounds (xmin, ymin, xmax,
+    ymax) and a tolerance (the range noise's doubt): a hit that close to them is on the
     arena's wall, static and known, and neither makes its cluster suspicious nor moves its
     centroid (the visible stretch of a boundary wall slides along it as the robot drives,
     and its hits fall in cells beams had crossed: whole boundary walls were tracked as
-    moving at up to 1.8 m/s). Returns the static flags (b,), this scan's centroids,
-    velocities and moving flags, and the moving hits' points and their cluster's
-    velocities.
+    moving at up to 1.8 m/s). A matched cluster most of whose hits lie within half a
+    minimum-speed step (plus that doubt) of the surface its match traced is still.
+    Returns the static flags (b,), this scan's centroids, velocities, moving flags and hit
+    labels, and the moving hits' points and their cluster's velocities.
     """
     gap, max_speed, smoothing, min_speed = prm
     evidence, seen_free, appeared = grids
     prev_centroids, prev_velocities, prev_moving = previous
+    prev_points, prev_labels = previous_hits
     h = points.shape[0]
     rows = np.empty(h, dtype=np.intp)
     cols = np.empty(h, dtype=np.intp)
@@ -114,6 +139,7 @@ def track(
     suspicious = np.zeros(k)
     centroids = np.zeros((k, 2))
     xmin, ymin, xmax, ymax, tol = walls
+    still = 0.5 * min_speed * max(dt, 0.0) + tol
     for i in range(h):
         x, y = points[i, 0], points[i, 1]
         if x - xmin <= tol or xmax - x <= tol or y - ymin <= tol or ymax - y <= tol:
@@ -146,12 +172,22 @@ def track(
                 if p == 0 or d < best:
                     nearest, best = p, d
             if best <= max_speed * dt + gap:
+                # Most hits on the surface its match traced one scan ago: a static surface
+                # whose visible stretch changed, not a mover (its centroid slides as the
+                # robot drives; walls were tracked at up to 7 m/s).
+                on = 0
+                for i in range(h):
+                    if labels[i] == c and _on_surface(
+                        points[i, 0], points[i, 1], prev_points, prev_labels, nearest, still
+                    ):
+                        on += 1
+                keeps = 2 * on >= count[c]
                 for a in range(2):
-                    raw = (centroids[c, a] - prev_centroids[nearest, a]) / dt
+                    raw = 0.0 if keeps else (centroids[c, a] - prev_centroids[nearest, a]) / dt
                     velocities[c, a] = (
                         smoothing * raw + (1 - smoothing) * prev_velocities[nearest, a]
                     )
-                was_moving = prev_moving[nearest]
+                was_moving = prev_moving[nearest] and not keeps
         vx, vy = velocities[c, 0], velocities[c, 1]
         speed = math.sqrt(vx * vx + vy * vy)
         moving[c] = (suspicious[c] / count[c] >= 0.5 or was_moving) and speed >= min_speed
@@ -173,7 +209,7 @@ def track(
             moving_velocities[n, 0], moving_velocities[n, 1] = velocities[c, 0], velocities[c, 1]
             n += 1
         i += 1
-    return static, centroids, velocities, moving, moving_points, moving_velocities
+    return static, centroids, velocities, moving, labels, moving_points, moving_velocities
 
 
 class TrackedScan(NamedTuple):
@@ -217,25 +253,29 @@ class MotionTracker:
         self._centroids = np.empty((0, 2))
         self._velocities = np.empty((0, 2))
         self._moving = np.empty(0, dtype=bool)
+        self._hits = (np.empty((0, 2)), np.empty(0, dtype=np.intp))
         self._time: float | None = None
 
     def update(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
         """Classify the hits of ``scan`` (before it is folded into ``memory``)."""
         dt = -1.0 if self._time is None else time - self._time
-        static, *tracks, moving_points, moving_velocities = track(
+        points = scan.points()
+        static, *tracks, labels, moving_points, moving_velocities = track(
             scan.hits,
-            scan.points(),
+            points,
             scan.directions,
             scan.full_circle,
             (memory.evidence, memory.seen_free, memory.appeared),
             memory._hit_prm,
             memory.aligned,
             (self._centroids, self._velocities, self._moving),
+            self._hits,
             dt,
             (self.gap, self.max_speed, self.smoothing, self.min_speed),
             self._walls,
         )
         self._centroids, self._velocities, self._moving = tracks
+        self._hits = (points, labels)
         self._time = time
         return TrackedScan(static, moving_points, moving_velocities)
 

@@ -40,6 +40,18 @@ def as_query(points: Any) -> tuple[np.ndarray, tuple[int, ...]]:
 
 
 @jit
+def segment_gap2(qx: float, qy: float, ax: float, ay: float, bx: float, by: float) -> float:
+    """Squared distance from the point (qx, qy) to the segment from (ax, ay) to (bx, by)."""
+    dx, dy = bx - ax, by - ay
+    length2 = dx * dx + dy * dy
+    t = 0.0
+    if length2 > 0:
+        t = min(max(((qx - ax) * dx + (qy - ay) * dy) / length2, 0.0), 1.0)
+    ex, ey = qx - ax - t * dx, qy - ay - t * dy
+    return ex * ex + ey * ey
+
+
+@jit
 def signed_distance_loops(
     pts: np.ndarray,
     circles: np.ndarray,
@@ -75,13 +87,7 @@ def signed_distance_loops(
                 x1, y1, x2, y2 = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
                 dx = x2 - x1
                 dy = y2 - y1
-                dd = dx * dx + dy * dy
-                rx = px - x1
-                ry = py - y1
-                t = min(max((rx * dx + ry * dy) / (dd if dd > 0 else 1.0), 0.0), 1.0)
-                ex = rx - t * dx
-                ey = ry - t * dy
-                near = min(near, math.sqrt(ex * ex + ey * ey))
+                near = min(near, math.sqrt(segment_gap2(px, py, x1, y1, x2, y2)))
                 # Even-odd rule: the half-open test counts a vertex on the +x ray once.
                 if (y1 > py) != (y2 > py) and px < x1 + (py - y1) * dx / dy:
                     parity = not parity
