@@ -74,15 +74,36 @@ def _inside(x: float, y: float, walls: tuple[float, float, float, float, float])
 
 
 @jit
+def _spans(labels: np.ndarray, k: int) -> np.ndarray:
+    """The first and one past the last index of each of the ``k`` clusters in ``labels``,
+    (k, 2): a cluster is a run of beams (the one through the last beam of a full circle
+    also holds the first run, so its span is the whole scan)."""
+    spans = np.empty((k, 2), dtype=np.intp)
+    spans[:, 0] = labels.shape[0]
+    spans[:, 1] = 0
+    for j in range(labels.shape[0]):
+        c = labels[j]
+        spans[c, 0] = min(spans[c, 0], j)
+        spans[c, 1] = max(spans[c, 1], j + 1)
+    return spans
+
+
+@jit
 def _on_surface(
-    x: float, y: float, points: np.ndarray, labels: np.ndarray, cluster: int, tol: float
+    x: float,
+    y: float,
+    points: np.ndarray,
+    labels: np.ndarray,
+    cluster: int,
+    span: np.ndarray,
+    tol: float,
 ) -> bool:
     """Whether the point (x, y) lies within ``tol`` of the surface that ``cluster`` of a scan
     traced: the polyline through its hits ``points`` (``labels`` their clusters, in beam
-    order)."""
+    order; ``span`` the cluster's :func:`_spans` row)."""
     tol2 = tol * tol
     last = -1
-    for j in range(points.shape[0]):
+    for j in range(span[0], span[1]):
         if labels[j] != cluster:
             continue
         bx, by = points[j, 0], points[j, 1]
@@ -155,6 +176,8 @@ def track(
     velocities = np.zeros((k, 2))
     moving = np.empty(k, dtype=np.bool_)
     m = prev_centroids.shape[0]
+    spans = _spans(labels, k)
+    prev_spans = _spans(prev_labels, m)
     for c in range(k):
         if count[c] == 0:  # the arena's wall alone
             moving[c] = False
@@ -176,9 +199,15 @@ def track(
                 # whose visible stretch changed, not a mover (its centroid slides as the
                 # robot drives; walls were tracked at up to 7 m/s).
                 on = 0
-                for i in range(h):
+                for i in range(spans[c, 0], spans[c, 1]):
                     if labels[i] == c and _on_surface(
-                        points[i, 0], points[i, 1], prev_points, prev_labels, nearest, still
+                        points[i, 0],
+                        points[i, 1],
+                        prev_points,
+                        prev_labels,
+                        nearest,
+                        prev_spans[nearest],
+                        still,
                     ):
                         on += 1
                 keeps = 2 * on >= count[c]
