@@ -90,18 +90,13 @@ def _spans(labels: np.ndarray, k: int) -> np.ndarray:
 
 @jit
 def _on_surface(
-    x: float,
-    y: float,
-    points: np.ndarray,
-    labels: np.ndarray,
-    cluster: int,
-    span: np.ndarray,
-    tol: float,
+    x: float, y: float, points: np.ndarray, labels: np.ndarray, span: np.ndarray, tol: float
 ) -> bool:
-    """Whether the point (x, y) lies within ``tol`` of the surface that ``cluster`` of a scan
+    """Whether the point (x, y) lies within ``tol`` of the surface that a cluster of a scan
     traced: the polyline through its hits ``points`` (``labels`` their clusters, in beam
-    order; ``span`` the cluster's :func:`_spans` row)."""
+    order; ``span`` the cluster's :func:`_spans` row, whose first hit is the cluster's)."""
     tol2 = tol * tol
+    cluster = labels[span[0]]
     last = -1
     for j in range(span[0], span[1]):
         if labels[j] != cluster:
@@ -205,7 +200,6 @@ def track(
                         points[i, 1],
                         prev_points,
                         prev_labels,
-                        nearest,
                         prev_spans[nearest],
                         still,
                     ):
@@ -282,7 +276,9 @@ class MotionTracker:
         self._centroids = np.empty((0, 2))
         self._velocities = np.empty((0, 2))
         self._moving = np.empty(0, dtype=bool)
-        self._hits = (np.empty((0, 2)), np.empty(0, dtype=np.intp))
+        none = np.empty((0, 2))
+        none.setflags(write=False)  # as a scan's points are: one compiled signature
+        self._hits = (none, np.empty(0, dtype=np.intp))
         self._time: float | None = None
 
     def update(self, scan: Scan, memory: OccupancyMemory, time: float) -> TrackedScan:
