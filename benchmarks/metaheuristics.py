@@ -91,10 +91,10 @@ def adapter_times(scenario: str, steps: int, rounds: int) -> str:
     lines = [
         f"First {steps} control steps of `{scenario}` (seed 0), {rounds} rounds taking "
         "turns; the planning time per step (sensing excluded), measured by "
-        f"`python benchmarks/metaheuristics.py --adapters` on {os.cpu_count()} cores shared "
-        f"with other jobs (load average {load:.1f} at the start, {os.getloadavg()[0]:.1f} at "
-        "the end): the absolute times are slower than on a quiet machine, the ratios are "
-        "measured side by side.",
+        f"`python benchmarks/metaheuristics.py --adapters` on {os.cpu_count()} cores (load "
+        f"average {load:.1f} at the start, {os.getloadavg()[0]:.1f} at the end; above 1, other "
+        "jobs shared the machine and the absolute times are slower): the ratios are measured "
+        "side by side.",
         "",
         "| planner | median ms per step | p99 ms per step | / mgwo's |",
         "|---|---|---|---|",
