@@ -307,10 +307,13 @@ class SwarmPlanner(Planner):
         # stalled apso and mgwo-w at the paper's narrow passage, 1 of 30 seeds each).
         to_carrot = math.hypot(carrot[0] - p[0], carrot[1] - p[1])
         self.settings["lookahead"] = max(min(self._lookahead, to_carrot), self._shortest)
-        # Through a passage that only the relaxed route opens, the margin is the passage's
+        # Through a passage that only the relaxed route opens, and on the way out of a
+        # blocked cell (chosen to keep the passage's clearance), the margin is the passage's
         # (as D* Lite's): with the whole margin a passage narrower than the diameter plus
         # twice the margin could be neither passed nor proved closed.
-        self.settings["margin"] = self._passage_margin if detour else self._margin
+        row, col = self.memory.cell_of(p)
+        inside = self.field is not None and self.memory.cell_blocked(row * self.memory.width + col)
+        self.settings["margin"] = self._passage_margin if detour or inside else self._margin
         # The memory keeps one point per cell; the current scan is denser near the robot
         # (where corners matter), so both are used for the clearance test.
         reach = self._reach
