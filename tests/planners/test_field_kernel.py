@@ -211,7 +211,7 @@ def test_carrot_is_the_farthest_visible_cell_of_the_path(seed):
     blocked[pad:-pad, pad:-pad] = rng.random((mem.height, mem.width)) < 0.12
     field = CostToGo(mem, lookahead=4.0)
     goal = np.array([27.3, 17.9])
-    goal_cell = field._flat(goal)
+    goal_cell = field.memory.flat_of(goal)
     checked = 0
     for _ in range(60):
         position = rng.uniform((0.3, 0.3), (29.7, 19.7))

@@ -245,7 +245,7 @@ def test_repairs_made_by_carrot_leave_the_field_exact():
     mem = OccupancyMemory(grid.bounds, res, 0.3 * res, aligned=True)
     field = CostToGo(mem, lookahead=8 * res)
     lidar = Lidar(8 * res, 2 * math.pi, 120)
-    goal_cell = field._flat(goal)
+    goal_cell = field.memory.flat_of(goal)
     # Drive east into the dead end, then back out west, scanning and asking for the carrot.
     xs = np.r_[np.arange(0.0, 16.0), np.arange(15.0, -4.0, -1.0)]
     checked = 0

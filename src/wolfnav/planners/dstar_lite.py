@@ -276,6 +276,7 @@ class DStarLitePlanner(Planner):
         self._blocker = -1
         self._path_cells = max(2, math.ceil(used["lookahead"] / mem.cell))
         self._reach = self.sensing.lookahead + self.sensing.limit
+        self._passage_margin = passage_margin(spec, self.sensing.margin)
         self.search: DStarLite | None = None
         self.searches = 0
         self.last_carrot: np.ndarray | None = None
@@ -292,16 +293,12 @@ class DStarLitePlanner(Planner):
         """Every obstacle point in the memory, (k, 2)."""
         return self.memory.occupied_points()
 
-    def _flat(self, point: np.ndarray) -> int:
-        row, col = self.memory.cell_of(point)
-        return row * self.memory.width + col
-
     def _entry(self, position: np.ndarray) -> int:
         """The robot's cell, or the nearest unblocked cell around it that the robot can drive
         to straight keeping its radius and passage margin clear
         (:func:`~wolfnav.planners.sensed.open_from`); -1 if none."""
         mem = self.memory
-        cell = self._flat(position)
+        cell = self.memory.flat_of(position)
         if not mem.cell_blocked(cell):
             return cell
         row, col = divmod(cell, mem.width)
@@ -314,7 +311,7 @@ class DStarLitePlanner(Planner):
             return -1
         centres = mem.centers(rr + r0, cc + c0)
         gap = np.linalg.norm(centres - position, axis=1)
-        clearance = self.spec.radius + passage_margin(self.spec, self.sensing.margin)
+        clearance = self.spec.radius + self._passage_margin
         gap[~open_from(mem, position, centres, clearance)] = math.inf
         k = int(np.argmin(gap))
         if not math.isfinite(gap[k]):
@@ -324,7 +321,7 @@ class DStarLitePlanner(Planner):
     def _carrot(self, p: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
         """Bring the search up to date and return the point to steer at (None: no path)."""
         mem = self.memory
-        goal_cell = self._flat(goal)
+        goal_cell = self.memory.flat_of(goal)
         start = self._entry(p)
         if start < 0:
             return None
@@ -371,15 +368,15 @@ class DStarLitePlanner(Planner):
         self.last_carrot = carrot
         # Inside the inflated obstacles (its way out of a blocked cell, or the relaxed route)
         # the robot keeps the passage's margin: it is closer than the whole margin already.
-        passage = passage_margin(self.spec, self.sensing.margin)
-        margin = passage if self.memory.cell_blocked(self._flat(p)) else None
+        inside = self.memory.cell_blocked(self.memory.flat_of(p))
+        margin = self._passage_margin if inside else None
         if carrot is None:  # no path in the inflated memory: the proof, or the relaxed route
             if self.sensing.unreachable(obs):
                 return Action(0.0, 0.0, unreachable=True)
             route = self.sensing.verdict.detour(self.memory, p, goal)
             if route is None:
                 return Action(0.0, 0.0)
-            carrot, margin = route[0], passage
+            carrot, margin = route[0], self._passage_margin
             self.last_carrot = carrot
         desired = math.atan2(carrot[1] - p[1], carrot[0] - p[0])
         reach = math.hypot(carrot[0] - p[0], carrot[1] - p[1])

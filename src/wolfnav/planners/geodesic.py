@@ -170,10 +170,6 @@ class CostToGo:
         self.recomputes = 0
         self.repairs = 0
 
-    def _flat(self, point: np.ndarray) -> int:
-        row, col = self.memory.cell_of(point)
-        return row * self.memory.width + col
-
     @property
     def dist(self) -> np.ndarray | None:
         """Cost-to-go of every cell (``inf`` where unreachable), or None before the first
@@ -323,7 +319,7 @@ class CostToGo:
         the robot can drive to straight keeping :attr:`clearance`
         (:func:`~wolfnav.planners.sensed.open_from`: not the room beyond the wall it is close
         to, nor through a gap too narrow for it); -1 when there is none."""
-        cell = self._flat(position)
+        cell = self.memory.flat_of(position)
         self._settle(cell)  # a cell the search cannot reach runs it to the end
         if math.isfinite(self._dist[cell]):
             return cell
@@ -377,7 +373,7 @@ class CostToGo:
             self._pending.append(new_blocked)
         if self._goal_in_sight(position, goal):
             return goal, 0.0
-        goal_cell = self._flat(goal)
+        goal_cell = self.memory.flat_of(goal)
         stale = (
             self._dist is None
             or goal_cell != self._goal_cell

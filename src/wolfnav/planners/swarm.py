@@ -311,8 +311,7 @@ class SwarmPlanner(Planner):
         # blocked cell (chosen to keep the passage's clearance), the margin is the passage's
         # (as D* Lite's): with the whole margin a passage narrower than the diameter plus
         # twice the margin could be neither passed nor proved closed.
-        row, col = self.memory.cell_of(p)
-        inside = self.field is not None and self.memory.cell_blocked(row * self.memory.width + col)
+        inside = self.field is not None and self.memory.cell_blocked(self.memory.flat_of(p))
         self.settings["margin"] = self._passage_margin if detour or inside else self._margin
         # The memory keeps one point per cell; the current scan is denser near the robot
         # (where corners matter), so both are used for the clearance test.

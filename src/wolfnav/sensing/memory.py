@@ -189,6 +189,11 @@ class OccupancyMemory:
         row = math.floor((float(y) - oy) / self.cell)
         return min(max(row, 0), self.height - 1), min(max(col, 0), self.width - 1)
 
+    def flat_of(self, point: np.ndarray) -> int:
+        """The row-major index of the cell holding one point, clipped (:meth:`cell_of`)."""
+        row, col = self.cell_of(point)
+        return row * self.width + col
+
     def cell_blocked(self, flat: int) -> bool:
         """Whether the cell with row-major index ``flat`` is blocked."""
         row, col = divmod(flat, self.width)
